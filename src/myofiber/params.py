@@ -1,0 +1,384 @@
+"""Parameter sets: YAML base + named overlays + one-off overrides -> one
+immutable, hashed record (MODEL.md: "every number is a parameter in config/").
+
+Resolution order:
+  1. the base set `config/params/paper.yaml`;
+  2. the overlays, in order (`config/params/overlays/NAME.yaml`, key `set:`);
+  3. overrides `name=value` (optionally `name=value[unit]`, the unit must be
+     the declared one);
+  4. derived parameters (`value: null` with a `derived:` expression) are
+     computed from the others;
+  5. scalings `name*=factor` multiply the value (a derived parameter is scaled
+     after it is derived, any other before, so `q*=2` also moves `q_bind`).
+
+The result carries a canonical JSON form and its SHA-256 hash; two recipes
+that give the same values give the same hash.  `to_record()` gives the flat
+numpy record the Numba kernels read.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Iterable, Mapping
+
+import numpy as np
+import yaml
+
+__all__ = [
+    "ParameterError",
+    "ParamSet",
+    "config_dir",
+    "load_spec",
+    "available_overlays",
+    "resolve",
+    "parse_override",
+]
+
+CONSTRAINTS = ("any", "positive", "nonnegative", "fraction")
+GROUPS = (
+    "excitation",
+    "excitation_numerics",
+    "mechanics",
+    "motors",
+    "simulation",
+    "protocol",
+    "observables",
+)
+
+
+class ParameterError(ValueError):
+    """Bad parameter input; the message names the culprit."""
+
+
+def config_dir() -> Path:
+    """The project's `config/` (env `MYOFIBER_CONFIG` overrides)."""
+    env = os.environ.get("MYOFIBER_CONFIG")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "config"
+
+
+def _params_dir(base_dir: Path | None) -> Path:
+    return Path(base_dir) if base_dir is not None else config_dir() / "params"
+
+
+def _kind(value) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    if isinstance(value, int):
+        return "int"
+    if isinstance(value, float) or value is None:
+        return "float"
+    raise TypeError(type(value).__name__)
+
+
+@dataclass(frozen=True)
+class Spec:
+    """Declaration of one parameter (from the base YAML)."""
+
+    name: str
+    default: float | int | bool | None
+    unit: str
+    group: str
+    constraint: str
+    source: str
+    kind: str  # float | int | bool
+    derived: str | None = None
+
+
+def load_spec(base_dir: Path | None = None) -> dict[str, Spec]:
+    """Read and check the base parameter file."""
+    path = _params_dir(base_dir) / "paper.yaml"
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"base parameter file not found: {path}") from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"malformed YAML in {path}: {exc}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("parameters"), dict):
+        raise ParameterError(f"{path}: expected a mapping with a 'parameters' mapping")
+    specs: dict[str, Spec] = {}
+    for name, entry in doc["parameters"].items():
+        if not isinstance(entry, dict) or "value" not in entry:
+            raise ParameterError(f"{path}: parameter {name!r} needs a mapping with 'value'")
+        for key in ("unit", "group", "constraint", "source"):
+            if key not in entry:
+                raise ParameterError(f"{path}: parameter {name!r} lacks {key!r}")
+        if entry["group"] not in GROUPS:
+            raise ParameterError(f"{path}: parameter {name!r} has unknown group {entry['group']!r}")
+        if entry["constraint"] not in CONSTRAINTS:
+            raise ParameterError(
+                f"{path}: parameter {name!r} has unknown constraint {entry['constraint']!r}"
+            )
+        value = entry["value"]
+        if value is None and not entry.get("derived"):
+            raise ParameterError(f"{path}: parameter {name!r} is null but has no 'derived' rule")
+        specs[name] = Spec(
+            name=name,
+            default=value,
+            unit=str(entry["unit"]),
+            group=entry["group"],
+            constraint=entry["constraint"],
+            source=str(entry["source"]),
+            kind=_kind(value),
+            derived=entry.get("derived"),
+        )
+    return specs
+
+
+def available_overlays(base_dir: Path | None = None) -> list[str]:
+    d = _params_dir(base_dir) / "overlays"
+    return sorted(p.stem for p in d.glob("*.yaml"))
+
+
+def _load_overlay(name: str, base_dir: Path | None) -> dict:
+    path = _params_dir(base_dir) / "overlays" / f"{name}.yaml"
+    if not path.is_file():
+        raise ParameterError(
+            f"unknown overlay {name!r}; available: {', '.join(available_overlays(base_dir))}"
+        )
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"malformed YAML in overlay {name!r} ({path}): {exc}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("set"), dict):
+        raise ParameterError(f"overlay {name!r} ({path}) needs a 'set' mapping")
+    return doc
+
+
+def _coerce(spec: Spec, value, origin: str):
+    """Check a value against its declaration; returns the typed value."""
+    if isinstance(value, str):
+        value = _parse_scalar(value, spec, origin)
+    if spec.kind == "bool":
+        if not isinstance(value, bool):
+            raise ParameterError(f"{origin}: parameter {spec.name!r} is a boolean, got {value!r}")
+        return value
+    if isinstance(value, bool):
+        raise ParameterError(f"{origin}: parameter {spec.name!r} is a number, got boolean {value!r}")
+    if spec.kind == "int":
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, int):
+            raise ParameterError(f"{origin}: parameter {spec.name!r} is an integer, got {value!r}")
+    elif not isinstance(value, (int, float)):
+        raise ParameterError(f"{origin}: parameter {spec.name!r} is a number, got {value!r}")
+    else:
+        value = float(value)
+    _check_constraint(spec, value, origin)
+    return value
+
+
+def _parse_scalar(text: str, spec: Spec, origin: str):
+    t = text.strip()
+    if spec.kind == "bool":
+        low = t.lower()
+        if low in ("true", "yes", "on", "1"):
+            return True
+        if low in ("false", "no", "off", "0"):
+            return False
+        raise ParameterError(f"{origin}: parameter {spec.name!r} is a boolean, got {text!r}")
+    try:
+        return int(t) if spec.kind == "int" and t.lstrip("+-").isdigit() else float(t)
+    except ValueError:
+        raise ParameterError(f"{origin}: parameter {spec.name!r} needs a number, got {text!r}") from None
+
+
+def _check_constraint(spec: Spec, value, origin: str) -> None:
+    if spec.kind == "bool":
+        return
+    v = float(value)
+    if math.isnan(v):
+        raise ParameterError(f"{origin}: parameter {spec.name!r} is NaN")
+    c = spec.constraint
+    if c == "positive" and not v > 0:
+        raise ParameterError(f"{origin}: parameter {spec.name!r} must be > 0 ({spec.unit}), got {value!r}")
+    if c == "nonnegative" and not v >= 0:
+        raise ParameterError(f"{origin}: parameter {spec.name!r} must be >= 0 ({spec.unit}), got {value!r}")
+    if c == "fraction" and not 0 <= v <= 1:
+        raise ParameterError(f"{origin}: parameter {spec.name!r} must be in [0, 1], got {value!r}")
+
+
+def _norm_unit(u: str) -> str:
+    return u.replace(" ", "").replace("µ", "u").replace("μ", "u")
+
+
+def parse_override(text: str) -> tuple[str, str, str | None]:
+    """`name=value`, `name=value[unit]` or `name*=factor` -> (name, op, value)."""
+    if not isinstance(text, str) or "=" not in text:
+        raise ParameterError(f"override {text!r} is not of the form name=value or name*=factor")
+    lhs, rhs = text.split("=", 1)
+    op = "set"
+    if lhs.endswith("*"):
+        op, lhs = "scale", lhs[:-1]
+    name = lhs.strip()
+    if not name.isidentifier():
+        raise ParameterError(f"override {text!r}: {name!r} is not a parameter name")
+    return name, op, rhs.strip()
+
+
+_ALLOWED_AST = (ast.Expression, ast.BinOp, ast.Name, ast.Constant, ast.Load,
+                ast.Mult, ast.Div, ast.Add, ast.Sub, ast.UnaryOp, ast.USub)
+
+
+def _eval_derived(expr: str, values: Mapping, owner: str):
+    tree = ast.parse(expr, mode="eval")
+    for node in ast.walk(tree):
+        if not isinstance(node, _ALLOWED_AST):
+            raise ParameterError(f"derived rule of {owner!r} uses unsupported syntax: {expr!r}")
+    names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+    missing = [n for n in names if values.get(n) is None]
+    if missing:
+        return None
+    return float(eval(compile(tree, "<derived>", "eval"), {"__builtins__": {}}, {n: values[n] for n in names}))
+
+
+def _json_value(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    return v
+
+
+@dataclass(frozen=True)
+class ParamSet:
+    """A resolved parameter set: immutable values plus how they were made."""
+
+    values: Mapping[str, float | int | bool]
+    specs: Mapping[str, Spec] = field(repr=False)
+    set_name: str = "paper"
+    overlays: tuple[str, ...] = ()
+    overrides: tuple[str, ...] = ()
+
+    def __getitem__(self, name: str):
+        try:
+            return self.values[name]
+        except KeyError:
+            raise ParameterError(f"unknown parameter {name!r}") from None
+
+    def __getattr__(self, name: str):
+        if name.startswith("_") or name in ("values", "specs"):
+            raise AttributeError(name)
+        try:
+            return self.values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def unit(self, name: str) -> str:
+        return self.specs[name].unit
+
+    def subset(self, groups: Iterable[str]) -> dict:
+        """Values of the parameters in `groups` (JSON-safe), for job params."""
+        groups = set(groups)
+        unknown = groups - set(GROUPS)
+        if unknown:
+            raise ParameterError(f"unknown parameter group(s): {sorted(unknown)}")
+        return {k: _json_value(v) for k, v in sorted(self.values.items()) if self.specs[k].group in groups}
+
+    def canonical_json(self, groups: Iterable[str] | None = None) -> str:
+        vals = self.subset(groups) if groups is not None else {k: _json_value(v) for k, v in self.values.items()}
+        return json.dumps(vals, sort_keys=True, separators=(",", ":"))
+
+    def hash(self, groups: Iterable[str] | None = None) -> str:
+        return hashlib.sha256(self.canonical_json(groups).encode()).hexdigest()[:16]
+
+    def recipe(self) -> dict:
+        return {"set": self.set_name, "overlays": list(self.overlays), "overrides": list(self.overrides)}
+
+    def to_record(self) -> np.void:
+        """Flat float64 record for the Numba kernels (bools as 0/1)."""
+        names = sorted(self.values)
+        dtype = np.dtype([(n, np.float64) for n in names])
+        arr = np.zeros(1, dtype=dtype)
+        for n in names:
+            arr[n] = float(self.values[n])
+        return arr[0]
+
+    def with_overrides(self, *overrides: str) -> "ParamSet":
+        return resolve(self.set_name, self.overlays, self.overrides + tuple(overrides))
+
+
+def resolve(
+    set_name: str = "paper",
+    overlays: Iterable[str] = (),
+    overrides: Iterable[str] | Mapping[str, object] = (),
+    base_dir: Path | None = None,
+) -> ParamSet:
+    """Resolve a parameter set.  `set_name` is `paper` or the name of an
+    overlay (so `reference` is `paper` + the `reference` overlay)."""
+    specs = load_spec(base_dir)
+    overlays = tuple(overlays)
+    if isinstance(overrides, Mapping):
+        overrides = tuple(f"{k}={v}" for k, v in overrides.items())
+    overrides = tuple(overrides)
+    chain = (() if set_name == "paper" else (set_name,)) + overlays
+    values: dict = {n: s.default for n, s in specs.items()}
+
+    for ov in chain:
+        doc = _load_overlay(ov, base_dir)
+        for name, value in doc["set"].items():
+            if name not in specs:
+                raise ParameterError(f"overlay {ov!r}: unknown parameter {name!r}")
+            values[name] = _coerce(specs[name], value, f"overlay {ov!r}")
+
+    scales: list[tuple[str, float, str]] = []
+    for text in overrides:
+        name, op, rhs = parse_override(text)
+        if name not in specs:
+            raise ParameterError(f"override {text!r}: unknown parameter {name!r}")
+        spec = specs[name]
+        if op == "scale":
+            try:
+                factor = float(rhs)
+            except ValueError:
+                raise ParameterError(f"override {text!r}: scale factor {rhs!r} is not a number") from None
+            if spec.kind != "float":
+                raise ParameterError(f"override {text!r}: only real-valued parameters can be scaled")
+            scales.append((name, factor, text))
+            continue
+        if rhs.endswith("]") and "[" in rhs:
+            rhs, unit = rhs[:-1].split("[", 1)
+            if _norm_unit(unit) != _norm_unit(spec.unit):
+                raise ParameterError(
+                    f"override {text!r}: parameter {name!r} is in {spec.unit}, not {unit.strip()}"
+                )
+        values[name] = _coerce(spec, rhs, f"override {text!r}")
+
+    scale_after: list[tuple[str, float]] = []
+    for name, factor, text in scales:
+        if values[name] is None:  # derived: scale once it has been derived
+            scale_after.append((name, factor))
+        else:
+            values[name] = values[name] * factor
+
+    # derived parameters may depend on each other: iterate to a fixed point
+    pending = [n for n, v in values.items() if v is None]
+    while pending:
+        progressed = False
+        for name in list(pending):
+            v = _eval_derived(specs[name].derived, values, name)
+            if v is not None:
+                values[name] = v
+                pending.remove(name)
+                progressed = True
+        if not progressed:
+            raise ParameterError(f"derived parameters cannot be resolved: {pending}")
+    for name, factor in scale_after:
+        values[name] = values[name] * factor
+
+    for name, value in values.items():
+        _check_constraint(specs[name], value, f"parameter set {set_name!r}")
+    return ParamSet(
+        values=MappingProxyType(dict(values)),
+        specs=MappingProxyType(specs),
+        set_name=set_name,
+        overlays=overlays,
+        overrides=overrides,
+    )
+
