@@ -81,7 +81,7 @@ parameters:
   # --- excitation integrator (section 7) -------------------------------------
   h_max:       {value: 0.05, unit: ms, group: excitation_numerics, constraint: positive, source: "MODEL.md §7 (excitation grid step)"}
   h_ap:        {value: 0.01, unit: ms, group: excitation_numerics, constraint: positive, source: "MODEL.md §7 (finer step while an action potential is on; project choice)"}
-  ap_fine_window: {value: 3.0, unit: ms, group: excitation_numerics, constraint: nonnegative, source: "MODEL.md §7 (length of the fine-step window after each spike onset; project choice)"}
+  ap_fine_window: {value: 1.5, unit: ms, group: excitation_numerics, constraint: nonnegative, source: "MODEL.md §7 (length of the fine-step window after each spike onset; project choice)"}
   h_rest:      {value: 1.0, unit: ms, group: excitation_numerics, constraint: positive, source: "project choice: step of the rest equilibration (L-stable, no spike)"}
   # --- 5. Mechanics ----------------------------------------------------------
   Nm:        {value: 76, unit: "1", group: mechanics, constraint: positive, source: "MODEL.md §5; Table 2 (reference: 77)"}

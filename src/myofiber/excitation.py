@@ -102,9 +102,11 @@ def ryr_matrix(V, p, M):
     kD, kmD = sensor_rates(V, p)
     g = p.gamma
     M[:, :] = 0.0
+    gm = 1.0  # gamma**m, by recurrence (no pow in the hot loop)
     for m in range(5):
         c, o = m, 5 + m
-        gm = g ** m
+        if m > 0:
+            gm *= g
         if m < 4:  # sensor activation
             M[c + 1, c] += (4 - m) * kD
             M[o + 1, o] += (4 - m) * kD / g
@@ -357,51 +359,120 @@ def jacobian(t, y, p, spikes, t_off, Jfull):
         Jfull[TSR_CA, m] = -drel / p.Vol_TSR
 
 
-# ---- linear algebra (small dense, in place) --------------------------------
+# ---- sparse LU with a static plan -------------------------------------------
+# W = I - g h J is 35x35 but sparse (each species meets a few others; the RyR
+# block feeds the Ca balance through J_rel only, nothing feeds back), and its
+# pattern never changes for a given parameter record.  A fill-reducing order
+# and the symbolic elimination are computed once per workspace; each step
+# then factorises along that plan without pivoting (W is dominated by its
+# diagonal: I minus h times rate matrices whose columns lose mass).
 @njit(cache=True)
-def lu_factor(W, piv):
-    n = W.shape[0]
-    for k in range(n):
-        m = k
-        big = abs(W[k, k])
-        for i in range(k + 1, n):
-            if abs(W[i, k]) > big:
-                big = abs(W[i, k])
-                m = i
-        piv[k] = m
-        if m != k:
-            for j in range(n):
-                tmp = W[k, j]
-                W[k, j] = W[m, j]
-                W[m, j] = tmp
-        inv = 1.0 / W[k, k]
-        for i in range(k + 1, n):
-            W[i, k] *= inv
-            f = W[i, k]
-            if f != 0.0:
-                for j in range(k + 1, n):
-                    W[i, j] -= f * W[k, j]
-
-
-@njit(cache=True)
-def lu_solve(W, piv, b):
-    n = W.shape[0]
-    for k in range(n):
-        m = piv[k]
-        if m != k:
-            tmp = b[k]
-            b[k] = b[m]
-            b[m] = tmp
+def sparse_plan(p):
+    n = N_STATE
+    y = np.empty(N_STATE)
+    for i in range(N_STATE):
+        y[i] = 1.0 + 0.137 * i  # generic state: no accidental cancellations
+    J = np.empty((n, n))
+    jacobian(0.0, y, p, np.empty(0), -1.0, J)
+    P = np.zeros((n, n), np.bool_)
     for i in range(n):
-        s = b[i]
-        for j in range(i):
-            s -= W[i, j] * b[j]
-        b[i] = s
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= W[i, j] * b[j]
-        b[i] = s / W[i, i]
+        for j in range(n):
+            P[i, j] = J[i, j] != 0.0 or i == j
+    # greedy minimum-degree order on the symmetrised pattern
+    G = P | P.T
+    done = np.zeros(n, np.bool_)
+    order = np.empty(n, np.int64)
+    for step in range(n):
+        best, best_deg = -1, n + 1
+        for v in range(n):
+            if not done[v]:
+                deg = 0
+                for u in range(n):
+                    if u != v and not done[u] and G[v, u]:
+                        deg += 1
+                if deg < best_deg:
+                    best, best_deg = v, deg
+        order[step] = best
+        done[best] = True
+        for a in range(n):
+            if not done[a] and G[best, a]:
+                for b in range(n):
+                    if not done[b] and G[best, b]:
+                        G[a, b] = True
+    Q = np.zeros((n, n), np.bool_)
+    for a in range(n):
+        for b in range(n):
+            Q[a, b] = P[order[a], order[b]]
+    for k in range(n):  # symbolic elimination: fill-in
+        for i in range(k + 1, n):
+            if Q[i, k]:
+                for j in range(k + 1, n):
+                    if Q[k, j]:
+                        Q[i, j] = True
+    l_ptr = np.zeros(n + 1, np.int64)
+    u_ptr = np.zeros(n + 1, np.int64)
+    for k in range(n):
+        l_ptr[k + 1] = l_ptr[k] + np.sum(Q[k + 1:, k])
+        u_ptr[k + 1] = u_ptr[k] + np.sum(Q[k, k + 1:])
+    l_idx = np.empty(l_ptr[n], np.int64)
+    u_idx = np.empty(u_ptr[n], np.int64)
+    for k in range(n):
+        c = l_ptr[k]
+        for i in range(k + 1, n):
+            if Q[i, k]:
+                l_idx[c] = i
+                c += 1
+        c = u_ptr[k]
+        for j in range(k + 1, n):
+            if Q[k, j]:
+                u_idx[c] = j
+                c += 1
+    nnz = np.sum(Q)
+    nz_a = np.empty(nnz, np.int64)
+    nz_b = np.empty(nnz, np.int64)
+    c = 0
+    for a in range(n):
+        for b in range(n):
+            if Q[a, b]:
+                nz_a[c] = a
+                nz_b[c] = b
+                c += 1
+    return order, l_ptr, l_idx, u_ptr, u_idx, nz_a, nz_b
+
+
+@njit(cache=True)
+def sparse_factor(Wp, plan):
+    order, l_ptr, l_idx, u_ptr, u_idx, nz_a, nz_b = plan
+    n = order.shape[0]
+    for k in range(n):
+        inv = 1.0 / Wp[k, k]
+        for a in range(l_ptr[k], l_ptr[k + 1]):
+            i = l_idx[a]
+            Wp[i, k] *= inv
+            m = Wp[i, k]
+            for b in range(u_ptr[k], u_ptr[k + 1]):
+                j = u_idx[b]
+                Wp[i, j] -= m * Wp[k, j]
+
+
+@njit(cache=True)
+def sparse_solve(Wp, plan, b, bp):
+    """Solve in place on b (original order); bp is scratch."""
+    order, l_ptr, l_idx, u_ptr, u_idx, nz_a, nz_b = plan
+    n = order.shape[0]
+    for a in range(n):
+        bp[a] = b[order[a]]
+    for k in range(n):
+        x = bp[k]
+        for a in range(l_ptr[k], l_ptr[k + 1]):
+            bp[l_idx[a]] -= Wp[l_idx[a], k] * x
+    for k in range(n - 1, -1, -1):
+        s = bp[k]
+        for a in range(u_ptr[k], u_ptr[k + 1]):
+            s -= Wp[k, u_idx[a]] * bp[u_idx[a]]
+        bp[k] = s / Wp[k, k]
+    for a in range(n):
+        b[order[a]] = bp[a]
 
 
 # ---- ROS2 step -------------------------------------------------------------
@@ -409,32 +480,24 @@ GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 
 
 @njit(cache=True)
-def make_workspace():
-    return (np.empty((10, 10)), np.empty((10, 10)), np.empty((25, 25)),
-            np.empty(10, np.int64), np.empty(25, np.int64), np.empty((6, N_STATE)))
-
-
-@njit(cache=True)
-def _solve_block(Wr, pr, Wc, pc, y, drel_over, b):
-    """Solve (I - g h J) x = b in place, J block lower triangular; drel_over
-    holds the coupling terms -g*h*(dJ_rel/dO)/Vol for the TMP and TSR rows."""
-    lu_solve(Wr, pr, b[:10])
-    so = b[5] + b[6] + b[7] + b[8] + b[9]
-    # (I - ghJ)_{ca,O} x_O moved to the right-hand side
-    b[TMP + CA] -= drel_over[0] * so
-    b[TSR_CA] -= drel_over[1] * so
-    lu_solve(Wc, pc, b[10:])
+def make_workspace(p):
+    """Scratch arrays and the sparse plan of one integration (per record p):
+    (Jf: full 35x35 Jacobian, dM: RyR scratch, Wp: factor, wk: vectors, plan).
+    Jf's off-diagonal blocks stay zero but for the J_rel coupling."""
+    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros((N_STATE, N_STATE)),
+            np.empty((7, N_STATE)), sparse_plan(p))
 
 
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
-    M, dM, Wc, pr, pc, wk = ws
-    f0, k1, ytmp, f1, k2, ft = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5]
+    Jf, dM, Wp, wk, plan = ws
+    f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
+    order, nz_a, nz_b = plan[0], plan[5], plan[6]
+    M = Jf[:N_RYR, :N_RYR]
     g = GAMMA_ROS2
     gh = g * h
     V, dVdt = membrane_potential(t, p, spikes, t_off)
-    # RyR block: W_r = I - gh M
     ryr_matrix(V, p, M)
     ryr_dmatrix_dV(V, p, dM)
     for i in range(10):
@@ -448,28 +511,19 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     rhs_calcium(y, p, f0)
     for i in range(10, N_STATE):
         ft[i] = 0.0
-    # W for the rest
-    jac_calcium(y, p, Wc)
-    for i in range(25):
-        for j in range(25):
-            Wc[i, j] = -gh * Wc[i, j]
-        Wc[i, i] += 1.0
+    jac_calcium(y, p, Jf[N_RYR:, N_RYR:])
     drel = p.ka * (y[TSR_CA] - y[TMP + CA])
-    coup0 = -gh * drel / p.Vol_TMP
-    coup1 = gh * drel / p.Vol_TSR
-    for i in range(10):
-        for j in range(10):
-            M[i, j] = -gh * M[i, j]
-        M[i, i] += 1.0
-    lu_factor(M, pr)
-    lu_factor(Wc, pc)
-    cp = np.empty(2)
-    cp[0] = coup0
-    cp[1] = coup1
+    for m in range(5, 10):  # J_rel coupling of the open states
+        Jf[TMP + CA, m] = drel / p.Vol_TMP
+        Jf[TSR_CA, m] = -drel / p.Vol_TSR
+    for c in range(nz_a.shape[0]):
+        a, b = nz_a[c], nz_b[c]
+        Wp[a, b] = (1.0 if a == b else 0.0) - gh * Jf[order[a], order[b]]
+    sparse_factor(Wp, plan)
     # stage 1: W k1 = f(t, y) + g h f_t
     for i in range(N_STATE):
         k1[i] = f0[i] + gh * ft[i]
-    _solve_block(M, pr, Wc, pc, y, cp, k1)
+    sparse_solve(Wp, plan, k1, scratch)
     # stage 2: W k2 = f(t + h, y + h k1) - 2 k1 - g h f_t
     for i in range(N_STATE):
         ytmp[i] = y[i] + h * k1[i]
@@ -483,7 +537,7 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     rhs_calcium(ytmp, p, f1)
     for i in range(N_STATE):
         k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
-    _solve_block(M, pr, Wc, pc, y, cp, k2)
+    sparse_solve(Wp, plan, k2, scratch)
     for i in range(N_STATE):
         y[i] += h * (1.5 * k1[i] + 0.5 * k2[i])
 
@@ -530,7 +584,7 @@ def advance(y, t, t_end, p, spikes, t_off, ws):
 def integrate(y, t0, sample_times, p, spikes, t_off):
     """Integrate from t0 through increasing `sample_times`; returns the
     samples (n_samples x 35).  y is advanced in place."""
-    ws = make_workspace()
+    ws = make_workspace(p)
     out = np.empty((sample_times.shape[0], N_STATE))
     t = t0
     for i in range(sample_times.shape[0]):
@@ -543,7 +597,7 @@ def integrate(y, t0, sample_times, p, spikes, t_off):
 @njit(cache=True)
 def rest_equilibrate(y, p):
     """MODEL.md §8: integrate at V = V0 for rest_duration (no spikes)."""
-    ws = make_workspace()
+    ws = make_workspace(p)
     spikes = np.empty(0)
     t = 0.0
     T = p.rest_duration
@@ -617,8 +671,10 @@ def conserved_totals(y: np.ndarray, ps) -> dict[str, float]:
         "Ca": float(ca),
         "Mg": float(mg),
         "ATP": float(atp),
-        "Cs_TSR": float(y[TSR_CSCA]),  # + free Cs = Cs_tot by construction
-        "Pa_TMP": float(y[TMP + PACA] + y[TMP + PAMG]),
+        # free calsequestrin and parvalbumin are implicit (total - bound), so
+        # their totals hold by construction; listed for completeness
+        "Cs_TSR": float((ps["Cs_tot"] - y[TSR_CSCA]) + y[TSR_CSCA]),
+        "Cs_GSR": float((ps["Cs_tot"] - y[GSR_CSCA]) + y[GSR_CSCA]),
         "Tn": float(y[TN:TN + 7].sum()),
     }
 
@@ -646,3 +702,25 @@ def simulate(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
         states[1:] = integrate(y, 0.0, times[1:], rec, spikes, t_off)
     V = potential_trace(times, rec, spikes, t_off)
     return times, states, V
+
+
+def to_dataset(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
+               t_off_ms: float | None = None):
+    """Excitation run as an xarray Dataset (time in ms from stimulation onset)."""
+    import xarray as xr
+
+    times, states, V = simulate(ps, frequency_hz, duration_ms, sample_ms, t_off_ms)
+    der = derived_outputs(states, ps)
+    data = {
+        "V": (("time",), V, {"units": "mV", "long_name": "T-tubule membrane potential"}),
+        "r_open": (("time",), der["r_open"], {"units": "1", "long_name": "RyR open fraction"}),
+        "Ca_MP": (("time",), der["Ca_MP"], {"units": "uM", "long_name": "volume-weighted myoplasmic [Ca2+]"}),
+        "R_active": (("time",), der["R_active"], {"units": "1", "long_name": "fraction of active regulatory units (D2 + A)/Tn_tot"}),
+    }
+    for i, (name, unit) in enumerate(zip(STATE_NAMES, STATE_UNITS)):
+        data[name] = (("time",), states[:, i], {"units": unit, "long_name": f"state {name}"})
+    ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "ms", "long_name": "time from stimulation onset"})})
+    t_off = duration_ms if t_off_ms is None else t_off_ms
+    ds.attrs["protocol"] = (f'{{"kind": "excitation", "frequency_hz": {frequency_hz}, '
+                            f'"duration_ms": {duration_ms}, "sample_ms": {sample_ms}, "t_off_ms": {t_off}}}')
+    return ds

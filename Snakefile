@@ -1,0 +1,21 @@
+# myofiber: every figure of Xu & Chen 2026 from one DAG.
+#   snakemake --cores 2                 everything (profiles/default)
+#   snakemake --profile profiles/quick  a few-minute demonstration
+# Rules are thin: they call the `myofiber` CLI.  Each simulation job's
+# `params:` carries the resolved parameters it uses, so editing one
+# parameter reruns exactly the jobs that read it.
+
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+configfile: "config/config.yaml"
+validate(config, "workflow/schemas/config.schema.yaml")
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/excitation.smk"
+
+
+rule all:
+    input:
+        rules.fig2.output,

@@ -1,0 +1,94 @@
+"""The `myofiber` command line.  Thin: parses, resolves parameters, calls the
+library, writes a NetCDF with provenance.  Bad input exits with status 2 and
+a message naming the culprit, and writes nothing."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .params import ParameterError, resolve
+
+
+class UsageError(ValueError):
+    pass
+
+
+def _add_params(sp: argparse.ArgumentParser) -> None:
+    sp.add_argument("--set", default="paper", help="parameter set: paper (default) or reference")
+    sp.add_argument("--overlay", action="append", default=[], metavar="NAME",
+                    help="apply the overlay config/params/overlays/NAME.yaml (repeatable)")
+    sp.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                    help="one-off override: NAME=VALUE, NAME=VALUE[unit] or NAME*=FACTOR (repeatable)")
+
+
+def _params(args):
+    return resolve(args.set, args.overlay, args.param)
+
+
+def _positive(name: str, value: float) -> float:
+    if not value > 0:
+        raise UsageError(f"{name} must be > 0, got {value!r}")
+    return value
+
+
+def cmd_excitation(args) -> int:
+    from . import excitation, io
+
+    ps = _params(args)
+    _positive("--duration-ms", args.duration_ms)
+    _positive("--sample-ms", args.sample_ms)
+    ds = excitation.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
+    ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"]))
+    io.write_netcdf(ds, args.out)
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from . import engine
+
+    return engine.bench_main(args.rest) or 0
+
+
+def cmd_provenance(args) -> int:
+    from . import io
+
+    print(json.dumps(io.lineage(args.file), indent=2))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="myofiber", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    sp = sub.add_parser("excitation", help="excitation ODE alone (MODEL.md §1-4); Fig. 2")
+    _add_params(sp)
+    sp.add_argument("--frequency", type=float, required=True, help="stimulation frequency, Hz (<= 0: none)")
+    sp.add_argument("--duration-ms", type=float, required=True)
+    sp.add_argument("--sample-ms", type=float, default=0.1)
+    sp.add_argument("--t-off-ms", type=float, default=None, help="end of the train (default: the duration)")
+    sp.add_argument("--out", required=True)
+    sp.set_defaults(func=cmd_excitation)
+
+    sp = sub.add_parser("bench", help="engine benchmark: one isotonic replicate")
+    sp.add_argument("rest", nargs=argparse.REMAINDER)
+    sp.set_defaults(func=cmd_bench)
+
+    sp = sub.add_parser("provenance", help="print a file's lineage")
+    sp.add_argument("file")
+    sp.set_defaults(func=cmd_provenance)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ParameterError, UsageError) as exc:
+        print(f"myofiber {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

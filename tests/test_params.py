@@ -1,0 +1,115 @@
+"""Parameter sets, overlays, overrides and their errors (issue 2, point 2)."""
+
+import json
+import math
+import shutil
+
+import pytest
+import yaml
+
+from myofiber import params as P
+from myofiber.params import ParameterError
+
+
+def test_paper_set_has_every_value_and_derivations(paper):
+    assert paper.gamma == 0.175 and paper.kmR == 900.0 and paper.Nm == 76
+    # derived parameters follow their rules (MODEL.md §5, §10)
+    assert paper.k_thin == pytest.approx(23000 / 5.5)
+    assert paper.k_thick == pytest.approx(46000 / 14.3)
+    assert paper.init_A == pytest.approx(140 * 5 / 223)
+    assert paper.q_bind == paper.q
+    for name, spec in paper.specs.items():
+        assert spec.unit and spec.source and spec.group in P.GROUPS, name
+
+
+def test_reference_overlay_changes_what_section_11_lists(paper, reference):
+    changed = {k for k in paper.values if paper.values[k] != reference.values[k]}
+    assert {"k_thin", "k_thick", "k10", "Nm", "q_bind", "km", "rest_duration", "init_A",
+            "ap_decay_only", "early_slip_retry", "Vol_TMP"} <= changed
+    assert reference.k_thin == 22725.0 and reference.init_A == 5.0 and reference.Nm == 77
+    # 'reference' as a set name is the paper set plus the overlay
+    assert P.resolve("paper", ["reference"]).hash() == reference.hash()
+
+
+def test_hash_is_of_values_not_recipe(paper):
+    same = P.resolve("paper", overrides=["gamma=0.175"])
+    assert same.hash() == paper.hash()
+    other = P.resolve("paper", overrides=["gamma*=0.8"])
+    assert other.gamma == pytest.approx(0.14)
+    assert other.hash() != paper.hash()
+    assert json.loads(other.canonical_json())["gamma"] == pytest.approx(0.14)
+
+
+def test_group_hash_isolates_excitation_from_motors(paper):
+    motors = P.resolve(overrides=["kh=151"])
+    assert motors.hash(["excitation"]) == paper.hash(["excitation"])
+    assert motors.hash(["motors"]) != paper.hash(["motors"])
+    # a mechanics change that feeds a derived excitation value shows up there
+    na = P.resolve(overrides=["Na=6"])
+    assert na.hash(["excitation"]) != paper.hash(["excitation"])
+
+
+def test_scaling_a_base_value_moves_its_derived_dependants():
+    ps = P.resolve(overrides=["q*=1.5"])
+    assert ps.q == 3.0 and ps.q_bind == 3.0
+    ps = P.resolve(overrides=["k_thin*=2"])
+    assert ps.k_thin == pytest.approx(2 * 23000 / 5.5)
+
+
+def test_unit_suffix_checked():
+    assert P.resolve(overrides=["kR=0.003[1/ms]"]).kR == 0.003
+    with pytest.raises(ParameterError, match=r"'kR' is in 1/ms, not 1/s"):
+        P.resolve(overrides=["kR=3[1/s]"])
+
+
+@pytest.mark.parametrize("override, culprit", [
+    ("gamma_typo=0.2", "gamma_typo"),
+    ("kR=-0.1", "kR"),
+    ("Vol_TSR=0", "Vol_TSR"),
+    ("Vol_BMP=-1", "Vol_BMP"),
+    ("Nm=7.5", "Nm"),
+    ("ap_decay_only=maybe", "ap_decay_only"),
+    ("kh=fast", "kh"),
+    ("Nm*=2", "Nm"),
+    ("nonsense", "nonsense"),
+])
+def test_bad_overrides_name_the_culprit(override, culprit):
+    with pytest.raises(ParameterError, match=culprit):
+        P.resolve(overrides=[override])
+
+
+def test_unknown_overlay_lists_available():
+    with pytest.raises(ParameterError, match=r"unknown overlay 'refrence'.*reference"):
+        P.resolve("paper", ["refrence"])
+    with pytest.raises(ParameterError, match="unknown overlay 'papr'"):
+        P.resolve("papr")
+
+
+def _copy_config(tmp_path):
+    d = tmp_path / "params"
+    shutil.copytree(P.config_dir() / "params", d)
+    return d
+
+
+def test_malformed_overlay_and_unknown_name_in_overlay(tmp_path):
+    d = _copy_config(tmp_path)
+    (d / "overlays" / "broken.yaml").write_text("set: [unclosed\n")
+    with pytest.raises(ParameterError, match="malformed YAML in overlay 'broken'"):
+        P.resolve("paper", ["broken"], base_dir=d)
+    (d / "overlays" / "typo.yaml").write_text(yaml.safe_dump({"set": {"kmr": 1.0}}))
+    with pytest.raises(ParameterError, match="overlay 'typo': unknown parameter 'kmr'"):
+        P.resolve("paper", ["typo"], base_dir=d)
+    (d / "overlays" / "neg.yaml").write_text(yaml.safe_dump({"set": {"ka": -60.0}}))
+    with pytest.raises(ParameterError, match="'ka' must be >= 0"):
+        P.resolve("paper", ["neg"], base_dir=d)
+
+
+def test_record_carries_every_parameter(paper):
+    rec = paper.to_record()
+    assert set(rec.dtype.names) == set(paper.values)
+    assert rec["Nm"] == 76.0 and math.isinf(rec["k_anchor"]) and rec["ap_decay_only"] == 0.0
+
+
+def test_paramset_is_immutable(paper):
+    with pytest.raises(TypeError):
+        paper.values["gamma"] = 1.0
