@@ -45,6 +45,36 @@ def cmd_excitation(args) -> int:
     return 0
 
 
+def _figure(figures, name):
+    try:
+        return figures.FIGURES[name]
+    except KeyError:
+        raise UsageError(f"unknown figure {name!r}; known: {', '.join(sorted(figures.FIGURES))}") from None
+
+
+def cmd_aggregate(args) -> int:
+    from . import figures, io
+
+    builder = _figure(figures, args.figure)[0]
+    kwargs = {"window_ms": args.window_ms} if args.window_ms is not None else {}
+    ds = builder(args.inputs, **kwargs)
+    ds.attrs["command"] = " ".join(["myofiber"] + sys.argv[1:])
+    io.write_netcdf(ds, args.out)
+    return 0
+
+
+def cmd_figure(args) -> int:
+    from . import figures, io
+
+    try:
+        style = json.loads(args.style) if args.style else {}
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"--style is not valid JSON: {exc}") from None
+    data = [io.read_netcdf(p) for p in args.inputs]
+    _figure(figures, args.figure)[1](*data, args.out, style=style)
+    return 0
+
+
 def cmd_bench(args) -> int:
     from . import engine
 
@@ -70,6 +100,20 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--t-off-ms", type=float, default=None, help="end of the train (default: the duration)")
     sp.add_argument("--out", required=True)
     sp.set_defaults(func=cmd_excitation)
+
+    sp = sub.add_parser("aggregate", help="collect simulation files into one figure dataset")
+    sp.add_argument("figure", help="figure name, e.g. fig2")
+    sp.add_argument("inputs", nargs="+")
+    sp.add_argument("--window-ms", type=float, default=None)
+    sp.add_argument("--out", required=True)
+    sp.set_defaults(func=cmd_aggregate)
+
+    sp = sub.add_parser("figure", help="draw a figure from its dataset(s)")
+    sp.add_argument("figure", help="figure name, e.g. fig2")
+    sp.add_argument("inputs", nargs="+")
+    sp.add_argument("--style", default="", help="JSON style options (dpi, width_in, height_in, font_size, cmap)")
+    sp.add_argument("--out", nargs="+", required=True, help="output file(s); format from the suffix")
+    sp.set_defaults(func=cmd_figure)
 
     sp = sub.add_parser("bench", help="engine benchmark: one isotonic replicate")
     sp.add_argument("rest", nargs=argparse.REMAINDER)

@@ -2,7 +2,12 @@
 # resolved parameter subsets that go into each job's `params:`.
 
 import json
+import os
 import shlex
+from pathlib import Path
+
+# the CLI jobs and the DAG read the parameter files of this workflow's config/
+os.environ["MYOFIBER_CONFIG"] = str(Path(workflow.basedir) / "config")
 
 from myofiber.params import ParameterError, resolve
 

@@ -42,4 +42,4 @@ rule fig2:
     params:
         style=json.dumps(config["figures"]["style"], sort_keys=True),
     shell:
-        "myofiber figure fig2 --style {params.style:q} --out {output[0]} {input}"
+        "myofiber figure fig2 {input} --style {params.style:q} --out {output}"
