@@ -34,12 +34,29 @@ def param_subset(name, groups):
     return json.dumps(resolved(name).subset(groups), sort_keys=True)
 
 
-def param_args(name):
+def relevant_overrides(name, groups):
+    """The condition's overrides that change a value in `groups` (directly or
+    through a derived parameter): a job is run with these only, so an edit of
+    a parameter it does not read changes neither its command nor its params."""
+    c = condition(name)
+    overrides = list(c.get("overrides", []))
+    if groups is None:
+        return overrides
+    full = resolved(name).subset(groups)
+    keep = []
+    for i, o in enumerate(overrides):
+        rest = overrides[:i] + overrides[i + 1:]
+        if resolve(c.get("set", "paper"), c.get("overlays", []), rest).subset(groups) != full:
+            keep.append(o)
+    return keep
+
+
+def param_args(name, groups=None):
     c = condition(name)
     args = ["--set", c.get("set", "paper")]
     for ov in c.get("overlays", []):
         args += ["--overlay", ov]
-    for o in c.get("overrides", []):
+    for o in relevant_overrides(name, groups):
         args += ["--param", o]
     return " ".join(shlex.quote(a) for a in args)
 

@@ -9,7 +9,7 @@ rule excitation:
         "results/excitation/{condition}/f{freq}Hz.nc",
     params:
         parameters=lambda w: param_subset(w.condition, EXCITATION_GROUPS),
-        args=lambda w: param_args(w.condition),
+        args=lambda w: param_args(w.condition, EXCITATION_GROUPS),
         duration=EXC["duration_ms"],
         sample=EXC["sample_ms"],
     log:

@@ -1,0 +1,115 @@
+"""The Snakemake pipeline: config schema, DAG, and reruns after an edit."""
+
+import copy
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from snakemake.utils import validate
+
+from myofiber import params as P
+
+ROOT = Path(__file__).resolve().parents[1]
+SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+
+
+@pytest.fixture
+def config():
+    return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+def _rejects(cfg, *needles):
+    with pytest.raises(Exception) as err:
+        validate(cfg, str(SCHEMA))
+    for n in needles:
+        assert n in str(err.value), (n, str(err.value)[:500])
+
+
+def test_default_config_is_valid(config):
+    validate(copy.deepcopy(config), str(SCHEMA))
+
+
+def test_schema_rejects_misspelt_key(config):
+    config["excitation"]["frequncies"] = config["excitation"].pop("frequencies")
+    _rejects(config, "frequncies")
+
+
+def test_schema_rejects_unknown_overlay(config):
+    config["conditions"]["bad"] = {"set": "paper", "overlays": ["refrence"]}
+    _rejects(config, "refrence")
+
+
+def test_schema_rejects_nonpositive_frequency(config):
+    config["excitation"]["frequencies"] = [40, 0]
+    _rejects(config, "0")
+
+
+def test_schema_overlay_list_matches_overlay_files():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    assert sorted(schema["$defs"]["overlay"]["enum"]) == P.available_overlays()
+
+
+def _project_copy(tmp_path):
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        src = ROOT / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+    return tmp_path
+
+
+def _snakemake(cwd, *args):
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env.pop("MYOFIBER_CONFIG", None)
+    out = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, env=env,
+                         capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    return out.stdout + out.stderr
+
+
+def _scheduled(text):
+    """Job counts from a dry run's job table."""
+    if "Nothing to be done" in text:
+        return {}
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", text, re.M)
+            if m.group(1) != "total"}
+
+
+def _set_overrides(proj, overrides):
+    path = proj / "config" / "config.yaml"
+    cfg = yaml.safe_load(path.read_text())
+    cfg["conditions"]["baseline"]["overrides"] = overrides
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+
+
+def test_fig2_pipeline_reruns_exactly_what_an_edit_touches(tmp_path):
+    proj = _project_copy(tmp_path)
+    # keep the run short: three frequencies, 100 ms
+    path = proj / "config" / "config.yaml"
+    cfg = yaml.safe_load(path.read_text())
+    cfg["excitation"].update(frequencies=[20, 40, 100], duration_ms=100, sample_ms=0.5)
+    cfg["excitation"]["saturation_window_ms"] = 20
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+
+    _snakemake(proj, "--cores", "2")
+    assert (proj / "results" / "figures" / "fig2.png").stat().st_size > 10_000
+    assert _scheduled(_snakemake(proj, "-n")) == {}
+
+    # a motor parameter: the excitation does not read it, nothing reruns
+    _set_overrides(proj, ["kh=151"])
+    assert _scheduled(_snakemake(proj, "-n")) == {}
+
+    # an excitation parameter: every excitation job, the aggregate and the figure
+    _set_overrides(proj, ["gamma*=0.9"])
+    assert _scheduled(_snakemake(proj, "-n")) == {"excitation": 3, "fig2_data": 1, "fig2": 1, "all": 1}
+
+    # figure style only: just the figure
+    _set_overrides(proj, [])
+    cfg = yaml.safe_load(path.read_text())
+    cfg["figures"]["style"]["font_size"] = 11
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    assert _scheduled(_snakemake(proj, "-n")) == {"fig2": 1, "all": 1}
