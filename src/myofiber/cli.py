@@ -45,6 +45,61 @@ def cmd_excitation(args) -> int:
     return 0
 
 
+def _replicates(n: int) -> int:
+    if n < 1:
+        raise UsageError(f"--replicates must be >= 1, got {n}")
+    return n
+
+
+def _frequency(f: float) -> float:
+    if not f > 0:
+        raise UsageError(f"--frequency must be > 0 Hz for this protocol (it needs stimulation), got {f!r}")
+    return f
+
+
+def _write_ensemble(ds, ps, args, kind):
+    from . import io
+
+    ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"],
+                                  seeds=ds.attrs["seeds"]))
+    if args.wildcards:
+        ds.attrs["wildcards"] = args.wildcards
+    io.write_netcdf(ds, args.out)
+    return 0
+
+
+def cmd_isotonic(args) -> int:
+    from . import ensemble
+
+    ps = _params(args)
+    _frequency(args.frequency)
+    _replicates(args.replicates)
+    for x in args.load_pN:
+        if not x > 0:
+            raise UsageError(f"--load-pN values must be > 0, got {x!r}")
+    ds = ensemble.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs)
+    return _write_ensemble(ds, ps, args, "isotonic")
+
+
+def cmd_isometric(args) -> int:
+    from . import ensemble
+
+    ps = _params(args)
+    _frequency(args.frequency)
+    _replicates(args.replicates)
+    ds = ensemble.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs)
+    return _write_ensemble(ds, ps, args, "isometric")
+
+
+def cmd_series(args) -> int:
+    from . import ensemble
+
+    ps = _params(args)
+    _replicates(args.replicates)
+    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs)
+    return _write_ensemble(ds, ps, args, args.command)
+
+
 def _figure(figures, name):
     try:
         return figures.FIGURES[name]
@@ -101,6 +156,30 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", required=True)
     sp.set_defaults(func=cmd_excitation)
 
+    def ensemble_args(sp):
+        _add_params(sp)
+        sp.add_argument("--replicates", type=int, default=100)
+        sp.add_argument("--seed", type=int, default=0, help="base seed (replicate seeds derive from it)")
+        sp.add_argument("--jobs", type=int, default=1, help="worker processes for the replicates")
+        sp.add_argument("--wildcards", default="", help=argparse.SUPPRESS)
+        sp.add_argument("--out", required=True)
+
+    sp = sub.add_parser("isotonic", help="force-velocity ensemble at one frequency (MODEL.md §8)")
+    ensemble_args(sp)
+    sp.add_argument("--frequency", type=float, required=True)
+    sp.add_argument("--load-pN", type=float, nargs="+", required=True)
+    sp.set_defaults(func=cmd_isotonic)
+
+    sp = sub.add_parser("isometric", help="isometric steady state (length clamp) at one frequency")
+    ensemble_args(sp)
+    sp.add_argument("--frequency", type=float, required=True)
+    sp.set_defaults(func=cmd_isometric)
+
+    for name, text in (("twitch", "single twitch (Fig. S1a)"), ("tetanus", "200 Hz tetanus (Fig. S1b)")):
+        sp = sub.add_parser(name, help=text)
+        ensemble_args(sp)
+        sp.set_defaults(func=cmd_series)
+
     sp = sub.add_parser("aggregate", help="collect simulation files into one figure dataset")
     sp.add_argument("figure", help="figure name, e.g. fig2")
     sp.add_argument("inputs", nargs="+")
@@ -129,7 +208,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ParameterError, UsageError) as exc:
+    except (ParameterError, UsageError, ValueError) as exc:
+        # ValueError: the library's own checks of its inputs (e.g. a load
+        # that leaves no analysis window); the message names the culprit
         print(f"myofiber {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

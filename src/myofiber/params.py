@@ -300,8 +300,15 @@ class ParamSet:
             arr[n] = float(self.values[n])
         return arr[0]
 
+    def __reduce__(self):  # picklable (process pools): mapping proxies are not
+        return (_rebuild, (dict(self.values), dict(self.specs), self.set_name, self.overlays, self.overrides))
+
     def with_overrides(self, *overrides: str) -> "ParamSet":
         return resolve(self.set_name, self.overlays, self.overrides + tuple(overrides))
+
+
+def _rebuild(values, specs, set_name, overlays, overrides) -> ParamSet:
+    return ParamSet(MappingProxyType(values), MappingProxyType(specs), set_name, overlays, overrides)
 
 
 def resolve(

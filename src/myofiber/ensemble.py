@@ -1,0 +1,219 @@
+"""Replicate ensembles (MODEL.md §7, §9): per-replicate seeds from
+`numpy.random.SeedSequence`, no state shared between replicates, results
+as xarray Datasets with a `replicate` dimension (CF `realization`) and
+summaries (mean, sd, sem, n, n_slipped) with `cell_methods`."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
+
+import numpy as np
+import xarray as xr
+
+from . import observables as obs
+from . import protocols
+
+PROTOCOLS = ("isotonic", "isometric", "twitch", "tetanus")
+
+
+def condition_key(label: str) -> int:
+    """A stable 32-bit integer for a condition label (seed derivation)."""
+    return int(hashlib.sha256(label.encode()).hexdigest()[:8], 16)
+
+
+def replicate_seed(base_seed: int, label: str, replicate: int) -> np.random.SeedSequence:
+    """Seed of one replicate: (base seed, condition, replicate index)."""
+    if base_seed < 0:
+        raise ValueError(f"seed must be >= 0, got {base_seed}")
+    return np.random.SeedSequence(int(base_seed), spawn_key=(condition_key(label), int(replicate)))
+
+
+def _progress(n, desc):
+    if sys.stderr.isatty():
+        try:
+            from tqdm import tqdm
+            return tqdm(total=n, desc=desc, file=sys.stderr, leave=False)
+        except ImportError:  # pragma: no cover
+            pass
+    return None
+
+
+def _map(fn, items, jobs: int, desc: str):
+    """Map in order (serial, or a process pool); results in input order."""
+    bar = _progress(len(items), desc)
+    out = []
+    if jobs > 1 and len(items) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for r in pool.map(fn, items):
+                out.append(r)
+                bar and bar.update()
+    else:
+        for it in items:
+            out.append(fn(it))
+            bar and bar.update()
+    if bar:
+        bar.close()
+    return out
+
+
+# ---- per-replicate workers (top level: picklable) ------------------------------
+def _isotonic_one(item, ps, act):
+    load, seed = item
+    res, retries = protocols.isotonic(ps, act, load, seed)
+    row = obs.isotonic(res, load, ps)
+    row.update(slipped=res.slipped, t_slip=res.t_slip, retries=retries,
+               n_events=res.diagnostics["n_events"], d2_clamps=res.diagnostics["d2_clamps"])
+    return row
+
+
+def _isometric_one(seed, ps, act):
+    res = protocols.isometric(ps, act, seed)
+    return {"force": res.force, "isometric_force": obs.isometric_force(res, ps), "t": res.t,
+            "n_events": res.diagnostics["n_events"], "d2_clamps": res.diagnostics["d2_clamps"],
+            "R_active": res.R_active, "n_attached": res.n_attached}
+
+
+def _series_one(seed, ps, stim):
+    res, t_ms = protocols.prestimulated(ps, stim, seed)
+    return {"force": res.force, "t_ms": t_ms, "R_active": res.R_active,
+            "n_attached": res.n_attached, "n_active": res.n_active,
+            "n_events": res.diagnostics["n_events"], "d2_clamps": res.diagnostics["d2_clamps"]}
+
+
+# ---- dataset helpers ------------------------------------------------------------
+def summarize(ds: xr.Dataset, names) -> xr.Dataset:
+    """Add mean/sd/sem/n over `replicate` (slipped runs are NaN: excluded)."""
+    for name in names:
+        da = ds[name]
+        n = da.notnull().sum("replicate")
+        units = da.attrs.get("units", "1")
+        sd = da.std("replicate", ddof=1, skipna=True).where(n > 1)
+        ds[f"{name}_mean"] = da.mean("replicate", skipna=True).assign_attrs(
+            units=units, cell_methods="realization: mean (slipped runs excluded)")
+        ds[f"{name}_sd"] = sd.assign_attrs(units=units, cell_methods="realization: standard_deviation")
+        ds[f"{name}_sem"] = (sd / np.sqrt(n)).assign_attrs(
+            units=units, cell_methods="realization: standard_error_of_mean")
+        ds[f"{name}_n"] = n.assign_attrs(units="1", long_name=f"replicates with a finite {name}")
+    return ds
+
+
+def _replicate_coord(n):
+    return ("replicate", np.arange(n), {"standard_name": "realization", "long_name": "replicate index"})
+
+
+def _attrs(kind, ps, base_seed, labels, protocol):
+    return {"protocol": json.dumps(dict(kind=kind, **protocol), sort_keys=True, default=float),
+            "seeds": json.dumps({"base_seed": base_seed,
+                                 "derivation": "SeedSequence(base_seed, spawn_key=(condition_key(label), replicate))",
+                                 "conditions": {lab: condition_key(lab) for lab in labels}}, sort_keys=True)}
+
+
+def _check_replicates(n):
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"replicates must be a positive integer, got {n!r}")
+
+
+def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed: int = 0,
+                      jobs: int = 1) -> xr.Dataset:
+    """Force-velocity ensemble at one frequency: every load x replicate."""
+    _check_replicates(replicates)
+    loads = [float(x) for x in loads]
+    if not loads:
+        raise ValueError("need at least one load")
+    for x in loads:
+        if not x > 0:
+            raise ValueError(f"load must be > 0 pN, got {x!r}")
+    act = protocols.activation(ps, frequency_hz, ps["loading_duration"])
+    labels = [f"isotonic/f={frequency_hz:g}/T={x:g}" for x in loads]
+    items = [(x, replicate_seed(base_seed, lab, r)) for x, lab in zip(loads, labels) for r in range(replicates)]
+    rows = _map(partial(_isotonic_one, ps=ps, act=act), items, jobs, f"isotonic {frequency_hz:g} Hz")
+    names = list(obs.ISOTONIC) + ["t_slip", "n_events", "d2_clamps", "retries"]
+    data = {}
+    for name in names:
+        arr = np.array([r[name] for r in rows], float).reshape(len(loads), replicates)
+        data[name] = (("load", "replicate"), arr, {"units": obs.UNITS.get(name, "1" if name != "t_slip" else "s")})
+    slipped = np.array([r["slipped"] for r in rows], np.int8).reshape(len(loads), replicates)
+    data["slipped"] = (("load", "replicate"), slipped, {"units": "1", "long_name": "run slipped (1) or not"})
+    ds = xr.Dataset(data, coords={"load": ("load", loads, {"units": "pN"}), "replicate": _replicate_coord(replicates)})
+    ds["n_slipped"] = ds["slipped"].sum("replicate").assign_attrs(units="1")
+    summarize(ds, obs.ISOTONIC)
+    ds["frequency"] = ((), float(frequency_hz), {"units": "Hz"})
+    ds.attrs.update(_attrs("isotonic", ps, base_seed, labels,
+                           {"frequency_hz": frequency_hz, "loads_pN": loads, "replicates": replicates}))
+    return ds
+
+
+def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int = 0,
+                       jobs: int = 1) -> xr.Dataset:
+    _check_replicates(replicates)
+    act = protocols.activation(ps, frequency_hz, ps["isometric_duration"])
+    label = f"isometric/f={frequency_hz:g}"
+    seeds = [replicate_seed(base_seed, label, r) for r in range(replicates)]
+    rows = _map(partial(_isometric_one, ps=ps, act=act), seeds, jobs, f"isometric {frequency_hz:g} Hz")
+    t = rows[0]["t"] * 1e3
+    ds = xr.Dataset(
+        {
+            "force": (("replicate", "time"), np.stack([r["force"] for r in rows]), {"units": "pN"}),
+            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]), {"units": "1"}),
+            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]), {"units": "1"}),
+            "isometric_force": (("replicate",), [r["isometric_force"] for r in rows], {"units": "pN"}),
+            "n_events": (("replicate",), [r["n_events"] for r in rows], {"units": "1"}),
+            "d2_clamps": (("replicate",), [r["d2_clamps"] for r in rows], {"units": "1"}),
+        },
+        coords={"time": ("time", t, {"units": "ms", "long_name": "time from the start of the length clamp"}),
+                "replicate": _replicate_coord(replicates)})
+    summarize(ds, ["isometric_force"])
+    ds["frequency"] = ((), float(frequency_hz), {"units": "Hz"})
+    ds.attrs.update(_attrs("isometric", ps, base_seed, [label],
+                           {"frequency_hz": frequency_hz, "replicates": replicates}))
+    return ds
+
+
+def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1) -> xr.Dataset:
+    """Twitch or tetanus: force(t) per replicate on the record grid, time in
+    ms from the stimulus onset (negative during the pre-stimulation phase)."""
+    _check_replicates(replicates)
+    if kind == "twitch":
+        stim = protocols.twitch_stimulus(ps)
+    elif kind == "tetanus":
+        stim = protocols.tetanus_stimulus(ps)
+    else:
+        raise ValueError(f"unknown series protocol {kind!r}")
+    label = kind
+    seeds = [replicate_seed(base_seed, label, r) for r in range(replicates)]
+    rows = _map(partial(_series_one, ps=ps, stim=stim), seeds, jobs, kind)
+    t = rows[0]["t_ms"]
+    ds = xr.Dataset(
+        {
+            "force": (("replicate", "time"), np.stack([r["force"] for r in rows]),
+                      {"units": "pN", "long_name": "thin-filament force (length clamp reaction)"}),
+            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]), {"units": "1"}),
+            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]), {"units": "1"}),
+            "n_active": (("replicate", "time"), np.stack([r["n_active"] for r in rows]),
+                         {"units": "1", "long_name": "motors out of SRX"}),
+            "n_events": (("replicate",), [r["n_events"] for r in rows], {"units": "1"}),
+            "d2_clamps": (("replicate",), [r["d2_clamps"] for r in rows], {"units": "1"}),
+        },
+        coords={"time": ("time", t, {"units": "ms", "long_name": "time from the stimulus onset"}),
+                "replicate": _replicate_coord(replicates)})
+    for v in ("force", "R_active", "n_attached"):
+        n = ds[v].notnull().sum("replicate")
+        ds[f"{v}_mean"] = ds[v].mean("replicate").assign_attrs(units=ds[v].attrs["units"], cell_methods="realization: mean")
+        ds[f"{v}_sem"] = (ds[v].std("replicate", ddof=1) / np.sqrt(n)).assign_attrs(
+            units=ds[v].attrs["units"], cell_methods="realization: standard_error_of_mean")
+    protocol = {"replicates": replicates, "t_pre_s": ps["t_pre"],
+                "stimulus_spikes_ms": stim.spikes_ms.tolist(),
+                "t_off_ms": stim.t_off_ms if math.isfinite(stim.t_off_ms) else "inf",
+                "after_ms": stim.after_ms}
+    ds.attrs.update(_attrs(kind, ps, base_seed, [label], protocol))
+    return ds
+
+
+def default_jobs() -> int:
+    return int(os.environ.get("MYOFIBER_JOBS", "1"))

@@ -1,0 +1,197 @@
+"""Observables of MODEL.md §9, each defined once, from the engine's records
+(a `PhaseResult`, or anything with the same fields: the grid records `t`
+(s), `x_load` (nm), `force` (pN), `R_active`, `n_attached`, `atp_cum`,
+`f_mean_int` (pN*s per record interval), and per completed ATP cycle
+`cycle_t_end` (s) and `cycle_swing` (nm)).
+
+A slipped run has NaN observables; ensembles count it separately."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+ISOTONIC = ("velocity", "VB", "TB", "P_out", "P_in", "efficiency", "R_f", "d_mean", "f_mean",
+            "R_active_mean", "n_attached_mean", "atp_rate", "n_cycles")
+UNITS = {
+    "velocity": "nm/s", "VB": "1", "TB": "1", "P_out": "aW", "P_in": "aW", "efficiency": "1",
+    "R_f": "1", "d_mean": "nm", "f_mean": "pN", "R_active_mean": "1", "n_attached_mean": "1",
+    "atp_rate": "1/s", "n_cycles": "1", "load": "pN", "isometric_force": "pN",
+    "time_to_peak": "ms", "t50": "ms", "return_time": "ms", "baseline": "pN", "peak_amplitude": "pN",
+    "relaxation_half_time": "ms",
+}
+AW = 1000.0  # 1 aW = 1e-18 W = 1000 pN nm / s
+
+
+def analysis_window(load_pN: float, ps) -> tuple[float, float]:
+    """[t_ramp + window_offset, loading_duration] in s of the loading phase,
+    t_ramp = T / load_rate (MODEL.md §9)."""
+    t0 = load_pN / ps["load_rate"] + ps["window_offset"]
+    t1 = ps["loading_duration"]
+    if not t1 > t0:
+        raise ValueError(f"load {load_pN} pN: the ramp leaves no analysis window before {t1} s")
+    return t0, t1
+
+
+def _window_mask(t, t0, t1):
+    return (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+
+
+def shortening_velocity(t, x_load, t0, t1) -> float:
+    """v = -slope (nm/s) of the least-squares line through the loaded node's
+    displacement over [t0, t1] (shortening is motion towards the M-line, -x)."""
+    m = _window_mask(t, t0, t1)
+    if m.sum() < 2:
+        return math.nan
+    slope = np.polyfit(t[m], x_load[m], 1)[0]
+    return -float(slope)
+
+
+def hydrolyses_in_window(t, atp_cum, t0, t1) -> int:
+    """ATP hydrolyses in (t0, t1], from the cumulative count on the grid."""
+    i0 = int(np.searchsorted(t, t0 - 1e-12))
+    i1 = int(np.searchsorted(t, t1 + 1e-12)) - 1
+    return int(atp_cum[i1] - atp_cum[i0])
+
+
+def power_input(n_hydrolyses: int, t0: float, t1: float, p0: float) -> float:
+    """P_in = p0 * hydrolyses / window length (pN nm/s)."""
+    return p0 * n_hydrolyses / (t1 - t0)
+
+
+def cycle_statistics(cycle_t_end, cycle_swing, t0, t1, Ls) -> tuple[float, float, int]:
+    """Cycles completed in [t0, t1]: (R_f = fraction whose total swing reached
+    Ls, d_mean = mean total swing, n)."""
+    m = (cycle_t_end >= t0) & (cycle_t_end <= t1)
+    n = int(m.sum())
+    if n == 0:
+        return math.nan, math.nan, 0
+    sw = cycle_swing[m]
+    return float(np.mean(sw >= Ls * (1 - 1e-9))), float(sw.mean()), n
+
+
+def mean_attached_force(t, f_mean_int, t0, t1) -> float:
+    """Time average over [t0, t1] of the mean force of attached motors, from
+    its integral per record interval (exact on grid-aligned windows)."""
+    i0 = int(np.searchsorted(t, t0 - 1e-12))
+    i1 = int(np.searchsorted(t, t1 + 1e-12)) - 1
+    if i1 <= i0:
+        return math.nan
+    return float(np.sum(f_mean_int[i0 + 1:i1 + 1]) / (t[i1] - t[i0]))
+
+
+def grid_mean(t, values, t0, t1) -> float:
+    m = _window_mask(t, t0, t1)
+    return float(np.mean(values[m])) if m.any() else math.nan
+
+
+def isotonic(res, load_pN: float, ps) -> dict[str, float]:
+    """Every §9 observable of one isotonic run (NaN if it slipped)."""
+    if res.slipped:
+        out = {k: math.nan for k in ISOTONIC}
+        out["TB"] = load_pN / ps["T0_ref"]
+        return out
+    t0, t1 = analysis_window(load_pN, ps)
+    v = shortening_velocity(res.t, res.x_load, t0, t1)
+    n_hyd = hydrolyses_in_window(res.t, res.atp_cum, t0, t1)
+    p_out = load_pN * v
+    p_in = power_input(n_hyd, t0, t1, ps["p0"])
+    r_f, d_mean, n_cyc = cycle_statistics(res.cycle_t_end, res.cycle_swing, t0, t1, ps["Ls"])
+    return {
+        "velocity": v,
+        "VB": v / ps["V_ref"],
+        "TB": load_pN / ps["T0_ref"],
+        "P_out": p_out / AW,
+        "P_in": p_in / AW,
+        "efficiency": p_out / p_in if p_in > 0 else math.nan,
+        "R_f": r_f,
+        "d_mean": d_mean,
+        "f_mean": mean_attached_force(res.t, res.f_mean_int, t0, t1),
+        "R_active_mean": grid_mean(res.t, res.R_active, t0, t1),
+        "n_attached_mean": grid_mean(res.t, res.n_attached, t0, t1),
+        "atp_rate": n_hyd / (t1 - t0),
+        "n_cycles": float(n_cyc),
+    }
+
+
+def isometric_force(res, ps) -> float:
+    """Length-clamp force: mean force over the last `isometric_average` s
+    (grid samples in (t_end - avg, t_end])."""
+    if res.slipped:
+        return math.nan
+    t = res.t
+    return float(np.mean(res.force[t > t[-1] - ps["isometric_average"] + 1e-12]))
+
+
+def zero_velocity_load(loads, velocities) -> float:
+    """The F-V zero-velocity ('isometric') load (MODEL.md §9): linear
+    interpolation between the two loads whose mean velocities bracket zero;
+    if no load lengthens, the largest load at which runs still shorten."""
+    loads = np.asarray(loads, float)
+    v = np.asarray(velocities, float)
+    order = np.argsort(loads)
+    loads, v = loads[order], v[order]
+    ok = np.isfinite(v)
+    loads, v = loads[ok], v[ok]
+    if loads.size == 0:
+        return math.nan
+    for i in range(loads.size - 1):
+        if v[i] > 0 >= v[i + 1]:
+            return float(loads[i] + v[i] * (loads[i + 1] - loads[i]) / (v[i] - v[i + 1]))
+    if v[0] <= 0:
+        return float(loads[0])  # lengthens (or stalls) at the smallest load
+    return float(loads[v > 0].max())
+
+
+# ---- time-series metrics (twitch, tetanus) ---------------------------------
+def twitch_metrics(time_ms, force, baseline_ms: float = 50.0) -> dict[str, float]:
+    """Twitch timing from a (mean) force trace, time in ms from spike onset:
+    baseline = mean over the `baseline_ms` before the spike; time_to_peak
+    from the spike; t50 = from the peak until force falls half-way between
+    peak and baseline; return_time = from the spike until force is back
+    within 5% of the peak-to-baseline span (after the peak)."""
+    t = np.asarray(time_ms, float)
+    f = np.asarray(force, float)
+    pre = (t < 0) & (t >= -baseline_ms)
+    if not pre.any() or not (t >= 0).any():
+        raise ValueError("trace needs samples before and after the spike")
+    base = float(f[pre].mean())
+    post = np.flatnonzero(t >= 0)
+    ip = post[np.argmax(f[post])]
+    peak = float(f[ip])
+    span = peak - base
+    out = {"baseline": base, "peak_amplitude": span, "time_to_peak": float(t[ip]),
+           "t50": math.nan, "return_time": math.nan}
+    if not span > 0:
+        return out
+    after = np.arange(ip, t.size)
+    half = np.flatnonzero(f[after] <= base + 0.5 * span)
+    if half.size:
+        out["t50"] = _crossing(t, f, after[half[0]], base + 0.5 * span) - t[ip]
+    back = np.flatnonzero(f[after] <= base + 0.05 * span)
+    if back.size:
+        out["return_time"] = _crossing(t, f, after[back[0]], base + 0.05 * span)
+    return out
+
+
+def _crossing(t, f, i, level) -> float:
+    """Time where f falls through `level` between samples i-1 and i (linear)."""
+    if i == 0 or f[i - 1] == f[i]:
+        return float(t[i])
+    return float(t[i - 1] + (f[i - 1] - level) * (t[i] - t[i - 1]) / (f[i - 1] - f[i]))
+
+
+def relaxation_half_time(time_ms, force, t_end_ms: float) -> float:
+    """Time from the end of the train until force falls to half its value at
+    that moment (MODEL.md §9)."""
+    t = np.asarray(time_ms, float)
+    f = np.asarray(force, float)
+    i0 = int(np.searchsorted(t, t_end_ms - 1e-9))
+    if i0 >= t.size:
+        return math.nan
+    level = 0.5 * f[i0]
+    below = np.flatnonzero(f[i0:] <= level)
+    if not below.size:
+        return math.nan
+    return _crossing(t, f, i0 + below[0], level) - t_end_ms

@@ -1,0 +1,97 @@
+"""The experiments of MODEL.md §8, each as one function of (parameters,
+condition, seed) -> engine records.  Every protocol starts from rest
+(`excitation.rest_state`: 2 s at V0 in `paper`, the section-10 state in
+`reference`).  Clocks: the excitation clock is in ms from the start of the
+protocol's first phase; results report time in ms from the stimulus onset.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import engine
+from . import excitation as ex
+
+
+@dataclass(frozen=True)
+class Activation:
+    """End of the deterministic activation phase of a frequency (§8): the
+    excitation state after `t_ms` of the train, ODE only, A from the Na
+    motors.  Computed once per frequency, reused by every load and replicate."""
+
+    frequency_hz: float
+    t_ms: float
+    y: np.ndarray
+    spikes: np.ndarray  # the whole train, through the following phase
+    t_off_ms: float
+
+
+def require_frequency(frequency_hz: float) -> float:
+    if not (np.isfinite(frequency_hz) and frequency_hz > 0):
+        raise ValueError(f"this protocol needs stimulation: frequency must be > 0 Hz, got {frequency_hz!r}")
+    return float(frequency_hz)
+
+
+def activation(ps, frequency_hz: float, following_s: float) -> Activation:
+    """Train at `frequency_hz` for `activation_duration`, ODE only; the train
+    goes on for `following_s` more (the loading or clamp phase)."""
+    f = require_frequency(frequency_hz)
+    rec = ps.to_record()
+    t_act = ps["activation_duration"] * 1e3
+    t_off = t_act + following_s * 1e3
+    spikes = ex.spike_train(f, 0.0, t_off)
+    y = ex.rest_state(ps, rec)
+    ex.advance(y, 0.0, t_act, rec, spikes, t_off, ex.make_workspace(rec))
+    y.setflags(write=False)
+    return Activation(f, t_act, y, spikes, t_off)
+
+
+def isotonic(ps, act: Activation, load_pN: float, seed):
+    """Loading phase (§8): force control, T(t) = min(load_rate t, T), for
+    `loading_duration`, the train going on.  Early-slip retry where the
+    parameter set asks for it (§7).  Returns (PhaseResult, n_retries)."""
+    if not load_pN > 0:
+        raise ValueError(f"load must be > 0 pN, got {load_pN!r}")
+    return engine.run_phase_retry(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes,
+                                  act.t_off_ms, "force", float(load_pN), seed)
+
+
+def isometric(ps, act: Activation, seed):
+    """Isometric steady state (§8): after the activation phase, length
+    control with the motors for `isometric_duration`."""
+    return engine.run_phase(ps, act.y, act.t_ms, ps["isometric_duration"], act.spikes,
+                            act.t_off_ms, "length", 0.0, seed)
+
+
+@dataclass(frozen=True)
+class Stimulus:
+    """A train applied after the pre-stimulation phase (ms, from its onset)."""
+
+    spikes_ms: np.ndarray
+    t_off_ms: float
+    after_ms: float  # how long to run after the onset
+
+
+def twitch_stimulus(ps) -> Stimulus:
+    return Stimulus(np.zeros(1), math.inf, ps["twitch_after"] * 1e3)
+
+
+def tetanus_stimulus(ps) -> Stimulus:
+    dur = ps["tetanus_duration"] * 1e3
+    return Stimulus(ex.spike_train(ps["tetanus_frequency"], 0.0, dur), dur,
+                    dur + ps["tetanus_after"] * 1e3)
+
+
+def prestimulated(ps, stim: Stimulus, seed):
+    """Pre-stimulation phase (length control, V = V0, motors started as in
+    §6, for t_pre) followed by the stimulus, as one mechanical phase.
+    Returns (PhaseResult, time_ms from the stimulus onset)."""
+    rec = ps.to_record()
+    t_pre = ps["t_pre"] * 1e3
+    y = ex.rest_state(ps, rec)
+    res = engine.run_phase(ps, y, 0.0, (t_pre + stim.after_ms) * 1e-3, stim.spikes_ms + t_pre,
+                           stim.t_off_ms + t_pre, "length", 0.0, seed)
+    return res, res.t * 1e3 - t_pre

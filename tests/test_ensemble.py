@@ -1,0 +1,65 @@
+"""Ensembles: seeds, order/process independence, NetCDF round trip, CLI errors."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from myofiber import cli, ensemble, io, protocols
+from myofiber import params as P
+
+
+def test_seeds_depend_on_condition_and_replicate_only():
+    a = ensemble.replicate_seed(7, "isotonic/f=40/T=100", 3)
+    b = ensemble.replicate_seed(7, "isotonic/f=40/T=100", 3)
+    assert a.generate_state(4).tolist() == b.generate_state(4).tolist()
+    assert a.generate_state(4).tolist() != ensemble.replicate_seed(7, "isotonic/f=40/T=100", 4).generate_state(4).tolist()
+    assert a.generate_state(4).tolist() != ensemble.replicate_seed(7, "isotonic/f=40/T=50", 3).generate_state(4).tolist()
+    assert a.generate_state(4).tolist() != ensemble.replicate_seed(8, "isotonic/f=40/T=100", 3).generate_state(4).tolist()
+
+
+def test_runner_independent_of_order_and_process(paper):
+    ps = P.resolve(overrides=["loading_duration=0.15"])
+    act = protocols.activation(ps, 40.0, ps["loading_duration"])
+    items = [(60.0, ensemble.replicate_seed(1, "x", r)) for r in range(3)]
+    fwd = ensemble._map(lambda it: ensemble._isotonic_one(it, ps, act), items, 1, "")
+    rev = ensemble._map(lambda it: ensemble._isotonic_one(it, ps, act), items[::-1], 1, "")[::-1]
+    from functools import partial
+    par = ensemble._map(partial(ensemble._isotonic_one, ps=ps, act=act), items, 2, "")
+    for a, b, c in zip(fwd, rev, par):
+        assert a == b == c or all(
+            (np.isnan(a[k]) and np.isnan(b[k]) and np.isnan(c[k])) or a[k] == b[k] == c[k] for k in a)
+    assert fwd[0]["velocity"] != fwd[1]["velocity"]
+
+
+def test_isotonic_netcdf_roundtrip_with_units_and_provenance(tmp_path):
+    out = tmp_path / "iso.nc"
+    rc = cli.main(["isotonic", "--frequency", "40", "--load-pN", "80", "120", "--replicates", "2",
+                   "--seed", "5", "--param", "loading_duration=0.2", "--out", str(out)])
+    assert rc == 0
+    ds = io.read_netcdf(out)
+    assert ds["velocity"].dims == ("load", "replicate") and ds["velocity"].attrs["units"] == "nm/s"
+    assert ds["replicate"].attrs["standard_name"] == "realization"
+    assert "mean" in ds["efficiency_mean"].attrs["cell_methods"]
+    assert ds["velocity_n"].values.tolist() == [2 - s for s in ds["n_slipped"].values.tolist()]
+    seeds = json.loads(ds.attrs["seeds"])
+    assert seeds["base_seed"] == 5 and len(seeds["conditions"]) == 2
+    assert json.loads(ds.attrs["protocol"])["loads_pN"] == [80.0, 120.0]
+    assert ds.attrs["parameters_hash"] == P.resolve(overrides=["loading_duration=0.2"]).hash()
+    np.testing.assert_allclose(ds["velocity_mean"], ds["velocity"].mean("replicate"))
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["isotonic", "--frequency", "40", "--load-pN", "0"], "--load-pN"),
+    (["isotonic", "--frequency", "40", "--load-pN", "-20"], "--load-pN"),
+    (["isotonic", "--frequency", "0", "--load-pN", "50"], "--frequency"),
+    (["isometric", "--frequency", "-1"], "--frequency"),
+    (["twitch", "--replicates", "0"], "--replicates"),
+    (["tetanus", "--replicates", "-3"], "--replicates"),
+])
+def test_cli_rejects_bad_protocol_input(tmp_path, capsys, argv, needle):
+    out = tmp_path / "x.nc"
+    assert cli.main(argv + ["--out", str(out)]) == 2
+    assert needle in capsys.readouterr().err
+    assert not out.exists()
