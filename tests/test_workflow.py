@@ -39,6 +39,17 @@ def test_schema_rejects_misspelt_key(config):
     _rejects(config, "frequncies")
 
 
+def test_schema_rejects_negative_replicates(config):
+    config["replicates"]["isotonic"] = -5
+    _rejects(config, "-5")
+
+
+def test_quick_config_merged_is_valid(config):
+    quick = yaml.safe_load((ROOT / "config" / "quick.yaml").read_text())
+    config.update(quick)
+    validate(config, str(SCHEMA))
+
+
 def test_schema_rejects_unknown_overlay(config):
     config["conditions"]["bad"] = {"set": "paper", "overlays": ["refrence"]}
     _rejects(config, "refrence")
@@ -95,21 +106,22 @@ def test_fig2_pipeline_reruns_exactly_what_an_edit_touches(tmp_path):
     cfg["excitation"]["saturation_window_ms"] = 20
     path.write_text(yaml.safe_dump(cfg, sort_keys=False))
 
-    _snakemake(proj, "--cores", "2")
-    assert (proj / "results" / "figures" / "fig2.png").stat().st_size > 10_000
-    assert _scheduled(_snakemake(proj, "-n")) == {}
+    target = "results/figures/fig2.png"
+    _snakemake(proj, "--cores", "2", target)
+    assert (proj / target).stat().st_size > 10_000
+    assert _scheduled(_snakemake(proj, "-n", target)) == {}
 
     # a motor parameter: the excitation does not read it, nothing reruns
     _set_overrides(proj, ["kh=151"])
-    assert _scheduled(_snakemake(proj, "-n")) == {}
+    assert _scheduled(_snakemake(proj, "-n", target)) == {}
 
     # an excitation parameter: every excitation job, the aggregate and the figure
     _set_overrides(proj, ["gamma*=0.9"])
-    assert _scheduled(_snakemake(proj, "-n")) == {"excitation": 3, "fig2_data": 1, "fig2": 1, "all": 1}
+    assert _scheduled(_snakemake(proj, "-n", target)) == {"excitation": 3, "fig2_data": 1, "fig2": 1}
 
     # figure style only: just the figure
     _set_overrides(proj, [])
     cfg = yaml.safe_load(path.read_text())
     cfg["figures"]["style"]["font_size"] = 11
     path.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    assert _scheduled(_snakemake(proj, "-n")) == {"fig2": 1, "all": 1}
+    assert _scheduled(_snakemake(proj, "-n", target)) == {"fig2": 1}

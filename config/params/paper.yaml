@@ -138,6 +138,7 @@ parameters:
   early_slip_time: {value: 0.1, unit: s, group: simulation, constraint: nonnegative, source: "MODEL.md §7"}
   early_slip_max_retries: {value: 20, unit: "1", group: simulation, constraint: nonnegative, source: "MODEL.md §7"}
   record_dt:   {value: 0.001, unit: s, group: simulation, constraint: positive, source: "project choice: fixed recording grid of the engine (1 ms)"}
+  ode_sync_every_event: {value: true, unit: "1", group: simulation, constraint: any, source: "MODEL.md §7 (at every update the ODE is advanced to the event time; false: only at binding/detachment, R_active then frozen over each excitation grid step)"}
   # --- 8. Protocols ----------------------------------------------------------
   t_pre:        {value: 0.5, unit: s, group: protocol, constraint: nonnegative, source: "MODEL.md §8"}
   twitch_after: {value: 0.4, unit: s, group: protocol, constraint: positive, source: "MODEL.md §8"}

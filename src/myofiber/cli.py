@@ -64,6 +64,8 @@ def _write_ensemble(ds, ps, args, kind):
                                   seeds=ds.attrs["seeds"]))
     if args.wildcards:
         ds.attrs["wildcards"] = args.wildcards
+    if args.condition:
+        ds.attrs["condition"] = args.condition
     io.write_netcdf(ds, args.out)
     return 0
 
@@ -110,9 +112,20 @@ def _figure(figures, name):
 def cmd_aggregate(args) -> int:
     from . import figures, io
 
-    builder = _figure(figures, args.figure)[0]
-    kwargs = {"window_ms": args.window_ms} if args.window_ms is not None else {}
-    ds = builder(args.inputs, **kwargs)
+    if args.figure == "fv":  # per-load isotonic files -> one F-V dataset
+        from . import ensemble
+
+        ds = ensemble.concat_loads([io.read_netcdf(p) for p in args.inputs])
+        ds.attrs["inputs"] = json.dumps([str(p) for p in args.inputs])
+    else:
+        builder = _figure(figures, args.figure)[0]
+        try:
+            kwargs = json.loads(args.options) if args.options else {}
+        except json.JSONDecodeError as exc:
+            raise UsageError(f"--options is not valid JSON: {exc}") from None
+        if args.window_ms is not None:
+            kwargs["window_ms"] = args.window_ms
+        ds = builder(args.inputs, **kwargs)
     ds.attrs["command"] = " ".join(["myofiber"] + sys.argv[1:])
     io.write_netcdf(ds, args.out)
     return 0
@@ -127,6 +140,26 @@ def cmd_figure(args) -> int:
         raise UsageError(f"--style is not valid JSON: {exc}") from None
     data = [io.read_netcdf(p) for p in args.inputs]
     _figure(figures, args.figure)[1](*data, args.out, style=style)
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from pathlib import Path
+
+    from . import validation
+
+    report = validation.build(args.inputs, seed=args.seed)
+    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    for path, text in ((args.out_md, validation.to_markdown(report, command)),
+                       (args.out_json, validation.to_json(report))):
+        if path:
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.name}.tmp")
+            tmp.write_text(text)
+            tmp.replace(path)
+    if not args.out_md and not args.out_json:
+        print(validation.to_markdown(report, command))
     return 0
 
 
@@ -162,6 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--seed", type=int, default=0, help="base seed (replicate seeds derive from it)")
         sp.add_argument("--jobs", type=int, default=1, help="worker processes for the replicates")
         sp.add_argument("--wildcards", default="", help=argparse.SUPPRESS)
+        sp.add_argument("--condition", default="", help="condition name recorded in the file (pipeline)")
         sp.add_argument("--out", required=True)
 
     sp = sub.add_parser("isotonic", help="force-velocity ensemble at one frequency (MODEL.md §8)")
@@ -184,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("figure", help="figure name, e.g. fig2")
     sp.add_argument("inputs", nargs="+")
     sp.add_argument("--window-ms", type=float, default=None)
+    sp.add_argument("--options", default="", help="JSON keyword options of the figure's data builder")
     sp.add_argument("--out", required=True)
     sp.set_defaults(func=cmd_aggregate)
 
@@ -193,6 +228,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--style", default="", help="JSON style options (dpi, width_in, height_in, font_size, cmap)")
     sp.add_argument("--out", nargs="+", required=True, help="output file(s); format from the suffix")
     sp.set_defaults(func=cmd_figure)
+
+    sp = sub.add_parser("validate", help="validation report against the paper (MODEL.md §12)")
+    sp.add_argument("inputs", nargs="+", help="ensemble files (twitch, tetanus, isometric, isotonic)")
+    sp.add_argument("--out-md", default=None)
+    sp.add_argument("--out-json", default=None)
+    sp.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    sp.add_argument("--command-note", default=None, help="command to record in the report (default: this one)")
+    sp.set_defaults(func=cmd_validate)
 
     sp = sub.add_parser("bench", help="engine benchmark: one isotonic replicate")
     sp.add_argument("rest", nargs=argparse.REMAINDER)

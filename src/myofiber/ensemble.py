@@ -217,3 +217,31 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
 
 def default_jobs() -> int:
     return int(os.environ.get("MYOFIBER_JOBS", "1"))
+
+
+def concat_loads(datasets) -> xr.Dataset:
+    """One force-velocity dataset of a (condition, frequency) from isotonic
+    files of single loads (the pipeline runs one job per load)."""
+    datasets = sorted(datasets, key=lambda d: float(d["load"].values[0]))
+    first = datasets[0]
+    for d in datasets[1:]:
+        for key in ("parameters_hash", "condition"):
+            if d.attrs.get(key) != first.attrs.get(key):
+                raise ValueError(f"cannot combine loads with different {key}: "
+                                 f"{first.attrs.get(key)!r} vs {d.attrs.get(key)!r}")
+        if float(d["frequency"]) != float(first["frequency"]):
+            raise ValueError("cannot combine loads of different frequencies")
+        if d.sizes["replicate"] != first.sizes["replicate"]:
+            raise ValueError("cannot combine loads with different replicate counts")
+    loads = [float(v) for d in datasets for v in d["load"].values]
+    if len(set(loads)) != len(loads):
+        raise ValueError(f"duplicate loads: {loads}")
+    per_load = [d.drop_vars("frequency") for d in datasets]
+    ds = xr.concat(per_load, dim="load", combine_attrs="drop_conflicts")
+    ds["frequency"] = first["frequency"]
+    proto = json.loads(first.attrs["protocol"])
+    proto["loads_pN"] = loads
+    ds.attrs.update({k: first.attrs[k] for k in first.attrs if k not in ds.attrs})
+    ds.attrs["protocol"] = json.dumps(proto, sort_keys=True)
+    ds.attrs["seeds"] = json.dumps([json.loads(d.attrs["seeds"]) for d in datasets])
+    return ds
