@@ -125,3 +125,36 @@ def test_fig2_pipeline_reruns_exactly_what_an_edit_touches(tmp_path):
     cfg["figures"]["style"]["font_size"] = 11
     path.write_text(yaml.safe_dump(cfg, sort_keys=False))
     assert _scheduled(_snakemake(proj, "-n", target)) == {"fig2": 1}
+
+
+def test_killed_job_leaves_no_complete_output_and_rerun_finishes(tmp_path):
+    import signal
+    import time
+
+    proj = _project_copy(tmp_path)
+    path = proj / "config" / "config.yaml"
+    cfg = yaml.safe_load(path.read_text())
+    cfg["replicates"]["series"] = 60
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    target = "results/series/baseline/twitch.nc"
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "1", target], cwd=proj, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    log = proj / "results" / "logs" / "series" / "baseline" / "twitch.log"
+    deadline = time.time() + 120
+    while not log.exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(3.0)  # the job is simulating now
+    assert proc.poll() is None, "the job finished before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    out = proj / target
+    assert not out.exists()
+    assert not [p for p in out.parent.glob("*") if p.suffix == ".nc"]
+    _snakemake(proj, "--unlock")
+    _snakemake(proj, "--cores", "1", target)
+    import xarray as xr
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["replicate"] == 60
+    assert _scheduled(_snakemake(proj, "-n", target)) == {}
