@@ -1,0 +1,894 @@
+"""Stochastic cross-bridge engine: the exact event loop of MODEL.md §7.
+
+The motors (§6) form a continuous-time Markov chain whose rates depend on
+the quasi-static mechanics (§5) and on the activation R_active of the
+excitation ODE (§1-4).  Rates are frozen between *updates*; an update
+happens after every event and at every step of the excitation grid.
+
+Event selection: Gillespie's direct method on the frozen rates (one
+exponential for the total rate a0, one uniform to pick the reaction).  It
+samples the same process as the paper's First Reaction Method;
+`method="frm"` runs a plain First Reaction Method (one exponential per
+possible reaction) and the tests check that the two agree.  Waiting times
+that would end after the next grid point are discarded there and drawn
+afresh (exact for piecewise-constant rates: memoryless property).
+
+Binding is *thinned* (exact): every M.ADP.Pi motor proposes binding at a
+bounding rate R_active g pref B (B >= sum over its free sites of
+exp(-beta U^2) for every reachable configuration, see `bind_bound`); a
+proposal is accepted with probability (true rate)/(bounding rate), the site
+chosen in proportion to its rate; a rejected proposal changes nothing.  So
+an update needs no per-site exponentials, only a proposal does.
+
+At an update:
+  * the ODE is advanced (partial ROS2 step, within the current step of the
+    excitation grid, whose schedule is not changed) to the event time; A
+    and D2 follow the attached count after a binding or detachment (§4).
+    With `ode_sync_every_event = false` the partial step is taken only at a
+    binding or detachment (R_active then frozen over each grid step; the
+    h_max/2 check in benchmarks/check_hmax.py covers that approximation);
+  * the load T(t) is refreshed (force control), the mechanics re-solved and
+    rates recomputed; record times are grid points;
+  * the mechanics is refactorised only on binding/detachment; a swing only
+    changes the right-hand side; a load change only rescales a solution;
+    an event without a mechanical change recomputes only its motor's rates.
+Guard (§7): while fewer than guard_n motors are attached, binding and
+hydrolysis rates are x guard_factor and rupture rates / guard_factor.
+Slip (§7, force control): loaded node moved more than slip_distance in +x
+since the phase start, or no motor attached at an update: the run stops
+and is flagged (never raises).
+
+Storage: motors live in two flat 2-D arrays (`mint` int64, `mflt` float64,
+rows named below), the site owners in `owner`; the mechanics in
+mechanics.MechWork (mi, mf, band).  Clock: the kernel runs on the
+excitation clock (ms); motor rates are s^-1.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from . import excitation as ex
+from . import mechanics as mech
+from . import motors as mo
+from .motors import AMDPI, MADPPI, MATP, N_EVENTS, N_STATES, SRX, SRXDPI
+
+__all__ = ["PhaseResult", "run_phase", "run_phase_retry", "bench_main", "benchmark_case",
+           "make_seed", "bind_bound"]
+
+# reaction groups of the direct method
+G_SRX_ON, G_DPI_ON, G_SRX_OFF, G_HYD, G_DPI_SRX, G_BIND, G_ATT = range(7)
+N_GROUPS = 7
+# rows of mint (int64)
+NODE, STATE, SITE, CONST, CYC, JS, CNTS = range(7)   # CNTS: n_in[0:7], n_nc[7:14]
+N_MINT = 7
+# rows of mflt (float64)
+D, THYD, FRC, ATT, R0, R1, R2, KS = range(8)
+N_MFLT = 8
+# integer / float diagnostics
+(I_EVENTS, I_UPDATES, I_CLAMPS, I_SLIPPED, I_NCYC, I_REFACT, I_MECHFAIL, I_GRID, I_ODE_PART,
+ I_HYD, I_VIOL, I_NULL, I_BOUND) = range(13)
+N_IDIAG = 13
+F_TSLIP, F_GUARD_TIME, F_MAXBW = range(3)
+N_FDIAG = 3
+
+
+# ---- helpers -----------------------------------------------------------------
+@njit(cache=True)
+def _set_state(mint, i, s_new):
+    """Change motor i's state, keeping the per-state counts (all motors and
+    the non-constitutive ones, which alone may enter SRX)."""
+    s_old = mint[STATE, i]
+    mint[CNTS, s_old] -= 1
+    mint[CNTS, s_new] += 1
+    if mint[CONST, i] == 0:
+        mint[CNTS, N_STATES + s_old] -= 1
+        mint[CNTS, N_STATES + s_new] += 1
+    mint[STATE, i] = s_new
+
+
+@njit(cache=True)
+def _bind_sites(p, m, mi, mf, owner, beta, pref, mint, mflt):
+    """Free sites within bind_cutoff_U of motor node m (deformed positions),
+    into mint[JS], with their base rates k_bi (no R_active, no guard) into
+    mflt[KS]; returns their number.  Thin node positions increase with j,
+    so scanning outward from the nearest site finds exactly the sites with
+    |U| <= cutoff."""
+    ns = owner.shape[0]
+    P = m * p.lm + mech.disp_thick(m, mi, mf)
+    jc = int(round(P / p.la))
+    for _ in range(3):  # the thin filament slides: follow its displacement
+        jj = min(max(jc, 0), ns - 1)
+        jc = int(round((P - mech.disp_thin(jj, mi, mf)) / p.la))
+    jc = min(max(jc, 0), ns - 1)
+    cut = p.bind_cutoff_U
+    n = 0
+    j = jc
+    while j >= 0:
+        U = (j * p.la + mech.disp_thin(j, mi, mf) - P) / p.la
+        if U < -cut:
+            break
+        if U <= cut and owner[j] < 0:
+            mint[JS, n] = j
+            mflt[KS, n] = pref * math.exp(-beta * U * U)
+            n += 1
+        j -= 1
+    j = jc + 1
+    while j < ns:
+        U = (j * p.la + mech.disp_thin(j, mi, mf) - P) / p.la
+        if U > cut:
+            break
+        if U >= -cut and owner[j] < 0:
+            mint[JS, n] = j
+            mflt[KS, n] = pref * math.exp(-beta * U * U)
+            n += 1
+        j += 1
+    return n
+
+
+@njit(cache=True)
+def bind_bound(p, beta, sum_abs_f):
+    """Upper bound B of sum_j exp(-beta U_j^2) over the free sites of any
+    motor, for the thinning of binding.
+
+    A thin element's tension is a partial sum of motor forces, so
+    neighbouring sites are at least s = 1 - sum|f| / (k_thin la) apart (in
+    units of la).  For points at spacing >= s the sum is largest with one
+    point at U = 0 (max over offsets r of h(r) + h(s - r),
+    h(x) = sum_n exp(-beta (x + n s)^2), lies at r = 0 for every beta s^2;
+    checked numerically, NOTES-engine.md), giving
+    B = 1 + 2 sum_{n>=1} exp(-beta n^2 s^2); sites beyond the cutoff do not
+    count.  The engine counts any proposal whose true rate exceeds the
+    bound (`bind_bound_violations`, expected 0)."""
+    s = 1.0 - sum_abs_f / (p.k_thin * p.la)
+    if s <= 0.0:
+        return p.N_sites  # every term is <= 1
+    b = 1.0
+    n = 1
+    while n * s <= p.bind_cutoff_U + s:
+        term = math.exp(-beta * (n * s) * (n * s))
+        b += 2.0 * term
+        if term < 1e-300:
+            break
+        n += 1
+    return b
+
+
+@njit(cache=True)
+def _att_rates_one(p, i, mint, mflt, gfac):
+    r0, r1, r2 = mo.attached_rates(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p)
+    mflt[R0, i] = r0
+    mflt[R1, i] = r1
+    mflt[R2, i] = r2
+    mflt[ATT, i] = r0 + r1 + r2
+
+
+@njit(cache=True)
+def _att_rates_all(p, mint, mflt, mi, mf, gfac):
+    """Forces and channel rates of every attached motor; returns
+    (F_thick, sum |f|, sum of the attached motors' rates)."""
+    F = 0.0
+    sabs = 0.0
+    att = 0.0
+    for i in range(mint[CNTS, 2 * N_STATES]):
+        if mint[SITE, i] >= 0:
+            fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
+            mflt[FRC, i] = fi
+            F += fi
+            sabs += abs(fi)
+            _att_rates_one(p, i, mint, mflt, gfac)
+            att += mflt[ATT, i]
+    return F, sabs, att
+
+
+@njit(cache=True)
+def _att_sum(mint, mflt):
+    att = 0.0
+    for i in range(mint[CNTS, 2 * N_STATES]):
+        if mint[SITE, i] >= 0:
+            att += mflt[ATT, i]
+    return att
+
+
+@njit(cache=True)
+def _group_rates(p, mint, F, gfac, R, bind_each, att, grp, each):
+    """Totals per reaction group.  All members of a detached group share one
+    rate (`each`); binding is thinned at the bounding rate R gfac bind_each
+    per M.ADP.Pi motor; each[N_GROUPS] = R gfac (factor of the site rates)."""
+    each[G_SRX_ON] = mo.srx_on_rate(F, p)
+    each[G_DPI_ON] = each[G_SRX_ON]
+    each[G_SRX_OFF] = mo.srx_off_rate(F, p)
+    each[G_HYD] = p.kh * gfac
+    each[G_DPI_SRX] = mo.madppi_srx_rate(F, p)
+    each[G_BIND] = R * gfac * bind_each
+    each[N_GROUPS] = R * gfac
+    grp[G_SRX_ON] = mint[CNTS, SRX] * each[G_SRX_ON]
+    grp[G_DPI_ON] = mint[CNTS, SRXDPI] * each[G_DPI_ON]
+    grp[G_SRX_OFF] = mint[CNTS, N_STATES + MATP] * each[G_SRX_OFF]
+    grp[G_HYD] = mint[CNTS, MATP] * each[G_HYD]
+    grp[G_DPI_SRX] = mint[CNTS, N_STATES + MADPPI] * each[G_DPI_SRX]
+    grp[G_BIND] = mint[CNTS, MADPPI] * each[G_BIND]
+    grp[G_ATT] = att
+
+
+@njit(cache=True)
+def _eligible(mint, i, g):
+    s = mint[STATE, i]
+    if g == G_SRX_ON:
+        return s == SRX
+    if g == G_DPI_ON:
+        return s == SRXDPI
+    if g == G_SRX_OFF:
+        return s == MATP and mint[CONST, i] == 0
+    if g == G_HYD:
+        return s == MATP
+    if g == G_DPI_SRX:
+        return s == MADPPI and mint[CONST, i] == 0
+    if g == G_BIND:
+        return s == MADPPI
+    return False
+
+
+@njit(cache=True)
+def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
+    """Gillespie direct method, r uniform in [0, a0): returns
+    (group, motor, channel-or-site); group -1 is a rejected binding
+    proposal of the thinning."""
+    nm = mint[CNTS, 2 * N_STATES]
+    g = 0
+    while g < N_GROUPS - 1 and (r >= grp[g] or grp[g] <= 0.0):
+        if grp[g] > 0.0:
+            r -= grp[g]
+        g += 1
+    if g == G_ATT and grp[G_ATT] <= 0.0:  # round-off past the end: last non-empty group
+        for gg in range(N_GROUPS - 1, -1, -1):
+            if grp[gg] > 0.0:
+                g = gg
+                r = grp[gg] * (1.0 - 1e-12)
+                break
+    if g <= G_BIND:
+        # members share one rate: the k-th member; r - k each is uniform again
+        k = int(r / each[g])
+        r -= k * each[g]
+        sel = -1
+        for i in range(nm):
+            if _eligible(mint, i, g):
+                sel = i
+                if k == 0:
+                    break
+                k -= 1
+        if g < G_BIND:
+            return g, sel, 0
+        # thinning: accept with probability (true rate) / (bounding rate)
+        rb = r / each[N_GROUPS]
+        n = _bind_sites(p, mint[NODE, sel], mi, mf, owner, beta, pref, mint, mflt)
+        tot = 0.0
+        for kk in range(n):
+            tot += mflt[KS, kk]
+        if tot > each[G_BIND] / each[N_GROUPS] * (1.0 + 1e-12):
+            idiag[I_BOUND] += 1  # the bound failed (never expected)
+        for kk in range(n):
+            if rb < mflt[KS, kk]:
+                return g, sel, mint[JS, kk]
+            rb -= mflt[KS, kk]
+        return -1, sel, 0
+    # attached motors
+    last = -1
+    for i in range(nm):
+        if mint[SITE, i] >= 0 and mflt[ATT, i] > 0.0:
+            last = i
+            if r < mflt[ATT, i]:
+                break
+            r -= mflt[ATT, i]
+    i = last
+    if r < mflt[R0, i] or (mflt[R1, i] <= 0.0 and mflt[R2, i] <= 0.0):
+        return g, i, 0
+    r -= mflt[R0, i]
+    if (r < mflt[R1, i] and mflt[R1, i] > 0.0) or mflt[R2, i] <= 0.0:
+        return g, i, 1
+    return g, i, 2
+
+
+@njit(cache=True)
+def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
+    """Plain First Reaction Method: one exponential waiting time (s) per
+    possible reaction (every free site of every M.ADP.Pi motor at its exact
+    rate, no thinning), the smallest fires.  Returns (tau_s, g, i, c)."""
+    nm = mint[CNTS, 2 * N_STATES]
+    best = np.inf
+    bg, bi, bc = -1, -1, -1
+    for i in range(nm):
+        for g in range(G_BIND):
+            if _eligible(mint, i, g) and each[g] > 0.0:
+                tau = rng.standard_exponential() / each[g]
+                if tau < best:
+                    best, bg, bi, bc = tau, g, i, 0
+        if mint[STATE, i] == MADPPI and each[N_GROUPS] > 0.0:
+            n = _bind_sites(p, mint[NODE, i], mi, mf, owner, beta, pref, mint, mflt)
+            for k in range(n):
+                rate = each[N_GROUPS] * mflt[KS, k]
+                if rate > 0.0:
+                    tau = rng.standard_exponential() / rate
+                    if tau < best:
+                        best, bg, bi, bc = tau, G_BIND, i, mint[JS, k]
+        if mint[SITE, i] >= 0:
+            for c in range(3):
+                rate = mflt[R0 + c, i]
+                if rate > 0.0:
+                    tau = rng.standard_exponential() / rate
+                    if tau < best:
+                        best, bg, bi, bc = tau, G_ATT, i, c
+    return best, bg, bi, bc
+
+
+@njit(cache=True)
+def _site_violations(mint, owner):
+    """Consistency of the site occupancy (a site holds at most one motor):
+    attached motors whose site is not owned by them, plus the mismatch
+    between owned sites and attached motors."""
+    bad = 0
+    n_att = 0
+    for i in range(mint[CNTS, 2 * N_STATES]):
+        if mint[SITE, i] >= 0:
+            n_att += 1
+            if owner[mint[SITE, i]] != i or not mo.is_attached(mint[STATE, i]):
+                bad += 1
+        elif mo.is_attached(mint[STATE, i]):
+            bad += 1
+    n_own = 0
+    for j in range(owner.shape[0]):
+        if owner[j] >= 0:
+            n_own += 1
+    return bad + abs(n_own - n_att)
+
+
+@njit(cache=True)
+def _sync_A(y, p, n_att, idiag):
+    """A = Tn_tot n_att / N_sites; the difference moves between D2 and A so
+    that D2 + A is unchanged, D2 clamped at 0 (counted), MODEL.md §4."""
+    a_new = p.Tn_tot * n_att / p.N_sites
+    d2 = y[ex.D2] - (a_new - y[ex.A])
+    if d2 < 0.0:
+        d2 = 0.0
+        idiag[I_CLAMPS] += 1
+    y[ex.D2] = d2
+    y[ex.A] = a_new
+
+
+@njit(cache=True)
+def _r_active(y, p, r_fixed):
+    if r_fixed >= 0.0:
+        return r_fixed
+    return (y[ex.D2] + y[ex.A]) / p.Tn_tot
+
+
+@njit(cache=True)
+def _ca_mp(y, p):
+    return (p.Vol_TMP * y[ex.TMP + ex.CA] + p.Vol_BMP * y[ex.BMP + ex.CA]) / (p.Vol_TMP + p.Vol_BMP)
+
+
+@njit(cache=True)
+def _load(p, t_phase_ms, load_max):
+    """T(t) = min(load_rate t, T_max), t in s since the phase start (§8)."""
+    T = p.load_rate * t_phase_ms * 1e-3
+    return T if T < load_max else load_max
+
+
+@njit(cache=True)
+def _grow(a):
+    b = np.empty(2 * a.shape[0] + 16)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
+    """Time integrals over an interval of constant state; returns the
+    increment of the integral of the mean force of attached motors."""
+    for s in range(N_STATES):
+        st_time[s] += mint[CNTS, s] * dts
+    if gfac != 1.0:
+        fdiag[F_GUARD_TIME] += dts
+    if n_att > 0:
+        return F / n_att * dts
+    return 0.0
+
+
+# ---- the event loop ------------------------------------------------------------
+@njit(cache=True)
+def run_kernel(p, rng, y, t0, n_rec, spikes, t_off, force_ctl, load_max, r_fixed, method,
+               x_hold, mint, mflt, owner, mi, mf, band,
+               rx, rf, rr, rca, rna, rnact, ratp, rfm,
+               cyc_t0, cyc_t1, cyc_sw, ev_count, st_time, st_entries, idiag, fdiag):
+    """Run one mechanical phase from excitation time t0 (ms) over n_rec - 1
+    record intervals of record_dt.  Fills the record arrays in place; the
+    per-cycle arrays are grown if needed and returned with the end time and
+    the loaded node's final displacement."""
+    rec_ms = p.record_dt * 1e3
+    nm = mint[CNTS, 2 * N_STATES]
+    ns = owner.shape[0]
+    node = mint[NODE]
+    site = mint[SITE]
+    dd = mflt[D]
+    beta, pref = mo.bind_constants(p)
+    grp = np.zeros(N_GROUPS)
+    each = np.zeros(N_GROUPS + 1)
+    ws = ex.make_workspace(p)
+    fixed = r_fixed >= 0.0
+    sync_all = p.ode_sync_every_event > 0.5
+
+    n_att = 0
+    for i in range(nm):
+        if site[i] >= 0:
+            n_att += 1
+    if not fixed:
+        _sync_A(y, p, n_att, idiag)
+    T = _load(p, 0.0, load_max) if force_ctl else 0.0
+    val = T if force_ctl else x_hold
+    ok = mech.mech_build(p, force_ctl, node, site, dd, x_hold, mi, mf, band)
+    idiag[I_REFACT] += 1
+    if ok:
+        mech.mech_combine(val, mi, mf)
+    R = _r_active(y, p, r_fixed)
+    gfac = p.guard_factor if n_att < p.guard_n else 1.0
+    F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
+    bnd = bind_bound(p, beta, sabs)
+    _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+    x_cur = mech.disp_thin(ns - 1, mi, mf) if ok else x_hold
+    x_ref = x_cur
+    t = t0
+    t_ode = t0
+    n_cyc = 0
+    n_hyd = 0
+    fm_acc = 0.0
+    slipped = False
+    t_slip = np.nan
+    if force_ctl and (n_att == 0 or not ok):
+        slipped = True
+        t_slip = 0.0
+    rx[0] = x_cur
+    rf[0] = F
+    rr[0] = R
+    rca[0] = _ca_mp(y, p)
+    rna[0] = n_att
+    rnact[0] = nm - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
+    ratp[0] = 0
+    k = 0
+    while k < n_rec - 1 and not slipped:
+        t_rec = t0 + (k + 1) * rec_ms
+        if not fixed:
+            t_grid = ex.next_step_end(t_ode, t_rec, p, spikes, t_off)
+        elif force_ctl and T < load_max:
+            t_grid = t + p.h_max
+            if t_grid > t_rec or t_rec - t_grid < 1e-9:
+                t_grid = t_rec
+        else:
+            t_grid = t_rec
+        # ---- events within the grid step (rates frozen between updates)
+        while True:
+            a0 = 0.0
+            for g in range(N_GROUPS):
+                a0 += grp[g]
+            if method == 0:
+                if a0 > 0.0:
+                    dt = rng.standard_exponential() / a0 * 1e3
+                else:
+                    dt = np.inf
+                if not (t + dt < t_grid):
+                    break
+                g, i, c = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
+                                         beta, pref, grp, each, idiag)
+            else:
+                tau, g, i, c = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
+                dt = tau * 1e3
+                if g < 0 or not (t + dt < t_grid):
+                    break
+            fm_acc += _accumulate(mint, st_time, dt * 1e-3, F, n_att, gfac, fdiag)
+            t += dt
+            if g < 0:
+                idiag[I_NULL] += 1  # rejected binding proposal: nothing changes
+                continue
+            idiag[I_EVENTS] += 1
+            # ---- apply the event
+            refactor = False
+            moved = False
+            s_old = mint[STATE, i]
+            if g == G_SRX_ON:
+                _set_state(mint, i, MATP)
+                ev = mo.EV_SRX_ON
+            elif g == G_DPI_ON:
+                _set_state(mint, i, MADPPI)
+                ev = mo.EV_DPI_ON
+            elif g == G_SRX_OFF:
+                _set_state(mint, i, SRX)
+                ev = mo.EV_SRX_OFF
+            elif g == G_HYD:
+                _set_state(mint, i, MADPPI)
+                dd[i] = 0.0
+                mint[CYC, i] = 1
+                mflt[THYD, i] = t
+                n_hyd += 1
+                ev = mo.EV_HYD
+            elif g == G_DPI_SRX:
+                _set_state(mint, i, SRXDPI)
+                ev = mo.EV_DPI_SRX
+            elif g == G_BIND:
+                _set_state(mint, i, AMDPI)
+                site[i] = c
+                owner[c] = i
+                refactor = True
+                ev = mo.EV_BIND
+            else:
+                s_new, d_new, ev = mo.attached_transition(s_old, c, mflt[FRC, i], dd[i], p)
+                if s_new == MATP and mint[CYC, i] == 1:
+                    # end of an ATP cycle (hydrolysis -> return to M.ATP)
+                    if n_cyc == cyc_t1.shape[0]:
+                        cyc_t0 = _grow(cyc_t0)
+                        cyc_t1 = _grow(cyc_t1)
+                        cyc_sw = _grow(cyc_sw)
+                    cyc_t0[n_cyc] = (mflt[THYD, i] - t0) * 1e-3
+                    cyc_t1[n_cyc] = (t - t0) * 1e-3
+                    cyc_sw[n_cyc] = dd[i]
+                    n_cyc += 1
+                    mint[CYC, i] = 0
+                moved = d_new != dd[i]
+                dd[i] = d_new
+                if s_new != s_old:
+                    _set_state(mint, i, s_new)
+                if not mo.is_attached(s_new):
+                    owner[site[i]] = -1
+                    site[i] = -1
+                    refactor = True
+            ev_count[ev] += 1
+            if mint[STATE, i] != s_old:
+                st_entries[mint[STATE, i]] += 1
+            # ---- update (§7): the ODE at the event time, A follows the motors
+            if not fixed and t > t_ode and (refactor or sync_all):
+                ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
+                idiag[I_ODE_PART] += 1
+                t_ode = t
+            if refactor:
+                n_att += 1 if g == G_BIND else -1
+                if not fixed:
+                    _sync_A(y, p, n_att, idiag)
+                ok = mech.mech_build(p, force_ctl, node, site, dd, x_cur, mi, mf, band)
+                idiag[I_REFACT] += 1
+                idiag[I_VIOL] += _site_violations(mint, owner)
+                if mi[mech.CNT, 1] > fdiag[F_MAXBW]:
+                    fdiag[F_MAXBW] = mi[mech.CNT, 1]
+                if not ok:
+                    if not force_ctl:
+                        idiag[I_MECHFAIL] += 1
+                    slipped = True
+                    t_slip = (t - t0) * 1e-3
+                    break
+            elif moved:
+                # a swing changes only the right-hand side: reuse the factor
+                mech.mech_solve_pre(p, node, site, dd, mi, mf, band)
+            if force_ctl and T < load_max:
+                # the load ramp is refreshed at every update too
+                T_new = _load(p, t - t0, load_max)
+                if T_new != T:
+                    T = T_new
+                    val = T
+                    moved = True
+            if refactor or moved:
+                mech.mech_combine(val, mi, mf)
+            R = _r_active(y, p, r_fixed)
+            if refactor or moved:
+                gfac = p.guard_factor if n_att < p.guard_n else 1.0
+                F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
+                bnd = bind_bound(p, beta, sabs)
+                x_cur = mech.disp_thin(ns - 1, mi, mf)
+            elif site[i] >= 0:
+                # no mechanical change: only this motor's own rates change
+                _att_rates_one(p, i, mint, mflt, gfac)
+                att = _att_sum(mint, mflt)
+            _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+            idiag[I_UPDATES] += 1
+            if force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance):
+                slipped = True
+                t_slip = (t - t0) * 1e-3
+                break
+        if slipped:
+            break
+        # ---- grid point: ODE at the current time, new load, new rates
+        fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
+        t = t_grid
+        if not fixed:
+            ex.ros2_step(t_ode, y, t_grid - t_ode, p, spikes, t_off, ws)
+            t_ode = t_grid
+        idiag[I_GRID] += 1
+        R = _r_active(y, p, r_fixed)
+        if force_ctl:
+            T_new = _load(p, t - t0, load_max)
+            if T_new != T:
+                # a load change only rescales the boundary solution
+                T = T_new
+                val = T
+                mech.mech_combine(val, mi, mf)
+                F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
+                bnd = bind_bound(p, beta, sabs)
+                x_cur = mech.disp_thin(ns - 1, mi, mf)
+        _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+        idiag[I_UPDATES] += 1
+        if force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance):
+            slipped = True
+            t_slip = (t - t0) * 1e-3
+            break
+        if t_grid == t_rec:
+            k += 1
+            rx[k] = x_cur
+            rf[k] = F
+            rr[k] = R
+            rca[k] = _ca_mp(y, p)
+            rna[k] = n_att
+            rnact[k] = nm - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
+            ratp[k] = n_hyd
+            rfm[k] = fm_acc
+            fm_acc = 0.0
+    if slipped:
+        for kk in range(k + 1, n_rec):
+            rx[kk] = np.nan
+            rf[kk] = np.nan
+            rr[kk] = np.nan
+            rca[kk] = np.nan
+            rfm[kk] = np.nan
+            rna[kk] = -1
+            rnact[kk] = -1
+            ratp[kk] = -1
+    idiag[I_SLIPPED] = 1 if slipped else 0
+    idiag[I_NCYC] = n_cyc
+    idiag[I_HYD] = n_hyd
+    fdiag[F_TSLIP] = t_slip
+    return cyc_t0, cyc_t1, cyc_sw, t, x_cur
+
+
+# ---- Python API ----------------------------------------------------------------
+@dataclass
+class PhaseResult:
+    """One mechanical phase on the fixed record grid (record_dt) and per
+    completed ATP cycle.  Times in s from the phase start, forces pN,
+    displacements nm.  After a slip the grid records are NaN (ints: -1)."""
+
+    t: np.ndarray
+    x_load: np.ndarray
+    force: np.ndarray
+    R_active: np.ndarray
+    Ca_MP: np.ndarray
+    n_attached: np.ndarray
+    n_active: np.ndarray
+    atp_cum: np.ndarray
+    f_mean_int: np.ndarray
+    cycle_t_end: np.ndarray
+    cycle_swing: np.ndarray
+    slipped: bool
+    t_slip: float
+    diagnostics: dict
+    y_exc_end: np.ndarray
+    motor_state_end: dict
+    cycle_t_start: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+
+def make_seed(seed) -> np.random.SeedSequence:
+    """A SeedSequence from a SeedSequence or an int (MODEL.md §7)."""
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    return np.random.SeedSequence(int(seed))
+
+
+def _fresh_motors(rec, motor_node, n_sites):
+    """Motor arrays at the §6 phase start (undeformed filaments)."""
+    n_thick = int(motor_node[-1]) + 1
+    mint, mflt, owner = _alloc_motors(rec, motor_node, n_sites)
+    mo.init_motors(rec, motor_node, np.zeros(n_sites), np.zeros(n_thick), mint[STATE], mflt[D],
+                   mint[SITE], owner, mint[CONST])
+    _count_states(mint)
+    return mint, mflt, owner
+
+
+def _count_states(mint):
+    nm = int(mint[CNTS, 2 * N_STATES])
+    st = mint[STATE, :nm]
+    mint[CNTS, :N_STATES] = np.bincount(st, minlength=N_STATES)
+    mint[CNTS, N_STATES:2 * N_STATES] = np.bincount(st[mint[CONST, :nm] == 0], minlength=N_STATES)
+
+
+def _alloc_motors(rec, motor_node, n_sites):
+    """(mint, mflt, owner): packed motor arrays (rows NODE.. / D..)."""
+    nm = motor_node.shape[0]
+    nbuf = int(2 * float(rec["bind_cutoff_U"])) + 4
+    width = max(nm, nbuf, 2 * N_STATES + 1)
+    mint = np.zeros((N_MINT, width), np.int64)
+    mint[NODE, :nm] = motor_node
+    mint[SITE, :] = -1
+    mint[CNTS, 2 * N_STATES] = nm
+    return mint, np.zeros((N_MFLT, width)), np.full(n_sites, -1, np.int64)
+
+
+def motor_views(mint, mflt):
+    """Per-motor views (state, d, site, const) of the packed arrays."""
+    nm = int(mint[CNTS, 2 * N_STATES])
+    return mint[STATE, :nm], mflt[D, :nm], mint[SITE, :nm], mint[CONST, :nm].astype(bool)
+
+
+def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_max_pN=0.0,
+              seed=0, motor_state0=None, *, method="direct", r_active_fixed=None) -> PhaseResult:
+    """Run one mechanical phase (MODEL.md §5-7).
+
+    control: "force" (T(t) = min(load_rate t, load_max_pN), t since the
+    phase start) or "length" (loaded node held; at 0 for a fresh start, at
+    the chained state's x_load when `motor_state0` is given).
+    y_exc0: excitation state at t0_ms (copied).  seed: SeedSequence or int.
+    motor_state0: `motor_state_end` of a previous phase, or None for the
+    §6 start (Na motors attached in AM*ADP.Pi, all others SRX).
+    method: "direct" (Gillespie direct) or "frm" (plain First Reaction).
+    r_active_fixed: if given, R_active is held at this value and the
+    excitation ODE is not integrated (tests)."""
+    if control not in ("force", "length"):
+        raise ValueError(f"control must be 'force' or 'length', got {control!r}")
+    if method not in ("direct", "frm"):
+        raise ValueError(f"method must be 'direct' or 'frm', got {method!r}")
+    if not duration_s > 0:
+        raise ValueError(f"duration must be > 0 s, got {duration_s!r}")
+    rec = ps.to_record()
+    n_thick, motor_node = mech.geometry(ps)
+    n_sites = int(ps["N_sites"])
+    if motor_node.shape[0] < 1:
+        raise ValueError("need at least one motor")
+    if motor_node[-1] * ps["lm"] > (n_sites - 1) * ps["la"]:
+        raise ValueError("thin filament shorter than the thick filament's motor region")
+    force_ctl = control == "force"
+    ss = make_seed(seed)
+    rng = np.random.default_rng(ss)
+    y = np.array(y_exc0, dtype=float, copy=True)
+    nm = motor_node.shape[0]
+    if motor_state0 is None:
+        mint, mflt, owner = _fresh_motors(rec, motor_node, n_sites)
+        x_hold = 0.0
+    else:
+        mint, mflt, owner = _alloc_motors(rec, motor_node, n_sites)
+        mint[STATE, :nm] = motor_state0["state"]
+        mflt[D, :nm] = motor_state0["d"]
+        mint[SITE, :nm] = motor_state0["site"]
+        mint[CONST, :nm] = motor_state0["const_active"]
+        mint[CYC, :nm] = motor_state0["cycle_open"]
+        mflt[THYD, :nm] = motor_state0["t_hyd_ms"]
+        for i in range(nm):
+            s = mint[SITE, i]
+            if s >= 0:
+                if owner[s] >= 0:
+                    raise ValueError(f"site {s} holds two motors in motor_state0")
+                owner[s] = i
+        x_hold = float(motor_state0["x_load"])
+        _count_states(mint)
+    mw = mech.make_mech_work(nm, n_sites, n_thick)
+    n_rec = int(round(duration_s / ps["record_dt"])) + 1
+    rx, rf, rr, rca, rfm = (np.zeros(n_rec) for _ in range(5))
+    rna, rnact, ratp = (np.zeros(n_rec, np.int64) for _ in range(3))
+    cap = int(motor_node.shape[0] * duration_s * 100) + 64
+    c0, c1, csw = np.zeros(cap), np.zeros(cap), np.zeros(cap)
+    ev_count = np.zeros(N_EVENTS, np.int64)
+    st_time = np.zeros(N_STATES)
+    st_entries = np.zeros(N_STATES, np.int64)
+    idiag = np.zeros(N_IDIAG, np.int64)
+    fdiag = np.zeros(N_FDIAG)
+    spikes = np.ascontiguousarray(spikes_ms, dtype=float)
+    r_fixed = -1.0 if r_active_fixed is None else float(r_active_fixed)
+    c0, c1, csw, t_end, x_end = run_kernel(
+        rec, rng, y, float(t0_ms), n_rec, spikes, float(t_off_ms), force_ctl, float(load_max_pN),
+        r_fixed, 0 if method == "direct" else 1, x_hold, mint, mflt, owner, mw.mi, mw.mf, mw.band,
+        rx, rf, rr, rca, rna, rnact, ratp, rfm, c0, c1, csw, ev_count, st_time, st_entries, idiag, fdiag)
+    n_cyc = int(idiag[I_NCYC])
+    diagnostics = {
+        "n_events": int(idiag[I_EVENTS]),
+        "n_null_events": int(idiag[I_NULL]),
+        "bind_bound_violations": int(idiag[I_BOUND]),
+        "n_updates": int(idiag[I_UPDATES]),
+        "n_grid_steps": int(idiag[I_GRID]),
+        "n_refactor": int(idiag[I_REFACT]),
+        "n_ode_partial_steps": int(idiag[I_ODE_PART]),
+        "events_by_type": {name: int(ev_count[k]) for k, name in enumerate(mo.EVENT_NAMES)},
+        "d2_clamps": int(idiag[I_CLAMPS]),
+        "guard_time": float(fdiag[F_GUARD_TIME]),
+        "mech_failures": int(idiag[I_MECHFAIL]),
+        "site_violations": int(idiag[I_VIOL]),
+        "max_bandwidth": int(fdiag[F_MAXBW]),
+        "state_time": {name: float(st_time[k]) for k, name in enumerate(mo.STATE_NAMES)},
+        "state_entries": {name: int(st_entries[k]) for k, name in enumerate(mo.STATE_NAMES)},
+        "n_hydrolyses": int(idiag[I_HYD]),
+        "seed_entropy": ss.entropy, "seed_spawn_key": tuple(ss.spawn_key),
+    }
+    slipped = bool(idiag[I_SLIPPED])
+    state_end = {
+        "state": mint[STATE, :nm].copy(), "d": mflt[D, :nm].copy(), "site": mint[SITE, :nm].copy(),
+        "const_active": mint[CONST, :nm].astype(bool), "cycle_open": mint[CYC, :nm].astype(bool),
+        "t_hyd_ms": mflt[THYD, :nm].copy(), "x_load": float(x_end), "t_end_ms": float(t_end),
+    }
+    return PhaseResult(
+        t=np.arange(n_rec) * ps["record_dt"], x_load=rx, force=rf, R_active=rr, Ca_MP=rca,
+        n_attached=rna, n_active=rnact, atp_cum=ratp, f_mean_int=rfm,
+        cycle_t_end=c1[:n_cyc].copy(), cycle_swing=csw[:n_cyc].copy(), slipped=slipped,
+        t_slip=float(fdiag[F_TSLIP]) if slipped else float("nan"), diagnostics=diagnostics,
+        y_exc_end=y, motor_state_end=state_end, cycle_t_start=c0[:n_cyc].copy(),
+    )
+
+
+def run_phase_retry(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_max_pN=0.0,
+                    seed=0, motor_state0=None, **kw):
+    """Early-slip retry of MODEL.md §7 (`early_slip_retry`, reference only):
+    a run that slips before `early_slip_time` s is rerun with the next seed
+    of its own seed sequence (SeedSequence.spawn), up to
+    `early_slip_max_retries` times.  Returns (result, n_retries).  With the
+    switch off this is exactly run_phase."""
+    ss = make_seed(seed)
+    res = run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_max_pN,
+                    ss, motor_state0, **kw)
+    if not ps["early_slip_retry"]:
+        return res, 0
+    children = ss.spawn(int(ps["early_slip_max_retries"]))
+    n = 0
+    while res.slipped and res.t_slip < ps["early_slip_time"] and n < len(children):
+        res = run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_max_pN,
+                        children[n], motor_state0, **kw)
+        n += 1
+    res.diagnostics["early_slip_retries"] = n
+    return res, n
+
+
+# ---- benchmark entry -----------------------------------------------------------
+def benchmark_case(ps, frequency_hz=40.0, load_pN=100.0, seed=1):
+    """The isotonic benchmark replicate: activation (0.5 s ODE-only train
+    from rest), then loading (force control, train continuing).  Returns
+    (PhaseResult, wall seconds of the loading phase)."""
+    rec = ps.to_record()
+    t_act = ps["activation_duration"] * 1e3
+    t_load = ps["loading_duration"]
+    t_off = t_act + t_load * 1e3
+    spikes = ex.spike_train(frequency_hz, 0.0, t_off)
+    y = ex.rest_state(ps, rec)
+    ex.advance(y, 0.0, t_act, rec, spikes, t_off, ex.make_workspace(rec))
+    t1 = time.perf_counter()
+    res = run_phase(ps, y, t_act, t_load, spikes, t_off, "force", load_pN, seed=seed)
+    return res, time.perf_counter() - t1
+
+
+def bench_main(argv=None) -> int:
+    """`myofiber bench`: one isotonic replicate (40 Hz, 100 pN, paper set)
+    after a warm-up compilation; prints events, events/s and wall time."""
+    import argparse
+
+    from .params import resolve
+
+    ap = argparse.ArgumentParser(prog="myofiber bench", description=bench_main.__doc__)
+    ap.add_argument("--set", default="paper")
+    ap.add_argument("--frequency", type=float, default=40.0)
+    ap.add_argument("--load", type=float, default=100.0)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    ps = resolve(args.set)
+    t_c = time.perf_counter()
+    rec = ps.to_record()
+    y = ex.rest_state(ps, rec)
+    run_phase(ps, y, 0.0, 0.01, np.empty(0), 0.0, "force", 50.0, seed=0)  # warm-up / compile
+    print(f"warm-up (compile/load cache): {time.perf_counter() - t_c:.2f} s")
+    best = None
+    for r in range(args.repeat):
+        res, wall = benchmark_case(ps, args.frequency, args.load, args.seed + r)
+        ne = res.diagnostics["n_events"]
+        print(f"replicate {r}: events {ne}  updates {res.diagnostics['n_updates']}  "
+              f"wall {wall:.3f} s  events/s {ne / wall:,.0f}  slipped {res.slipped}")
+        best = wall if best is None else min(best, wall)
+    print(f"best wall time of one 0.5 s loading replicate: {best:.3f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(bench_main(sys.argv[1:]))

@@ -1,0 +1,468 @@
+"""Quasi-static mechanics of the quarter sarcomere (MODEL.md §5, §11).
+
+Geometry
+--------
+Thick filament: nodes m = 0 .. n_thick-1 at Y_m = m*lm, elements k_thick.
+Node 0 (M-line end) is fixed (`k_anchor = inf`, paper) or tied to ground by
+a spring k_anchor (reference).  Motor i sits on node `motor_node[i]`
+(paper: 1..76; reference with `motor_on_anchor`: 0..76).
+Thin filament: nodes (= binding sites) j = 0 .. N_sites-1 at X_j = j*la,
+elements k_thin; the load acts on node N_sites-1 in +x.
+An attached motor i on site j is a spring q with extension
+    x_i = (X_j + u_j) - (Y_m + w_m) + d_i,   f_i = q x_i.
+
+Solver
+------
+K is the stiffness of two chains coupled by the motor springs.  A chain
+node that carries no motor and no boundary condition carries no external
+force, so between two "active" nodes the chain is a series spring
+(k / number of elements) and the displacement is linear in the node index;
+beyond the last active node towards a free end the chain is force free and
+follows it rigidly.  Eliminating those nodes (exact static condensation)
+leaves one unknown per attached motor end plus the anchor / loaded node.
+The unknowns are numbered by position along the filaments (thick and thin
+nodes interleaved), which makes the reduced K banded with a small band (a
+motor spans |u| <= bind_cutoff_U la plus its strain); it is factorised by a
+banded Cholesky.  Any node's displacement then follows by the linear
+interpolation (`disp_thin`, `disp_thick`, on demand).  `dense_system`
+assembles the full K U = F over every node, for the tests only.
+
+Superposition: F = F_pre + val F_bc.  F_pre holds the motors' pre-strain
+terms (rest offsets and swings d); F_bc is the unit boundary action: a unit
+load on the loaded node under force control (val = T), a unit displacement
+of the held loaded node under length control (val = x_hold).  A swing only
+needs a new F_pre solve, a load change only a recombination; the factor is
+rebuilt only when the set of attached motors changes.
+
+Storage: the reduced system lives in two flat 2-D arrays (`mi` int64,
+`mf` float64; rows named below) plus the band.  Numba kernels take these
+arrays rather than a tuple of many arrays: extracting arrays from a tuple
+inside a hot loop costs reference counting on every access.
+
+Units: pN, nm.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_combine",
+    "disp_thin", "disp_thick", "attached_force", "mech_fill", "motor_force",
+    "n_dof", "bandwidth", "dense_system", "equilibrium_dense",
+]
+
+# rows of mi (int64)
+SEG_TN = 0   # per thin node j: index k of the active thin node bracketing j from above
+SEG_TH = 1   # per thick node m: same (== n_ath beyond the last active node)
+ATN = 2      # active thin node indices, increasing (the loaded node last)
+ATH = 3      # active thick node indices, increasing (node 0 first)
+DTN = 4      # DOF of each active thin node (-1: fixed)
+DTH = 5      # DOF of each active thick node (-1: fixed)
+POS_TN = 6   # per motor: index into ATN of its site (-1: detached)
+POS_TH = 7   # per motor: index into ATH of its node
+CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick]
+N_MI = 9
+# rows of mf (float64)
+Z = 0        # z_pre + val z_bc
+ZPRE = 1
+ZBC = 2
+RHS = 3
+KEY_TH = 4   # scratch: positions of the active thick nodes
+KEY_TN = 5   # scratch: positions of the active thin nodes / attached sites
+VAL = 6      # mf[VAL, 0] = val
+N_MF = 7
+
+MechWork = namedtuple("MechWork", ["mi", "mf", "band"])
+
+
+def geometry(ps_or_rec):
+    """(n_thick_nodes, motor_node array) of a parameter set (MODEL.md §5, §11).
+
+    paper: node 0 fixed carries no motor, motors on nodes 1..Nm;
+    reference (`motor_on_anchor`): motors on nodes 0..Nm-1."""
+    nm = int(round(float(ps_or_rec["Nm"])))
+    moa = bool(round(float(ps_or_rec["motor_on_anchor"])))
+    off = 0 if moa else 1
+    motor_node = np.arange(nm, dtype=np.int64) + off
+    return nm + off, motor_node
+
+
+def make_mech_work(nm: int, n_sites: int, n_thick: int) -> MechWork:
+    """Preallocate the reduced-system storage (worst case: every motor attached)."""
+    n_dof_max = 2 * nm + 2
+    width = max(n_sites, n_thick, n_dof_max, 8)
+    mi = np.zeros((N_MI, width), np.int64)
+    mi[CNT, 5] = n_sites
+    mi[CNT, 6] = n_thick
+    return MechWork(mi=mi, mf=np.zeros((N_MF, width)), band=np.zeros(n_dof_max * n_dof_max))
+
+
+def n_dof(mw) -> int:
+    return int(mw.mi[CNT, 0])
+
+
+def bandwidth(mw) -> int:
+    return int(mw.mi[CNT, 1])
+
+
+# ---- banded Cholesky --------------------------------------------------------
+@njit(cache=True)
+def _band_add(band, w, bw, a, b, v):
+    """A[a, b] += v (lower triangle, symmetric) in band storage."""
+    if a < b:
+        a, b = b, a
+    band[a * w + (b - a + bw)] += v
+
+
+@njit(cache=True)
+def band_cholesky(band, n, bw):
+    """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]).
+    Returns False on a non-positive pivot (singular: no equilibrium)."""
+    w = bw + 1
+    for i in range(n):
+        j0 = i - bw if i > bw else 0
+        ri = i * w + bw - i  # band[ri + j] is entry (i, j)
+        for j in range(j0, i + 1):
+            s = band[ri + j]
+            rj = j * w + bw - j
+            k0 = j - bw if j - bw > j0 else j0
+            for k in range(k0, j):
+                s -= band[ri + k] * band[rj + k]
+            if j < i:
+                band[ri + j] = s / band[rj + j]
+            else:
+                if not s > 0.0:
+                    return False
+                band[ri + i] = np.sqrt(s)
+    return True
+
+
+@njit(cache=True)
+def band_solve(band, n, bw, b, x):
+    """Solve L L^T x = b with the banded factor (x may alias b)."""
+    w = bw + 1
+    for i in range(n):
+        ri = i * w + bw - i
+        s = b[i]
+        k0 = i - bw if i > bw else 0
+        for k in range(k0, i):
+            s -= band[ri + k] * x[k]
+        x[i] = s / band[ri + i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        k1 = i + bw + 1 if i + bw + 1 < n else n
+        for k in range(i + 1, k1):
+            s -= band[k * w + bw - k + i] * x[k]
+        x[i] = s / band[i * w + bw]
+
+
+# ---- reduced system ---------------------------------------------------------
+@njit(cache=True)
+def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
+    """Rebuild the reduced system for the current attachments, factorise it
+    and solve for z_bc and z_pre (then call mech_combine).  `shift` (the
+    thin filament's current sliding, e.g. the loaded node's displacement)
+    only sets the numbering: thick node m at m lm, thin node j at
+    j la + shift.  Returns False if K is singular (force control with no
+    motor attached: no equilibrium, MODEL.md §5)."""
+    nm = motor_node.shape[0]
+    ns = mi[CNT, 5]
+    anchored = np.isfinite(p.k_anchor)
+    # active thick nodes: node 0 always (fixed or grounded), then motor nodes
+    nth = 1
+    mi[ATH, 0] = 0
+    n_att = 0
+    for i in range(nm):
+        mi[POS_TH, i] = -1
+        mi[POS_TN, i] = -1
+        if site[i] >= 0:
+            m = motor_node[i]
+            if m == 0:
+                mi[POS_TH, i] = 0
+            else:
+                mi[ATH, nth] = m
+                mi[POS_TH, i] = nth
+                nth += 1
+            # insertion sort of the (few) attached sites into ATN
+            s = site[i]
+            k = n_att
+            while k > 0 and mi[ATN, k - 1] > s:
+                mi[ATN, k] = mi[ATN, k - 1]
+                k -= 1
+            mi[ATN, k] = s
+            n_att += 1
+    ntn = n_att
+    if ntn == 0 or mi[ATN, ntn - 1] != ns - 1:
+        mi[ATN, ntn] = ns - 1
+        ntn += 1
+    for i in range(nm):
+        if site[i] >= 0:
+            lo, hi = 0, ntn - 1  # binary search of the site in ATN
+            s = site[i]
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if mi[ATN, mid] < s:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            mi[POS_TN, i] = lo
+    # interpolation brackets of every node (exact condensation)
+    for k in range(ntn):
+        j0 = mi[ATN, k - 1] + 1 if k > 0 else 0
+        for j in range(j0, mi[ATN, k] + 1):
+            mi[SEG_TN, j] = k
+    n_thick = mi[CNT, 6]
+    mi[SEG_TH, 0] = 0
+    for k in range(1, nth):
+        for m in range(mi[ATH, k - 1] + 1, mi[ATH, k] + 1):
+            mi[SEG_TH, m] = k
+    for m in range(mi[ATH, nth - 1] + 1, n_thick):
+        mi[SEG_TH, m] = nth
+    # DOF numbering: merge of the two position-sorted lists
+    a = 0
+    b = 0
+    nd = 0
+    while a < nth or b < ntn:
+        take_th = b >= ntn or (a < nth and mi[ATH, a] * p.lm <= mi[ATN, b] * p.la + shift)
+        if take_th:
+            if a == 0 and not anchored:
+                mi[DTH, a] = -1
+            else:
+                mi[DTH, a] = nd
+                nd += 1
+            a += 1
+        else:
+            if b == ntn - 1 and not force_ctl:
+                mi[DTN, b] = -1
+            else:
+                mi[DTN, b] = nd
+                nd += 1
+            b += 1
+    # bandwidth over every spring of the reduced system
+    bw = 0
+    for k in range(1, nth):
+        da, db = mi[DTH, k - 1], mi[DTH, k]
+        if da >= 0 and db >= 0 and abs(da - db) > bw:
+            bw = abs(da - db)
+    for k in range(1, ntn):
+        da, db = mi[DTN, k - 1], mi[DTN, k]
+        if da >= 0 and db >= 0 and abs(da - db) > bw:
+            bw = abs(da - db)
+    for i in range(nm):
+        if site[i] >= 0:
+            da, db = mi[DTN, mi[POS_TN, i]], mi[DTH, mi[POS_TH, i]]
+            if da >= 0 and db >= 0 and abs(da - db) > bw:
+                bw = abs(da - db)
+    wd = bw + 1
+    for k in range(nd * wd):
+        band[k] = 0.0
+    for k in range(nd):
+        mf[RHS, k] = 0.0
+    # assemble K and F_bc
+    if anchored and mi[DTH, 0] >= 0:
+        _band_add(band, wd, bw, mi[DTH, 0], mi[DTH, 0], p.k_anchor)
+    for k in range(1, nth):
+        kk = p.k_thick / (mi[ATH, k] - mi[ATH, k - 1])
+        _spring(band, wd, bw, mf, mi[DTH, k - 1], mi[DTH, k], kk, 0.0)
+    for k in range(1, ntn):
+        kk = p.k_thin / (mi[ATN, k] - mi[ATN, k - 1])
+        # the held loaded node (length control) has unit displacement in F_bc
+        vb = 1.0 if (k == ntn - 1 and not force_ctl) else 0.0
+        _spring(band, wd, bw, mf, mi[DTN, k - 1], mi[DTN, k], kk, vb)
+    for i in range(nm):
+        if site[i] >= 0:
+            # thin end A = site, thick end B = motor node, extension xA - xB + c
+            ia = mi[DTN, mi[POS_TN, i]]
+            ib = mi[DTH, mi[POS_TH, i]]
+            va = 1.0 if (mi[POS_TN, i] == ntn - 1 and not force_ctl) else 0.0
+            if ia >= 0:
+                _band_add(band, wd, bw, ia, ia, p.q)
+                if ib >= 0:
+                    _band_add(band, wd, bw, ia, ib, -p.q)
+            if ib >= 0:
+                _band_add(band, wd, bw, ib, ib, p.q)
+                if ia < 0:
+                    mf[RHS, ib] += p.q * va
+    if force_ctl:
+        mf[RHS, mi[DTN, ntn - 1]] += 1.0
+    mi[CNT, 0] = nd
+    mi[CNT, 1] = bw
+    mi[CNT, 2] = nth
+    mi[CNT, 3] = ntn
+    ok = band_cholesky(band, nd, bw)
+    if force_ctl and n_att == 0:
+        ok = False
+    mi[CNT, 4] = 1 if ok else 0
+    if not ok:
+        return False
+    band_solve(band, nd, bw, mf[RHS], mf[ZBC])
+    mech_solve_pre(p, motor_node, site, d, mi, mf, band)
+    return True
+
+
+@njit(cache=True)
+def _spring(band, wd, bw, mf, da, db, k, vb):
+    """Chain element between nodes a (DOF da) and b (DOF db), extension
+    x_b - x_a; a fixed node (DOF -1) is at 0 in F_pre, and node b may carry
+    the prescribed unit displacement vb of F_bc."""
+    if da >= 0:
+        _band_add(band, wd, bw, da, da, k)
+        if db >= 0:
+            _band_add(band, wd, bw, da, db, -k)
+        else:
+            mf[RHS, da] += k * vb
+    if db >= 0:
+        _band_add(band, wd, bw, db, db, k)
+
+
+@njit(cache=True)
+def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
+    """Right-hand side of the motors' pre-strains and its solve (a swing
+    only changes this; the factor is reused)."""
+    nd = mi[CNT, 0]
+    for k in range(nd):
+        mf[RHS, k] = 0.0
+    q = p.q
+    for i in range(motor_node.shape[0]):
+        if site[i] >= 0:
+            c = site[i] * p.la - motor_node[i] * p.lm + d[i]  # extension at zero displacement
+            ia = mi[DTN, mi[POS_TN, i]]
+            ib = mi[DTH, mi[POS_TH, i]]
+            # dE/dxA = q (xA - xB + c), dE/dxB = -q (...): q c moves to the RHS
+            if ia >= 0:
+                mf[RHS, ia] -= q * c
+            if ib >= 0:
+                mf[RHS, ib] += q * c
+    band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[ZPRE])
+
+
+@njit(cache=True)
+def mech_combine(val, mi, mf):
+    """z = z_pre + val z_bc (val: load T under force control, held
+    displacement under length control)."""
+    mf[VAL, 0] = val
+    for k in range(mi[CNT, 0]):
+        mf[Z, k] = mf[ZPRE, k] + val * mf[ZBC, k]
+
+
+@njit(cache=True)
+def _val_tn(k, mi, mf):
+    dof = mi[DTN, k]
+    return mf[Z, dof] if dof >= 0 else mf[VAL, 0]  # fixed: the held loaded node
+
+
+@njit(cache=True)
+def _val_th(k, mi, mf):
+    dof = mi[DTH, k]
+    return mf[Z, dof] if dof >= 0 else 0.0  # fixed: the paper's M-line node
+
+
+@njit(cache=True)
+def disp_thin(j, mi, mf):
+    """Displacement u_j of thin node j: linear between the active nodes
+    bracketing it, constant before the first (force-free end)."""
+    k = mi[SEG_TN, j]
+    if k == 0:
+        return _val_tn(0, mi, mf)
+    a = mi[ATN, k - 1]
+    b = mi[ATN, k]
+    va = _val_tn(k - 1, mi, mf)
+    return va + (j - a) / (b - a) * (_val_tn(k, mi, mf) - va)
+
+
+@njit(cache=True)
+def disp_thick(m, mi, mf):
+    """Displacement w_m of thick node m (constant beyond the last active
+    node, the force-free end)."""
+    k = mi[SEG_TH, m]
+    nth = mi[CNT, 2]
+    if k >= nth:
+        return _val_th(nth - 1, mi, mf)
+    if k == 0:
+        return _val_th(0, mi, mf)
+    a = mi[ATH, k - 1]
+    b = mi[ATH, k]
+    va = _val_th(k - 1, mi, mf)
+    return va + (m - a) / (b - a) * (_val_th(k, mi, mf) - va)
+
+
+@njit(cache=True)
+def attached_force(p, i, m, j, d, mi, mf):
+    """Force of attached motor i (node m, site j, swing d), MODEL.md §5."""
+    ua = _val_tn(mi[POS_TN, i], mi, mf)
+    wb = _val_th(mi[POS_TH, i], mi, mf)
+    return p.q * (j * p.la + ua - m * p.lm - wb + d)
+
+
+@njit(cache=True)
+def mech_fill(p, val, mi, mf, u, w):
+    """Full displacement fields u (thin), w (thick) at val."""
+    mech_combine(val, mi, mf)
+    for j in range(u.shape[0]):
+        u[j] = disp_thin(j, mi, mf)
+    for m in range(w.shape[0]):
+        w[m] = disp_thick(m, mi, mf)
+
+
+@njit(cache=True)
+def motor_force(p, m, j, d, u, w):
+    """f = q ((X_j + u_j) - (Y_m + w_m) + d) from full fields, MODEL.md §5."""
+    return p.q * (j * p.la + u[j] - m * p.lm - w[m] + d)
+
+
+def dense_system(ps_or_rec, force_ctl, site, d, val):
+    """Full K U = F over every node (thick nodes first, then thin), with the
+    fixed nodes eliminated.  Returns (K, F, free_thick, free_thin) where
+    free_* are the node indices of the unknowns.  `val`: load (force
+    control) or held displacement of the loaded node (length control)."""
+    p = ps_or_rec
+    n_thick, motor_node = geometry(p)
+    ns = int(round(float(p["N_sites"])))
+    anchored = np.isfinite(float(p["k_anchor"]))
+    n = n_thick + ns
+    K = np.zeros((n, n))
+    F = np.zeros(n)
+    kt, ka, q = float(p["k_thick"]), float(p["k_thin"]), float(p["q"])
+    for m in range(1, n_thick):
+        a, b = m - 1, m
+        K[a, a] += kt; K[b, b] += kt; K[a, b] -= kt; K[b, a] -= kt
+    for j in range(1, ns):
+        a, b = n_thick + j - 1, n_thick + j
+        K[a, a] += ka; K[b, b] += ka; K[a, b] -= ka; K[b, a] -= ka
+    if anchored:
+        K[0, 0] += float(p["k_anchor"])
+    for i, s in enumerate(site):
+        if s < 0:
+            continue
+        A, B = n_thick + s, motor_node[i]
+        c = s * float(p["la"]) - motor_node[i] * float(p["lm"]) + d[i]
+        K[A, A] += q; K[B, B] += q; K[A, B] -= q; K[B, A] -= q
+        F[A] -= q * c
+        F[B] += q * c
+    load = n_thick + ns - 1
+    fixed = {} if anchored else {0: 0.0}
+    if force_ctl:
+        F[load] += val
+    else:
+        fixed[load] = val
+    free = [k for k in range(n) if k not in fixed]
+    fix = list(fixed)
+    xf = np.array([fixed[k] for k in fix])
+    Kff = K[np.ix_(free, free)]
+    Ff = F[free] - (K[np.ix_(free, fix)] @ xf if fix else 0.0)
+    free = np.array(free)
+    return Kff, Ff, free, fixed, n_thick, ns
+
+
+def equilibrium_dense(ps_or_rec, force_ctl, site, d, val):
+    """(u, w) by numpy.linalg.solve of the full system (tests only)."""
+    K, F, free, fixed, n_thick, ns = dense_system(ps_or_rec, force_ctl, site, d, val)
+    x = np.zeros(n_thick + ns)
+    x[free] = np.linalg.solve(K, F)
+    for k, v in fixed.items():
+        x[k] = v
+    return x[n_thick:], x[:n_thick]

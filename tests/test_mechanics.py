@@ -1,0 +1,153 @@
+"""Quarter-sarcomere mechanics (MODEL.md §5, §11): the condensed banded
+solve against a dense numpy.linalg.solve of the full K U = F."""
+
+import numpy as np
+import pytest
+
+from myofiber import mechanics as mech
+from myofiber.params import resolve
+
+SETS = ["paper", "reference"]
+
+
+def _pattern(ps, rng, n_att, near=True):
+    """Random attachment pattern: n_att distinct motors on distinct sites,
+    random swings d in [0, Ls]."""
+    n_thick, node = mech.geometry(ps)
+    nm, ns = node.shape[0], int(ps["N_sites"])
+    site = np.full(nm, -1, np.int64)
+    d = np.zeros(nm)
+    used = set()
+    for i in rng.choice(nm, size=n_att, replace=False):
+        for _ in range(100):
+            if near:
+                j = int(round(node[i] * ps["lm"] / ps["la"])) + int(rng.integers(-4, 5))
+            else:
+                j = int(rng.integers(0, ns))
+            if 0 <= j < ns and j not in used:
+                break
+        used.add(j)
+        site[i] = j
+        d[i] = rng.uniform(0.0, ps["Ls"])
+    return node, site, d
+
+
+def _solve(ps, force_ctl, node, site, d, val, shift=0.0):
+    rec = ps.to_record()
+    ns = int(ps["N_sites"])
+    n_thick = int(node[-1]) + 1
+    mw = mech.make_mech_work(node.shape[0], ns, n_thick)
+    u = np.zeros(ns)
+    w = np.zeros(n_thick)
+    ok = mech.mech_build(rec, force_ctl, node, site, d, shift, *mw)
+    if ok:
+        mech.mech_fill(rec, val, mw.mi, mw.mf, u, w)
+    return ok, u, w, mw, rec
+
+
+def _forces(ps, node, site, d, u, w):
+    rec = ps.to_record()
+    return np.array([mech.motor_force(rec, node[i], site[i], d[i], u, w)
+                     for i in range(node.shape[0]) if site[i] >= 0])
+
+
+@pytest.mark.parametrize("set_name", SETS)
+@pytest.mark.parametrize("force_ctl", [True, False])
+def test_banded_equals_dense(set_name, force_ctl):
+    ps = resolve(set_name)
+    rng = np.random.default_rng(11)
+    nm = int(ps["Nm"])
+    for trial in range(30):
+        n_att = int(rng.integers(1, nm + 1)) if trial % 3 else int(rng.integers(1, 6))
+        node, site, d = _pattern(ps, rng, n_att, near=trial % 4 != 0)
+        val = float(rng.uniform(0, 300)) if force_ctl else float(rng.uniform(-50, 50))
+        # a random (wrong) sliding estimate only changes the DOF ordering
+        ok, u, w, mw, rec = _solve(ps, force_ctl, node, site, d, val, shift=rng.uniform(-200, 200))
+        assert ok
+        ud, wd = mech.equilibrium_dense(ps, force_ctl, site, d, val)
+        scale = max(1.0, np.abs(ud).max())
+        np.testing.assert_allclose(u, ud, rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(w, wd, rtol=0, atol=1e-10 * scale)
+        # forces from the active-node values equal those of the full fields
+        for i in np.flatnonzero(site >= 0):
+            fa = mech.attached_force(rec, i, node[i], site[i], d[i], mw.mi, mw.mf)
+            assert abs(fa - mech.motor_force(rec, node[i], site[i], d[i], ud, wd)) <= 1e-9 * max(1, abs(fa))
+
+
+@pytest.mark.parametrize("set_name", SETS)
+def test_force_balance(set_name):
+    """Sum of motor forces = load (force control) = tension of the last thin
+    element; under length control = the reaction on the held node."""
+    ps = resolve(set_name)
+    rng = np.random.default_rng(5)
+    nm = int(ps["Nm"])
+    k_thin = ps["k_thin"]
+    for trial in range(20):
+        node, site, d = _pattern(ps, rng, int(rng.integers(1, nm + 1)))
+        T = float(rng.uniform(0, 400))
+        ok, u, w, _, _ = _solve(ps, True, node, site, d, T)
+        f = _forces(ps, node, site, d, u, w)
+        assert abs(f.sum() - T) <= 1e-9 * max(1.0, T)
+        assert abs(k_thin * (u[-1] - u[-2]) - T) <= 1e-9 * max(1.0, T)
+        xh = float(rng.uniform(-30, 30))
+        ok, u, w, _, _ = _solve(ps, False, node, site, d, xh)
+        f = _forces(ps, node, site, d, u, w)
+        reaction = k_thin * (u[-1] - u[-2])
+        assert u[-1] == xh
+        assert abs(f.sum() - reaction) <= 1e-9 * max(1.0, abs(reaction))
+
+
+@pytest.mark.parametrize("set_name", SETS)
+def test_rhs_reuse_after_swing_and_load(set_name):
+    """A swing re-solves only F_pre with the old factor; a load change only
+    rescales z_bc: both must equal a fresh dense solve."""
+    ps = resolve(set_name)
+    rng = np.random.default_rng(7)
+    node, site, d = _pattern(ps, rng, 15)
+    ok, u, w, mw, rec = _solve(ps, True, node, site, d, 120.0)
+    assert ok
+    att = np.flatnonzero(site >= 0)
+    for step in range(5):
+        i = att[step]
+        d[i] = min(d[i] + 1.3, ps["Ls"])
+        mech.mech_solve_pre(rec, node, site, d, *mw)
+        T = 120.0 + 40.0 * step
+        mech.mech_fill(rec, T, mw.mi, mw.mf, u, w)
+        ud, wd = mech.equilibrium_dense(ps, True, site, d, T)
+        np.testing.assert_allclose(u, ud, atol=1e-10 * max(1, np.abs(ud).max()), rtol=0)
+        np.testing.assert_allclose(w, wd, atol=1e-10 * max(1, np.abs(ud).max()), rtol=0)
+
+
+def test_band_is_narrow():
+    """Ordering by position keeps the reduced system banded with a small
+    band for the physical patterns (motors near their sites)."""
+    ps = resolve("paper")
+    rng = np.random.default_rng(3)
+    node, site, d = _pattern(ps, rng, 40)
+    ok, u, w, mw, _ = _solve(ps, True, node, site, d, 100.0)
+    assert ok and mech.bandwidth(mw) <= 6
+    # condensed: one DOF per attached motor end plus the loaded node
+    # (the paper's M-line node is fixed)
+    assert mech.n_dof(mw) == 40 + 40 + 1
+
+
+def test_no_motor_force_control_is_singular_not_raise():
+    ps = resolve("paper")
+    node = mech.geometry(ps)[1]
+    site = np.full(node.shape[0], -1, np.int64)
+    d = np.zeros(node.shape[0])
+    ok, *_ = _solve(ps, True, node, site, d, 10.0)
+    assert ok is False
+    # under length control the same pattern has an equilibrium (all zero)
+    ok, u, w, _, _ = _solve(ps, False, node, site, d, 0.0)
+    assert ok and np.all(u == 0) and np.all(w == 0)
+
+
+def test_geometry():
+    p = resolve("paper")
+    r = resolve("reference")
+    n, node = mech.geometry(p)
+    assert n == 77 and node[0] == 1 and node[-1] == 76 and node.shape[0] == 76
+    n, node = mech.geometry(r)
+    assert n == 77 and node[0] == 0 and node[-1] == 76 and node.shape[0] == 77
+    assert p["k_thin"] == pytest.approx(23000 / 5.5) and r["k_thin"] == 22725.0
