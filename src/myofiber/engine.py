@@ -351,7 +351,11 @@ def _site_violations(mint, owner):
 @njit(cache=True)
 def _sync_A(y, p, n_att, idiag):
     """A = Tn_tot n_att / N_sites; the difference moves between D2 and A so
-    that D2 + A is unchanged, D2 clamped at 0 (counted), MODEL.md §4."""
+    that D2 + A is unchanged, D2 clamped at 0 (counted), MODEL.md §4.
+    With `ru_feedback` off (overlay no_ru_feedback) A keeps the value it
+    came with: the motors do not hold units in A."""
+    if p.ru_feedback < 0.5:
+        return
     a_new = p.Tn_tot * n_att / p.N_sites
     d2 = y[ex.D2] - (a_new - y[ex.A])
     if d2 < 0.0:

@@ -65,21 +65,28 @@ def is_srx(s):
 
 # ---- §6 rate laws ------------------------------------------------------------
 @njit(cache=True)
+def srx_tension(F, p):
+    """Thick-filament tension seen by the SRX switch: F, or 0 with the
+    mechanosensing switched off (`thick_feedback`, overlay no_thick_feedback)."""
+    return F if p.thick_feedback > 0.5 else 0.0
+
+
+@njit(cache=True)
 def srx_on_rate(F, p):
     """SRX -> M.ATP (and reference SRX.ADP.Pi -> M.ADP.Pi): k01 exp(F/T01)."""
-    return p.k01 * _exp(F / p.T01)
+    return p.k01 * _exp(srx_tension(F, p) / p.T01)
 
 
 @njit(cache=True)
 def srx_off_rate(F, p):
     """M.ATP -> SRX: k10 exp(-F/T01)."""
-    return p.k10 * _exp(-F / p.T01)
+    return p.k10 * _exp(-srx_tension(F, p) / p.T01)
 
 
 @njit(cache=True)
 def madppi_srx_rate(F, p):
     """Reference M.ADP.Pi -> SRX.ADP.Pi: factor k10 exp(-F/T01) (§11)."""
-    return p.madppi_srx_factor * p.k10 * _exp(-F / p.T01)
+    return p.madppi_srx_factor * p.k10 * _exp(-srx_tension(F, p) / p.T01)
 
 
 @njit(cache=True)
