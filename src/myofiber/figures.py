@@ -5,6 +5,8 @@ and figure panels (PNG/PDF).  Every figure dataset lists its inputs, so
 from __future__ import annotations
 
 import json
+import math
+import re
 from pathlib import Path
 
 import matplotlib
@@ -117,3 +119,906 @@ def fig2(ds: xr.Dataset, outs, style=None) -> list[Path]:
 
 
 FIGURES = {"fig2": (fig2_data, fig2)}
+
+
+# =============================================================================
+# Figures 3-6, S1-S6 and the paper-vs-reference audit.
+#
+# Builders read the simulation files written by the CLI, check that they fit
+# together (ValueError naming the offending files otherwise) and return ONE
+# dataset with exactly the numbers drawn.  Plotters draw from that dataset
+# alone.  Every option of a builder is a JSON-able keyword with a default.
+# =============================================================================
+from . import observables as obs  # noqa: E402
+
+FV_STATS = ("mean", "sem", "sd", "n")
+AW_PER_FW = 1000.0  # 1 fW = 1000 aW
+
+
+class _Run:
+    """One simulation file and what it says about itself."""
+
+    def __init__(self, path, ds):
+        self.path = str(path)
+        self.ds = ds
+        try:
+            self.protocol = json.loads(ds.attrs.get("protocol", "{}"))
+        except json.JSONDecodeError:
+            raise ValueError(f"{self.path}: attribute 'protocol' is not JSON") from None
+        self.kind = self.protocol.get("kind", "")
+        self.condition = ds.attrs.get("condition", "")
+        self.hash = ds.attrs.get("parameters_hash", "")
+        self.recipe = json.loads(ds.attrs.get("parameter_recipe", "null") or "null")
+        self.parameters = json.loads(ds.attrs.get("parameters", "{}") or "{}")
+        if "frequency" in ds:
+            self.frequency = float(ds["frequency"])
+        elif "frequency_hz" in self.protocol:
+            self.frequency = float(self.protocol["frequency_hz"])
+        else:
+            self.frequency = math.nan
+
+    def param(self, name):
+        if name not in self.parameters:
+            raise ValueError(f"{self.path}: parameter {name!r} missing from attribute 'parameters'")
+        return self.parameters[name]
+
+
+def _read(paths) -> list[_Run]:
+    if isinstance(paths, (str, Path)):
+        paths = [paths]
+    if not paths:
+        raise ValueError("no input files")
+    return [_Run(p, io.read_netcdf(p)) for p in paths]
+
+
+def _names(runs) -> str:
+    return ", ".join(r.path for r in runs)
+
+
+def _require_kind(runs, kinds, figure):
+    kinds = (kinds,) if isinstance(kinds, str) else tuple(kinds)
+    bad = [r for r in runs if r.kind not in kinds]
+    if bad:
+        raise ValueError(f"{figure}: expected {'/'.join(kinds)} files, got "
+                         + ", ".join(f"{r.path} (kind {r.kind or '?'!r})" for r in bad))
+
+
+def _require_same(runs, key, figure, what=None):
+    """All runs share `key` (an attribute of _Run); else name the files."""
+    vals = {}
+    for r in runs:
+        vals.setdefault(str(getattr(r, key)), []).append(r.path)
+    if len(vals) > 1:
+        detail = "; ".join(f"{k or '?'}: {', '.join(v)}" for k, v in sorted(vals.items()))
+        raise ValueError(f"{figure}: inputs must share one {what or key}, got {detail}")
+    return getattr(runs[0], key)
+
+
+def _unique_by(runs, keyfun, figure, what):
+    """Map key -> run; two runs with one key is an error naming both."""
+    out = {}
+    for r in runs:
+        k = keyfun(r)
+        if k in out:
+            raise ValueError(f"{figure}: two inputs for the same {what} {k}: {out[k].path} and {r.path}")
+        out[k] = r
+    return out
+
+
+def _select_frequencies(runs, frequencies, figure):
+    """Keep the requested frequencies (all of them must be present)."""
+    if frequencies is None:
+        return runs
+    want = [float(f) for f in frequencies]
+    have = {r.frequency for r in runs}
+    missing = [f for f in want if f not in have]
+    if missing:
+        raise ValueError(f"{figure}: no input at {', '.join(f'{f:g}' for f in missing)} Hz among {_names(runs)}")
+    extra = [r for r in runs if r.frequency not in want]
+    if extra:
+        raise ValueError(f"{figure}: inputs at frequencies not asked for ({frequencies} Hz): {_names(extra)}")
+    return runs
+
+
+def _fv_block(runs, names, dim, coord, coord_attrs, extra_coords=None) -> xr.Dataset:
+    """Stack the per-load summaries (X_mean/sem/sd/n, n_slipped) of F-V files
+    along a new dimension `dim`; loads are the union (NaN where absent)."""
+    parts = []
+    for r, c in zip(runs, coord):
+        d = r.ds
+        missing = [f"{n}_{s}" for n in names for s in FV_STATS if f"{n}_{s}" not in d]
+        if missing or "load" not in d.dims:
+            raise ValueError(f"{r.path}: not a force-velocity file (missing {missing or ['load']})")
+        keep = {f"{n}_{s}": d[f"{n}_{s}"].astype(float) for n in names for s in FV_STATS}
+        keep["n_slipped"] = d["n_slipped"].astype(float)
+        part = xr.Dataset(keep, coords={"load": d["load"].values})
+        for n in names:
+            units = (d[n] if n in d else d[f"{n}_mean"]).attrs.get("units", obs.UNITS.get(n, "1"))
+            for s in FV_STATS:
+                part[f"{n}_{s}"].attrs = {"units": "1" if s == "n" else units,
+                                          "cell_methods": {"mean": "realization: mean (slipped runs excluded)",
+                                                           "sem": "realization: standard_error_of_mean",
+                                                           "sd": "realization: standard_deviation",
+                                                           "n": "realization: count"}[s]}
+        part["n_slipped"].attrs = {"units": "1", "long_name": "replicates that slipped"}
+        parts.append(part.expand_dims({dim: [c]}))
+    ds = xr.concat(parts, dim=dim, join="outer", combine_attrs="override")
+    ds["load"].attrs = {"units": "pN", "long_name": "filament load (per fibre)"}
+    ds[dim].attrs.update(coord_attrs)
+    for k, v in (extra_coords or {}).items():
+        ds = ds.assign_coords({k: v})
+    return ds
+
+
+def _add_tb(ds, T0) -> xr.Dataset:
+    ds = ds.assign_coords(TB=("load", ds["load"].values / T0,
+                              {"units": "1", "long_name": "TB = T / T0", "T0_pN": T0}))
+    return ds
+
+
+def _finish(ds, runs, figure, **options):
+    paths = [r.path for r in runs]
+    ds.attrs.update(io.provenance(None, None, inputs=paths, figure=figure, **options))
+    ds.attrs["inputs"] = json.dumps(paths)
+    hashes = sorted({r.hash for r in runs if r.hash})
+    ds.attrs["parameters_hash"] = hashes[0] if len(hashes) == 1 else ", ".join(hashes)
+    ds.attrs["parameters_hashes"] = json.dumps({r.path: r.hash for r in runs}, sort_keys=True)
+    if len(hashes) == 1:
+        ds.attrs["parameters"] = runs[0].ds.attrs.get("parameters", "")
+    return ds
+
+
+def _fv_runs(paths, figure, condition=None, frequencies=None):
+    runs = _read(paths)
+    _require_kind(runs, "isotonic", figure)
+    if condition is not None:
+        bad = [r for r in runs if r.condition != condition]
+        if bad:
+            raise ValueError(f"{figure}: expected condition {condition!r}, got "
+                             + ", ".join(f"{r.path} ({r.condition or '?'!r})" for r in bad))
+    _require_same(runs, "condition", figure)
+    _require_same(runs, "hash", figure, "parameter set (parameters_hash)")
+    _unique_by(runs, lambda r: r.frequency, figure, "frequency (Hz)")
+    runs = sorted(_select_frequencies(runs, frequencies, figure), key=lambda r: r.frequency)
+    return runs
+
+
+def _freq_attrs():
+    return {"units": "Hz", "long_name": "stimulation frequency"}
+
+
+# ---- shared drawing helpers ---------------------------------------------------
+def _setup(style, nrows, ncols, height_scale=1.0):
+    s = _style(style)
+    plt.rcParams.update({"font.size": s["font_size"]})
+    fig, ax = plt.subplots(nrows, ncols, figsize=(s["width_in"], s["height_in"] * height_scale),
+                           dpi=s["dpi"], squeeze=False)
+    return s, fig, ax
+
+
+def _eb(ax, x, y, yerr, xerr=None, **kw):
+    """Error-bar curve that skips NaN points (a slipped load)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    if not ok.any():
+        return None
+    ye = None if yerr is None else np.nan_to_num(np.asarray(yerr, float)[ok])
+    xe = None if xerr is None else np.nan_to_num(np.asarray(xerr, float)[ok])
+    kw.setdefault("capsize", 2)
+    kw.setdefault("ms", 3.5)
+    kw.setdefault("lw", 1.0)
+    kw.setdefault("elinewidth", 0.7)
+    return ax.errorbar(x[ok], y[ok], yerr=ye, xerr=xe, **kw)
+
+
+def _legend(ax, s, **kw):
+    h, l = ax.get_legend_handles_labels()
+    if h:
+        kw.setdefault("frameon", False)
+        kw.setdefault("fontsize", s["font_size"] - 1)
+        ax.legend(h, l, **kw)
+
+
+def _floor0(a, axis="y"):
+    """Start the axis at 0 unless some data (error bars included) lie below
+    it, in which case keep them visible and mark the zero line."""
+    lo = a.dataLim.y0 if axis == "y" else a.dataLim.x0
+    if lo >= 0:
+        (a.set_ylim if axis == "y" else a.set_xlim)(0, None)
+    else:
+        (a.axhline if axis == "y" else a.axvline)(0.0, color="0.6", lw=0.6, zorder=0)
+
+
+def _zero_load(run):
+    """(zero-velocity load, bracketed?) of an F-V file, from its mean
+    velocities; not bracketed = no load lengthens, the value is the largest
+    load that still shortens (a lower bound)."""
+    v = run.ds["velocity_mean"].values
+    ok = np.isfinite(v)
+    return obs.zero_velocity_load(run.ds["load"].values, v), bool(ok.any() and (v[ok] <= 0).any())
+
+
+def _suptitle(fig, text, ds):
+    fig.suptitle(f"{text} (parameters {ds.attrs.get('parameters_hash', '?')})")
+
+
+def _v(ds, name, sel):
+    return {s: ds[f"{name}_{s}"].sel(sel).values for s in ("mean", "sem")}
+
+
+# ---- Fig. 3: force-velocity and energetics at each frequency --------------------
+def fig3_data(paths: list[str], frequencies=None, condition: str = "baseline") -> xr.Dataset:
+    """Baseline F-V files, one per frequency (default: whatever is given;
+    e.g. frequencies=[20, 30, 40, 60, 80, 100] insists on exactly those)."""
+    runs = _fv_runs(paths, "fig3", condition, frequencies)
+    T0 = float(runs[0].param("T0_ref"))
+    ds = _fv_block(runs, ["VB", "P_out", "P_in", "efficiency"], "frequency",
+                   [r.frequency for r in runs], _freq_attrs())
+    ds = _add_tb(ds, T0)
+    eta = ds["efficiency_mean"]
+    has = eta.notnull().any("load")
+    imax = eta.fillna(-np.inf).argmax("load")
+    pick = lambda v: xr.where(has, ds[v].isel(load=imax), np.nan)
+    ds["efficiency_peak"] = pick("efficiency_mean").assign_attrs(
+        units="1", long_name="peak of the mean efficiency over the loads",
+        cell_methods="load: maximum (of realization: mean)")
+    ds["efficiency_peak_sem"] = pick("efficiency_sem").assign_attrs(units="1", long_name="sem at the peak load")
+    ds["efficiency_peak_n"] = pick("efficiency_n").assign_attrs(units="1")
+    ds["load_at_peak"] = xr.where(has, ds["load"].isel(load=imax), np.nan).assign_attrs(units="pN")
+    ds["VB_at_peak"] = pick("VB_mean").assign_attrs(units="1", long_name="VB at the peak efficiency")
+    ds = ds.drop_vars([v for v in ds.coords if v not in ("frequency", "load", "TB")], errors="ignore")
+    return _finish(ds, runs, "fig3", condition=condition, frequencies=frequencies)
+
+
+def fig3(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, axes = _setup(style, 2, 3)
+    ax = axes.ravel()
+    freqs = ds["frequency"].values
+    cols = _colors(len(freqs), s["cmap"])
+    TB = ds["TB"].values
+    for i, f in enumerate(freqs):
+        kw = dict(color=cols[i], marker="o", label=f"{f:g} Hz")
+        sel = {"frequency": f}
+        for k, name in enumerate(("VB", "P_out", "P_in", "efficiency")):
+            v = _v(ds, name, sel)
+            _eb(ax[k], TB, v["mean"], v["sem"], **kw)
+        e, vb = _v(ds, "efficiency", sel), _v(ds, "VB", sel)
+        _eb(ax[4], vb["mean"], e["mean"], e["sem"], xerr=vb["sem"], **kw)
+    ax[0].set(xlabel="TB = T / T0", ylabel="VB = v / (1000 nm/s)", title="(a) shortening velocity vs load")
+    ax[1].set(xlabel="TB = T / T0", ylabel=r"$P_{out}$ (aW)", title="(b) output power vs load")
+    ax[2].set(xlabel="TB = T / T0", ylabel=r"$P_{in}$ (aW)", title="(c) power consumption vs load")
+    ax[3].set(xlabel="TB = T / T0", ylabel=r"efficiency $\eta$", title="(d) efficiency vs load")
+    ax[4].set(xlabel="VB = v / (1000 nm/s)", ylabel=r"efficiency $\eta$", title="(e) efficiency vs velocity")
+    _eb(ax[5], freqs, ds["efficiency_peak"].values, ds["efficiency_peak_sem"].values, color="k", marker="o")
+    ax[5].set(xlabel="stimulation frequency (Hz)", ylabel=r"peak efficiency $\eta_{max}$",
+              title="(f) peak efficiency vs frequency")
+    for a in ax[:5]:
+        _floor0(a, "x")
+    for a in ax:
+        _floor0(a)
+    _legend(ax[0], s, title="stimulation")
+    T0 = ds["TB"].attrs.get("T0_pN", 250.0)
+    _suptitle(fig, f"Fig. 3 — single fibre, mean ± sem (T0 = {float(T0):g} pN)", ds)
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+# ---- Fig. 4 / Fig. 6: motor units ---------------------------------------------
+def motor_unit_data(paths: list[str], figure: str = "fig4", condition: str = "baseline",
+                    frequencies=(40, 100), sizes=(50, 100, 200, 400),
+                    reference_condition: str = "baseline", reference_frequency: float = 100.0,
+                    reference_fibres: int = 100) -> xr.Dataset:
+    """Motor units of `sizes` fibres from F-V files of `condition` at
+    `frequencies`.  T1 = reference_fibres x the zero-velocity load of one
+    fibre of `reference_condition` at `reference_frequency` (the baseline
+    100 Hz file; for Fig. 6 it is given beside the pi20 files)."""
+    runs = _read(paths)
+    _require_kind(runs, "isotonic", figure)
+    sizes = [int(n) for n in sizes]
+    if not sizes or any(n < 1 for n in sizes) or len(set(sizes)) != len(sizes):
+        raise ValueError(f"{figure}: sizes must be distinct positive fibre counts, got {sizes}")
+    frequencies = [float(f) for f in frequencies]
+    ref = [r for r in runs if r.condition == reference_condition and r.frequency == float(reference_frequency)]
+    if len(ref) != 1:
+        raise ValueError(f"{figure}: need exactly one {reference_condition!r} file at {reference_frequency:g} Hz "
+                         f"to define T1, found {len(ref)}: {_names(ref) or 'none'} among {_names(runs)}")
+    ref = ref[0]
+    curves = [r for r in runs if r.condition == condition]
+    other = [r for r in runs if r.condition != condition and r is not ref]
+    if other:
+        raise ValueError(f"{figure}: inputs of neither condition {condition!r} nor the T1 reference: "
+                         + ", ".join(f"{r.path} ({r.condition or '?'!r}, {r.frequency:g} Hz)" for r in other))
+    _require_same(curves, "hash", figure, f"parameter set within condition {condition!r}")
+    _unique_by(curves, lambda r: r.frequency, figure, "frequency (Hz)")
+    curves = sorted(_select_frequencies(curves, frequencies, figure), key=lambda r: r.frequency)
+    T1_fibre, bracketed = _zero_load(ref)
+    if not math.isfinite(T1_fibre):
+        raise ValueError(f"{figure}: {ref.path} has no finite mean velocity: T1 undefined")
+    T1 = reference_fibres * T1_fibre
+    ds = _fv_block(curves, ["VB", "P_in", "efficiency"], "frequency", [r.frequency for r in curves],
+                   _freq_attrs())
+    size = xr.DataArray(np.array(sizes), dims="size", attrs={"units": "1", "long_name": "fibres per motor unit"})
+    ds = ds.assign_coords(size=size)
+    ds["mu_load"] = (ds["size"] * ds["load"]).assign_attrs(units="pN", long_name="motor-unit load = fibres x fibre load")
+    ds["TD"] = (ds["mu_load"] / T1).assign_attrs(units="1", long_name="TD = motor-unit load / T1")
+    for s in ("mean", "sem", "sd"):
+        ds[f"P_in_mu_{s}"] = (ds["size"] * ds[f"P_in_{s}"] / AW_PER_FW).assign_attrs(
+            units="fW", long_name="motor-unit power consumption = fibres x fibre P_in",
+            cell_methods=ds[f"P_in_{s}"].attrs["cell_methods"])
+    ds = ds.drop_vars(["P_in_mean", "P_in_sem", "P_in_sd"]).rename({"P_in_n": "P_in_mu_n"})
+    ds["T1"] = ((), T1, {"units": "pN", "long_name": f"T1 = {reference_fibres} x zero-velocity load of one "
+                         f"{reference_condition} fibre at {reference_frequency:g} Hz", "source_file": ref.path,
+                         "reference_fibres": int(reference_fibres), "reference_frequency_hz": float(reference_frequency),
+                         "bracketed": int(bracketed)})
+    zl = [_zero_load(r) for r in curves]
+    ds["fibre_zero_velocity_load"] = (("frequency",), [z[0] for z in zl],
+                                      {"units": "pN", "long_name": "zero-velocity load of one fibre (MODEL.md §9)"})
+    ds["fibre_zero_velocity_load_bracketed"] = (("frequency",), [int(z[1]) for z in zl],
+                                                {"units": "1", "long_name": "1: a load lengthened (interpolated); "
+                                                 "0: lower bound (largest load that still shortens)"})
+    ds["mu_isometric_load_T1"] = (ds["size"] * ds["fibre_zero_velocity_load"] / T1).assign_attrs(
+        units="1", long_name="motor-unit zero-velocity load / T1")
+    ds.attrs["T1_reference_condition"] = reference_condition
+    ds.attrs["T1_reference_hash"] = ref.hash
+    ds.attrs["condition"] = condition
+    out = _finish(ds, curves + ([ref] if ref not in curves else []), figure, condition=condition,
+                  frequencies=frequencies, sizes=sizes, reference_condition=reference_condition,
+                  reference_frequency=reference_frequency, reference_fibres=reference_fibres)
+    out.attrs["parameters_hash"] = curves[0].hash
+    return out
+
+
+def fig4_data(paths: list[str], sizes=(50, 100, 200, 400), frequencies=(40, 100), condition: str = "baseline",
+              reference_frequency: float = 100.0, reference_fibres: int = 100) -> xr.Dataset:
+    return motor_unit_data(paths, "fig4", condition, frequencies, sizes, "baseline", reference_frequency,
+                           reference_fibres)
+
+
+def fig6_data(paths: list[str], sizes=(50, 100, 200, 400), frequencies=(40, 100), condition: str = "pi20",
+              reference_condition: str = "baseline", reference_frequency: float = 100.0,
+              reference_fibres: int = 100) -> xr.Dataset:
+    return motor_unit_data(paths, "fig6", condition, frequencies, sizes, reference_condition,
+                           reference_frequency, reference_fibres)
+
+
+def motor_unit_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, ax = _setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
+    sizes = ds["size"].values
+    cols = _colors(len(sizes), s["cmap"])
+    nf = ds.sizes["frequency"]
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    figure = ds.attrs.get("figure", "fig4")
+    for j, f in enumerate(ds["frequency"].values):
+        for i, n in enumerate(sizes):
+            TD = ds["TD"].sel(size=n).values
+            kw = dict(color=cols[i], marker="o", label=f"{n} fibres")
+            v = _v(ds, "VB", {"frequency": f})
+            _eb(ax[0, j], TD, v["mean"], v["sem"], **kw)
+            v = _v(ds, "P_in_mu", {"frequency": f, "size": n})
+            _eb(ax[1, j], TD, v["mean"], v["sem"], **kw)
+            v = _v(ds, "efficiency", {"frequency": f})
+            _eb(ax[2, j], TD, v["mean"], v["sem"], **kw)
+    titles = (("VB = v / (1000 nm/s)", "shortening velocity"),
+              ("motor-unit $P_{in}$ (fW)", "power consumption"),
+              (r"efficiency $\eta$", "efficiency"))
+    for i, (lab, title) in enumerate(titles):
+        for j, f in enumerate(ds["frequency"].values):
+            ax[i, j].set(xlabel="TD = motor-unit load / T1", ylabel=lab,
+                         title=f"({letters[i * nf + j]}) {title} vs motor-unit load, {f:g} Hz")
+            _floor0(ax[i, j], "x")
+            _floor0(ax[i, j])
+    # same axes at both frequencies, so 40 vs 100 Hz compare by eye
+    for i in range(3):
+        lo = min(a.get_ylim()[0] for a in ax[i])
+        hi = max(a.get_ylim()[1] for a in ax[i])
+        xlo = min(a.get_xlim()[0] for a in ax[i])
+        xhi = max(a.get_xlim()[1] for a in ax[i])
+        for a in ax[i]:
+            a.set_ylim(lo, hi)
+            a.set_xlim(xlo, xhi)
+    _legend(ax[0, 0], s, title="motor-unit size")
+    T1 = float(ds["T1"])
+    nref = int(ds["T1"].attrs.get("reference_fibres", 100))
+    fref = float(ds["T1"].attrs.get("reference_frequency_hz", 100.0))
+    ref = ds.attrs.get("T1_reference_condition", "baseline")
+    bound = "" if int(ds["T1"].attrs.get("bracketed", 1)) else " (lower bound: no load lengthened)"
+    fig.suptitle(f"{'Fig. 6' if figure == 'fig6' else 'Fig. 4'} — motor units, condition "
+                 f"{ds.attrs.get('condition', '')} (parameters {ds.attrs.get('parameters_hash', '?')}), "
+                 f"mean ± sem of the fibre\nT1 = {nref} × zero-velocity load of one {ref} fibre at {fref:g} Hz"
+                 f" = {nref} × {T1 / nref:.1f} pN{bound} (parameters {ds.attrs.get('T1_reference_hash', '?')})")
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+# ---- Fig. 5: power-stroke features vs velocity --------------------------------
+def fig5_data(paths: list[str], frequencies=None, condition: str = "baseline") -> xr.Dataset:
+    runs = _fv_runs(paths, "fig5", condition, frequencies)
+    ds = _fv_block(runs, ["velocity", "R_f", "d_mean", "f_mean"], "frequency",
+                   [r.frequency for r in runs], _freq_attrs())
+    ds.attrs["Ls_nm"] = float(runs[0].parameters.get("Ls", math.nan))
+    return _finish(ds, runs, "fig5", condition=condition, frequencies=frequencies)
+
+
+def fig5(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, axes = _setup(style, 1, 3, 0.5)
+    ax = axes[0]
+    freqs = ds["frequency"].values
+    cols = _colors(len(freqs), s["cmap"])
+    for i, f in enumerate(freqs):
+        sel = {"frequency": f}
+        v = _v(ds, "velocity", sel)
+        for k, name in enumerate(("R_f", "d_mean", "f_mean")):
+            y = _v(ds, name, sel)
+            _eb(ax[k], v["mean"], y["mean"], y["sem"], xerr=v["sem"], color=cols[i], marker="o",
+                label=f"{f:g} Hz")
+    ax[0].set(ylabel=r"$R_f$ (fraction of full strokes)", title="(a) full power strokes", ylim=(0, 1.08))
+    Ls = ds.attrs.get("Ls_nm")
+    ax[1].set(ylabel=r"$\bar d$ (nm)", title="(b) mean swing distance per cycle")
+    if Ls is not None and math.isfinite(float(Ls)):
+        ax[1].axhline(float(Ls), color="0.6", ls=":", lw=0.8)
+        ax[1].text(0.98, float(Ls) - 0.1, f"Ls = {float(Ls):g} nm", color="0.4", va="top", ha="right",
+                   transform=ax[1].get_yaxis_transform(), fontsize=s["font_size"] - 1)
+    ax[2].set(ylabel=r"$\bar f$ (pN)", title="(c) mean force of attached motors")
+    for a in ax:
+        a.set_xlabel("shortening velocity v (nm/s)")
+        _floor0(a, "x")
+    _floor0(ax[1])
+    ax[1].set_ylim(top=max(ax[1].get_ylim()[1], float(Ls) * 1.08 if Ls is not None else 0))
+    _legend(ax[2], s, title="stimulation")
+    _suptitle(fig, "Fig. 5 — power-stroke features, mean ± sem", ds)
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+# ---- Fig. S1: twitch and tetanus ------------------------------------------------
+def _series_block(run, prefix, pre_ms):
+    d = run.ds
+    for v in ("force_mean", "force_sem", "force"):
+        if v not in d:
+            raise ValueError(f"{run.path}: no {v!r} (not a twitch/tetanus file)")
+    t = d["time"].values
+    keep = t >= -float(pre_ms) - 1e-9
+    dim = f"{prefix}_time"
+    n = int(d["force"].notnull().all("time").sum())
+    return {
+        f"{prefix}_force_mean": ((dim,), d["force_mean"].values[keep],
+                                 {"units": "pN", "cell_methods": "realization: mean"}),
+        f"{prefix}_force_sem": ((dim,), d["force_sem"].values[keep],
+                                {"units": "pN", "cell_methods": "realization: standard_error_of_mean"}),
+        f"{prefix}_n": ((), n, {"units": "1", "long_name": "replicates"}),
+    }, {dim: (dim, t[keep], {"units": "ms", "long_name": "time from the stimulus onset"})}
+
+
+def figS1_data(paths: list[str], pre_ms: float = 50.0) -> xr.Dataset:
+    """One twitch and one tetanus file of the same parameter set; traces from
+    `pre_ms` before the stimulus (MODEL.md §8), with the timing metrics."""
+    runs = _read(paths)
+    _require_kind(runs, ("twitch", "tetanus"), "figS1")
+    by = _unique_by(runs, lambda r: r.kind, "figS1", "protocol")
+    if set(by) != {"twitch", "tetanus"}:
+        raise ValueError(f"figS1: need one twitch and one tetanus file, got {sorted(by)} ({_names(runs)})")
+    _require_same(runs, "hash", "figS1", "parameter set (parameters_hash)")
+    tw, te = by["twitch"], by["tetanus"]
+    data, coords = {}, {}
+    for prefix, r in (("twitch", tw), ("tetanus", te)):
+        d, c = _series_block(r, prefix, pre_ms)
+        data.update(d)
+        coords.update(c)
+    m = obs.twitch_metrics(tw.ds["time"].values, tw.ds["force_mean"].values, baseline_ms=50.0)
+    for k, v in m.items():
+        data[f"twitch_{k}"] = ((), v, {"units": obs.UNITS.get(k, "ms"),
+                                       "long_name": f"twitch {k.replace('_', ' ')} of the mean trace"})
+    t_off = te.protocol.get("t_off_ms", math.nan)
+    t_off = float(t_off) if t_off not in ("inf", None) else math.inf
+    spikes = np.asarray(te.protocol.get("stimulus_spikes_ms", [0.0]), float)
+    data["tetanus_relaxation_half_time"] = ((), obs.relaxation_half_time(te.ds["time"].values,
+                                                                        te.ds["force_mean"].values, t_off),
+                                            {"units": "ms", "long_name": "time from the end of the train "
+                                             "to half the force at that moment (mean trace)"})
+    data["tetanus_t_off"] = ((), t_off, {"units": "ms", "long_name": "end of the stimulus train"})
+    data["tetanus_train_frequency"] = ((), 1000.0 / float(np.median(np.diff(spikes))) if spikes.size > 1 else math.nan,
+                                       {"units": "Hz"})
+    data["twitch_spike"] = ((), float(json.loads(tw.ds.attrs["protocol"]).get("stimulus_spikes_ms", [0.0])[0]),
+                            {"units": "ms", "long_name": "stimulus (spike onset)"})
+    ds = xr.Dataset(data, coords=coords)
+    return _finish(ds, runs, "figS1", pre_ms=pre_ms)
+
+
+def figS1(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, axes = _setup(style, 1, 2, 0.55)
+    ax = axes[0]
+    for a, p in zip(ax, ("twitch", "tetanus")):
+        t = ds[f"{p}_time"].values
+        m, e = ds[f"{p}_force_mean"].values, ds[f"{p}_force_sem"].values
+        a.fill_between(t, m - e, m + e, color="C0", alpha=0.3, lw=0, label="± sem")
+        a.plot(t, m, color="C0", lw=1.0, label=f"mean of {int(ds[f'{p}_n'])} replicates")
+        a.set(xlabel="time from the stimulus onset (ms)", ylabel="force (pN)", xlim=(t[0], t[-1]))
+    t0 = float(ds["twitch_spike"])
+    ax[0].axvline(t0, color="crimson", lw=0.9, ls="--", label="stimulus (one action potential)")
+    ax[0].set_title("(a) single twitch")
+    fmt = lambda v: f"{float(v):.1f} ms" if math.isfinite(float(v)) else "not reached"
+    txt = (f"time to peak {fmt(ds['twitch_time_to_peak'])}\nt50 {fmt(ds['twitch_t50'])}\n"
+           f"back within 5%: {fmt(ds['twitch_return_time'])}\n(of the mean trace)")
+    box = dict(boxstyle="round", fc="white", ec="0.8", alpha=0.9)
+    ax[0].text(0.03, 0.04, txt, transform=ax[0].transAxes, ha="left", va="bottom", fontsize=s["font_size"] - 1,
+               bbox=box)
+    toff = float(ds["tetanus_t_off"])
+    fr = float(ds["tetanus_train_frequency"])
+    ax[1].axvspan(0.0, toff, color="crimson", alpha=0.12, lw=0, label=f"{fr:g} Hz train")
+    ax[1].set_title("(b) tetanus")
+    rh = float(ds["tetanus_relaxation_half_time"])
+    rh = f"{rh:.1f} ms" if math.isfinite(rh) else "not reached in the record"
+    ax[1].text(0.03, 0.04, f"relaxation half-time (mean trace)\n{rh}",
+               transform=ax[1].transAxes, ha="left", va="bottom", fontsize=s["font_size"] - 1, bbox=box)
+    for a in ax:
+        a.set_ylim(bottom=min(0.0, a.get_ylim()[0]))
+        _legend(a, s, loc="lower right")
+    _suptitle(fig, "Fig. S1 — isometric force, mean ± sem", ds)
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+# ---- Fig. S2: error bars at 40 and 100 Hz ----------------------------------------
+def figS2_data(paths: list[str], frequencies=(40, 100), condition: str = "baseline") -> xr.Dataset:
+    runs = _fv_runs(paths, "figS2", condition, frequencies)
+    ds = _fv_block(runs, ["VB", "efficiency"], "frequency", [r.frequency for r in runs], _freq_attrs())
+    ds = _add_tb(ds, float(runs[0].param("T0_ref")))
+    return _finish(ds, runs, "figS2", condition=condition, frequencies=list(frequencies))
+
+
+def figS2(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, axes = _setup(style, 1, 2, 0.6)
+    ax = axes[0]
+    freqs = ds["frequency"].values
+    cols = ["C0", "C3"] if len(freqs) == 2 else _colors(len(freqs), s["cmap"])
+    TB = ds["TB"].values
+    dx = 0.006 * (np.nanmax(TB) - np.nanmin(TB) + 1e-12)
+    for a, name in zip(ax, ("VB", "efficiency")):
+        for i, f in enumerate(freqs):
+            sel = {"frequency": f}
+            m = ds[f"{name}_mean"].sel(sel).values
+            sd = ds[f"{name}_sd"].sel(sel).values
+            se = ds[f"{name}_sem"].sel(sel).values
+            n = ds[f"{name}_n"].sel(sel).values
+            sl = ds["n_slipped"].sel(sel).values
+            x = TB + (i - (len(freqs) - 1) / 2) * dx * 2
+            _eb(a, x, m, sd, color=cols[i], marker="none", ls="none", capsize=4, elinewidth=0.8, alpha=0.6,
+                label=f"{f:g} Hz: ± sd")
+            _eb(a, x, m, se, color=cols[i], marker="o", capsize=2, elinewidth=1.6, label=f"{f:g} Hz: mean ± sem")
+            for xi, yi, ni, si in zip(x, m, n, sl):
+                if np.isfinite(yi):
+                    a.annotate(f"{int(ni)}" + (f"/{int(si)}s" if si else ""), (xi, yi), xytext=(3, 3),
+                               textcoords="offset points", fontsize=s["font_size"] - 2, color=cols[i])
+        a.set_xlabel("TB = T / T0")
+        _floor0(a, "x")
+        _floor0(a)
+        _legend(a, s, loc="upper right")
+    ax[0].set(ylabel="VB = v / (1000 nm/s)", title="(a) error bars of the shortening velocity")
+    ax[1].set(ylabel=r"efficiency $\eta$", title="(b) error bars of the energy efficiency")
+    fig.suptitle("Fig. S2 — replicate spread: ± sd (wide light caps) and ± sem (narrow dark caps) "
+                 f"(parameters {ds.attrs.get('parameters_hash', '?')})\n"
+                 "numbers beside the points: n replicates per load ('/k s': k slipped runs, excluded)")
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+# ---- Figs. S3-S5: parameter sensitivity ------------------------------------------
+_OVERRIDE = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(\*?=)\s*(.+?)\s*$")
+
+
+def recipe_scale(recipe: dict | None, parameter: str, path: str = "?") -> tuple[float, dict]:
+    """(scale of `parameter`, the recipe without it) from a parameter recipe:
+    the product of its `parameter*=factor` overrides, 1.0 if there is none.
+    An absolute `parameter=value` override is not a scale: ValueError."""
+    if not isinstance(recipe, dict):
+        raise ValueError(f"{path}: no parameter_recipe attribute (cannot tell the scale of {parameter!r})")
+    scale, rest = 1.0, []
+    for text in recipe.get("overrides", []):
+        m = _OVERRIDE.match(str(text))
+        if m and m.group(1) == parameter:
+            if m.group(2) != "*=":
+                raise ValueError(f"{path}: override {text!r} sets {parameter} absolutely, not as a scale")
+            scale *= float(m.group(3))
+        else:
+            rest.append(text)
+    return scale, {"set": recipe.get("set"), "overlays": list(recipe.get("overlays", [])), "overrides": rest}
+
+
+def sensitivity_data(paths: list[str], parameter: str = "gamma", frequencies=(40, 100),
+                     figure: str | None = None) -> xr.Dataset:
+    """F-V files at `frequencies`, the conditions differing only in a scaling
+    of `parameter` (read from each file's parameter_recipe; baseline = 1)."""
+    figure = figure or f"sensitivity[{parameter}]"
+    runs = _read(paths)
+    _require_kind(runs, "isotonic", figure)
+    scales, base = {}, {}
+    for r in runs:
+        scales[r.path], base[r.path] = recipe_scale(r.recipe, parameter, r.path)
+    groups = {}
+    for r in runs:
+        groups.setdefault(json.dumps(base[r.path], sort_keys=True), []).append(r.path)
+    if len(groups) > 1:
+        raise ValueError(f"{figure}: inputs differ in more than {parameter}: "
+                         + "; ".join(f"{k}: {', '.join(v)}" for k, v in groups.items()))
+    want = [float(f) for f in frequencies]
+    extra = [r for r in runs if r.frequency not in want]
+    if extra:
+        raise ValueError(f"{figure}: inputs at frequencies not asked for ({frequencies} Hz): {_names(extra)}")
+    # a scale must give one parameter value (cross-check the recipe with the value)
+    for sc in set(scales.values()):
+        vals = {float(r.param(parameter)) for r in runs if scales[r.path] == sc}
+        if len(vals) > 1:
+            raise ValueError(f"{figure}: scale {sc:g} of {parameter} gives different values {sorted(vals)}")
+    _unique_by(runs, lambda r: (scales[r.path], r.frequency), figure, "(scale, frequency)")
+    svals = sorted(set(scales.values()))
+    parts = []
+    for f in want:
+        at = [r for r in runs if r.frequency == f]
+        if not at:
+            raise ValueError(f"{figure}: no input at {f:g} Hz among {_names(runs)}")
+        at = sorted(at, key=lambda r: scales[r.path])
+        block = _fv_block(at, ["VB", "P_in", "efficiency"], "scale", [scales[r.path] for r in at],
+                          {"units": "1", "long_name": f"scale of {parameter} (1 = baseline)"})
+        parts.append(block.reindex(scale=svals).expand_dims(frequency=[f]))
+    ds = xr.concat(parts, dim="frequency", join="outer")
+    ds["frequency"].attrs = _freq_attrs()
+    ds = _add_tb(ds, float(runs[0].param("T0_ref")))
+    values = {sc: float(next(r.param(parameter) for r in runs if scales[r.path] == sc)) for sc in svals}
+    ds[f"{parameter}_value"] = (("scale",), [values[sc] for sc in svals],
+                                {"long_name": f"resolved value of {parameter}"})
+    ds["hash"] = (("scale", "frequency"), [[next((r.hash for r in runs if scales[r.path] == sc and r.frequency == f),
+                                                  "") for f in want] for sc in svals])
+    ds.attrs["parameter"] = parameter
+    out = _finish(ds, runs, figure, parameter=parameter, frequencies=list(frequencies))
+    out.attrs["parameters_hash"] = ", ".join(f"×{sc:g}: {h}" for sc, h in
+                                             sorted({(scales[r.path], r.hash) for r in runs}))
+    return out
+
+
+PARAMETER_LABELS = {"gamma": r"$\gamma$", "kmR": r"$k_{-R}$", "ka": r"$k_a$"}
+
+
+def sensitivity_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, ax = _setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
+    p = ds.attrs.get("parameter", "?")
+    plab = PARAMETER_LABELS.get(p, p)
+    scales = ds["scale"].values
+    cm = plt.get_cmap("coolwarm")
+    lo, hi = float(np.min(scales)), float(np.max(scales))
+    col = lambda sc: "k" if sc == 1.0 else cm(0.5 if hi == lo else 0.05 + 0.9 * (sc - lo) / (hi - lo))
+    TB = ds["TB"].values
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    rows = (("VB", "VB = v / (1000 nm/s)", "shortening velocity"),
+            ("P_in", r"$P_{in}$ (aW)", "power consumption"),
+            ("efficiency", r"efficiency $\eta$", "efficiency"))
+    for j, f in enumerate(ds["frequency"].values):
+        for i, (name, lab, title) in enumerate(rows):
+            a = ax[i, j]
+            for sc in scales:
+                v = _v(ds, name, {"frequency": f, "scale": sc})
+                _eb(a, TB, v["mean"], v["sem"], color=col(sc), marker="o",
+                    lw=1.8 if sc == 1.0 else 1.0, label=f"{sc * 100:g}%" + (" (baseline)" if sc == 1.0 else ""))
+            a.set(xlabel="TB = T / T0", ylabel=lab,
+                  title=f"({letters[ds.sizes['frequency'] * i + j]}) {title} vs load, {f:g} Hz")
+            _floor0(a, "x")
+            _floor0(a)
+    for i in range(3):
+        lo = min(a.get_ylim()[0] for a in ax[i])
+        top = max(a.get_ylim()[1] for a in ax[i])
+        for a in ax[i]:
+            a.set_ylim(lo, top)
+    _legend(ax[0, 0], s, title=f"{plab} scaled to")
+    fig.suptitle(f"Sensitivity to {plab} ({p}), mean ± sem\nparameters {ds.attrs.get('parameters_hash', '?')}",
+                 fontsize=s["font_size"])
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+def figS3_data(paths, parameter="gamma", frequencies=(40, 100)):
+    return sensitivity_data(paths, parameter, frequencies, "figS3")
+
+
+def figS4_data(paths, parameter="kmR", frequencies=(40, 100)):
+    return sensitivity_data(paths, parameter, frequencies, "figS4")
+
+
+def figS5_data(paths, parameter="ka", frequencies=(40, 100)):
+    return sensitivity_data(paths, parameter, frequencies, "figS5")
+
+
+# ---- Fig. S6: Ca precipitation at 20 mM Pi, 100 Hz ---------------------------------
+def _param_diff(a: _Run, b: _Run, ignore=()) -> list[str]:
+    keys = set(a.parameters) | set(b.parameters)
+    return sorted(k for k in keys if k not in ignore and a.parameters.get(k) != b.parameters.get(k))
+
+
+def figS6_data(paths: list[str], frequency: float = 100.0, parameter: str = "c_avail") -> xr.Dataset:
+    """F-V files (isotonic) and excitation files at `frequency`, one of each
+    per value of `parameter` (c_avail: 1 = no precipitation, 0.71 = 29% less
+    Ca2+ seen by troponin); otherwise identical parameters."""
+    runs = _read(paths)
+    _require_kind(runs, ("isotonic", "excitation"), "figS6")
+    bad = [r for r in runs if r.frequency != float(frequency)]
+    if bad:
+        raise ValueError(f"figS6: inputs not at {frequency:g} Hz: "
+                         + ", ".join(f"{r.path} ({r.frequency:g} Hz)" for r in bad))
+    for r in runs[1:]:
+        diff = _param_diff(runs[0], r, ignore=(parameter,))
+        if diff:
+            raise ValueError(f"figS6: {r.path} and {runs[0].path} differ in more than {parameter}: {diff}")
+    fv = [r for r in runs if r.kind == "isotonic"]
+    ex = [r for r in runs if r.kind == "excitation"]
+    fv_by = _unique_by(fv, lambda r: float(r.param(parameter)), "figS6", f"isotonic {parameter}")
+    ex_by = _unique_by(ex, lambda r: float(r.param(parameter)), "figS6", f"excitation {parameter}")
+    if set(fv_by) != set(ex_by) or len(fv_by) < 2:
+        raise ValueError(f"figS6: need an isotonic and an excitation file for each of >= 2 values of {parameter}; "
+                         f"isotonic: {sorted(fv_by)}, excitation: {sorted(ex_by)} ({_names(runs)})")
+    vals = sorted(fv_by, reverse=True)  # 1.0 (standard) first
+    time = ex_by[vals[0]].ds["time"]
+    for v in vals[1:]:
+        t = ex_by[v].ds["time"]
+        if t.size != time.size or not np.allclose(t, time):
+            raise ValueError(f"figS6: time grid of {ex_by[v].path} differs from {ex_by[vals[0]].path}")
+    ds = _fv_block([fv_by[v] for v in vals], ["VB", "P_in", "efficiency"], parameter, vals,
+                   {"units": "1", "long_name": "fraction of [Ca]_BMP seen by troponin"})
+    ds = _add_tb(ds, float(fv[0].param("T0_ref")))
+    ds = ds.assign_coords(time=("time", time.values, {"units": "ms", "long_name": "time from stimulation onset"}))
+    ds["R_active"] = ((parameter, "time"), np.stack([ex_by[v].ds["R_active"].values for v in vals]),
+                      {"units": "1", "long_name": "fraction of active regulatory units (excitation alone)"})
+    ds["condition"] = ((parameter,), [fv_by[v].condition for v in vals])
+    ds.attrs["parameter"] = parameter
+    ds.attrs["frequency_hz"] = float(frequency)
+    ds.attrs["Pi_mM"] = float(fv[0].parameters.get("Pi", math.nan))
+    out = _finish(ds, runs, "figS6", frequency=frequency, parameter=parameter)
+    out.attrs["parameters_hash"] = ", ".join(f"{parameter}={v:g}: {fv_by[v].hash}" for v in vals)
+    return out
+
+
+def figS6(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, axes = _setup(style, 2, 2)
+    ax = axes.ravel()
+    p = ds.attrs.get("parameter", "c_avail")
+    vals = ds[p].values
+    cols = ["k", "C3", "C0", "C2"]
+    lab = lambda v: (f"standard Ca$^{{2+}}$ ({p} = {v:g})" if v == 1.0
+                     else f"reduced Ca$^{{2+}}$ ({p} = {v:g}, −{(1 - v) * 100:.0f}%)")
+    TB = ds["TB"].values
+    for i, v in enumerate(vals):
+        ax[0].plot(ds["time"].values, ds["R_active"].sel({p: v}).values, color=cols[i % 4], lw=1.0, label=lab(v))
+        for k, name in enumerate(("VB", "P_in", "efficiency"), start=1):
+            m = _v(ds, name, {p: v})
+            _eb(ax[k], TB, m["mean"], m["sem"], color=cols[i % 4], marker="o", label=lab(v))
+    f = ds.attrs.get("frequency_hz", 100.0)
+    ax[0].set(xlabel="time from stimulation onset (ms)", ylabel=r"$R_{active}$",
+              title=f"(a) $R_{{active}}$ (excitation alone), {float(f):g} Hz", ylim=(0, None))
+    ax[1].set(xlabel="TB = T / T0", ylabel="VB = v / (1000 nm/s)", title="(b) shortening velocity vs load")
+    ax[2].set(xlabel="TB = T / T0", ylabel=r"$P_{in}$ (aW)", title="(c) power consumption vs load")
+    ax[3].set(xlabel="TB = T / T0", ylabel=r"efficiency $\eta$", title="(d) efficiency vs load")
+    for a in ax[1:]:
+        _floor0(a, "x")
+        _floor0(a)
+    ax[0].set_ylim(bottom=0)
+    _legend(ax[0], s, loc="lower right")
+    _suptitle(fig, f"Fig. S6 — Ca precipitation at [Pi] = {float(ds.attrs.get('Pi_mM', 20)):g} mM, "
+                   f"{float(f):g} Hz, mean ± sem\n", ds)
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+# ---- audit: paper vs reference ----------------------------------------------------
+def audit_data(paths: list[str], conditions=("baseline", "reference"), frequencies=(40, 100),
+               pre_ms: float = 50.0) -> xr.Dataset:
+    """F-V files of each condition at each frequency, and one twitch file per
+    condition (conditions[0] = the `paper` set, conditions[1] = `reference`)."""
+    runs = _read(paths)
+    _require_kind(runs, ("isotonic", "twitch"), "audit")
+    conditions = list(conditions)
+    stray = [r for r in runs if r.condition not in conditions]
+    if stray:
+        raise ValueError(f"audit: inputs of conditions other than {conditions}: "
+                         + ", ".join(f"{r.path} ({r.condition or '?'!r})" for r in stray))
+    want = [float(f) for f in frequencies]
+    fv_parts, tw_parts, metrics = [], [], []
+    for c in conditions:
+        at = [r for r in runs if r.condition == c]
+        _require_same(at, "hash", "audit", f"parameter set within condition {c!r}")
+        fv = [r for r in at if r.kind == "isotonic"]
+        tw = [r for r in at if r.kind == "twitch"]
+        if len(tw) != 1:
+            raise ValueError(f"audit: need one twitch file of {c!r}, got {len(tw)}: {_names(tw) or 'none'}")
+        _unique_by(fv, lambda r: r.frequency, "audit", f"{c} frequency (Hz)")
+        fv = sorted(_select_frequencies(fv, want, "audit"), key=lambda r: r.frequency)
+        fv_parts.append(_fv_block(fv, ["VB", "efficiency"], "frequency", [r.frequency for r in fv],
+                                  _freq_attrs()).expand_dims(condition=[c]))
+        d, coords = _series_block(tw[0], "twitch", pre_ms)
+        tw_parts.append(xr.Dataset(d, coords=coords).expand_dims(condition=[c]))
+        m = obs.twitch_metrics(tw[0].ds["time"].values, tw[0].ds["force_mean"].values)
+        zl = [_zero_load(r) for r in fv]
+        metrics.append((m, zl, at[0].hash, at[0].recipe))
+    T0s = {float(r.param("T0_ref")) for r in runs if r.kind == "isotonic"}
+    if len(T0s) != 1:
+        raise ValueError(f"audit: conditions use different T0_ref {sorted(T0s)}: TB would not compare")
+    ds = xr.merge([xr.concat(fv_parts, dim="condition", join="outer"),
+                   xr.concat(tw_parts, dim="condition", join="outer")], combine_attrs="drop")
+    ds = _add_tb(ds, T0s.pop())
+    ds["condition_hash"] = (("condition",), [m[2] for m in metrics])
+    ds["condition_recipe"] = (("condition",), [json.dumps(m[3]) for m in metrics])
+    for k in ("time_to_peak", "t50", "return_time"):
+        ds[f"twitch_{k}"] = (("condition",), [m[0][k] for m in metrics], {"units": "ms"})
+    ds["zero_velocity_load"] = (("condition", "frequency"), [[z[0] for z in m[1]] for m in metrics],
+                                {"units": "pN", "long_name": "F-V zero-velocity load (MODEL.md §9)"})
+    ds["zero_velocity_load_bracketed"] = (("condition", "frequency"), [[int(z[1]) for z in m[1]] for m in metrics],
+                                          {"units": "1", "long_name": "1: interpolated; 0: lower bound"})
+    eta = ds["efficiency_mean"]
+    ds["efficiency_peak"] = eta.max("load", skipna=True).assign_attrs(units="1", long_name="peak mean efficiency")
+    out = _finish(ds, runs, "audit", conditions=conditions, frequencies=list(frequencies), pre_ms=pre_ms)
+    out.attrs["parameters_hash"] = ", ".join(f"{c}: {m[2]}" for c, m in zip(conditions, metrics))
+    return out
+
+
+def audit(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    s, fig, axes = _setup(style, 2, 2)
+    ax = axes.ravel()
+    conds = list(ds["condition"].values)
+    freqs = ds["frequency"].values
+    ccol = {c: col for c, col in zip(conds, ["C0", "C3", "C2", "C1"])}
+    marks = ["o", "s", "^", "D"]
+    styles = ["-", "--", ":", "-."]
+    TB = ds["TB"].values
+    for c in conds:
+        for j, f in enumerate(freqs):
+            kw = dict(color=ccol[c], marker=marks[j % 4], ls=styles[j % 4], label=f"{c}, {f:g} Hz")
+            for a, name in ((ax[0], "VB"), (ax[1], "efficiency")):
+                m = _v(ds, name, {"condition": c, "frequency": f})
+                _eb(a, TB, m["mean"], m["sem"], **kw)
+        t = ds["twitch_time"].values
+        m, e = ds["twitch_force_mean"].sel(condition=c).values, ds["twitch_force_sem"].sel(condition=c).values
+        ok = np.isfinite(m)
+        ax[2].fill_between(t[ok], (m - e)[ok], (m + e)[ok], color=ccol[c], alpha=0.25, lw=0)
+        ax[2].plot(t[ok], m[ok], color=ccol[c], lw=1.0, label=f"{c} (n = {int(ds['twitch_n'].sel(condition=c))})")
+    ax[2].axvline(0.0, color="0.4", ls="--", lw=0.8, label="stimulus")
+    ax[0].set(xlabel="TB = T / T0", ylabel="VB = v / (1000 nm/s)", title="(a) shortening velocity vs load")
+    ax[1].set(xlabel="TB = T / T0", ylabel=r"efficiency $\eta$", title="(b) efficiency vs load")
+    ax[2].set(xlabel="time from the stimulus onset (ms)", ylabel="force (pN)", title="(c) twitch, mean ± sem")
+    for a in ax[:2]:
+        _floor0(a, "x")
+        _floor0(a)
+    for a in ax[:3]:
+        _legend(a, s)
+    # (d) the numbers side by side
+    rows = [["", *conds]]
+    for k, lab in (("time_to_peak", "twitch time to peak (ms)"), ("t50", "twitch t50 (ms)"),
+                   ("return_time", "twitch back within 5% (ms)")):
+        rows.append([lab, *[f"{float(v):.1f}" for v in ds[f"twitch_{k}"].values]])
+    for f in freqs:
+        zl = ds["zero_velocity_load"].sel(frequency=f).values
+        br = ds["zero_velocity_load_bracketed"].sel(frequency=f).values
+        rows.append([f"zero-velocity load, {f:g} Hz (pN)",
+                     *[("" if b else "≥ ") + f"{float(v):.0f}" for v, b in zip(zl, br)]])
+        rows.append([f"peak efficiency, {f:g} Hz",
+                     *[f"{float(v):.3f}" for v in ds["efficiency_peak"].sel(frequency=f).values]])
+    ax[3].axis("off")
+    w = 0.52
+    tab = ax[3].table(cellText=rows[1:], colLabels=rows[0], cellLoc="center", bbox=[0.0, 0.05, 1.0, 0.85],
+                      colWidths=[w] + [(1 - w) / len(conds)] * len(conds))
+    tab.auto_set_font_size(False)
+    tab.set_fontsize(s["font_size"] - 1)
+    ax[3].set_title("(d) summary (means; ≥: no load lengthened)")
+    _suptitle(fig, "Audit — paper set vs the authors' program (reference), mean ± sem\n", ds)
+    fig.tight_layout()
+    return _save(fig, outs)
+
+
+FIGURES.update({
+    "fig3": (fig3_data, fig3),
+    "fig4": (fig4_data, motor_unit_plot),
+    "fig5": (fig5_data, fig5),
+    "fig6": (fig6_data, motor_unit_plot),
+    "figS1": (figS1_data, figS1),
+    "figS2": (figS2_data, figS2),
+    "figS3": (figS3_data, sensitivity_plot),
+    "figS4": (figS4_data, sensitivity_plot),
+    "figS5": (figS5_data, sensitivity_plot),
+    "figS6": (figS6_data, figS6),
+    "audit": (audit_data, audit),
+})

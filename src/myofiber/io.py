@@ -6,6 +6,7 @@ complete."""
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import json
 import os
 import platform
@@ -29,7 +30,14 @@ def git_state(repo: Path | None = None) -> dict[str, str]:
                                 text=True, check=True, timeout=10).stdout.strip()
         status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo,
                                 capture_output=True, text=True, check=True, timeout=10).stdout
-        return {"git_commit": commit, "git_dirty": "true" if status.strip() else "false"}
+        out = {"git_commit": commit, "git_dirty": "true" if status.strip() else "false"}
+        if status.strip():
+            # a dirty tree: the hash of the uncommitted diff tells apart runs of
+            # different uncommitted code on the same commit
+            diff = subprocess.run(["git", "diff", "HEAD"], cwd=repo, capture_output=True,
+                                  check=True, timeout=30).stdout
+            out["git_diff_sha256"] = hashlib.sha256(diff).hexdigest()[:16]
+        return out
     except (OSError, subprocess.SubprocessError):
         return {"git_commit": "unknown", "git_dirty": "unknown"}
 
