@@ -158,3 +158,51 @@ def test_killed_job_leaves_no_complete_output_and_rerun_finishes(tmp_path):
     with xr.open_dataset(out) as ds:
         assert ds.sizes["replicate"] == 60
     assert _scheduled(_snakemake(proj, "-n", target)) == {}
+
+
+def test_quick_profile_builds_everything_and_reruns_what_an_edit_touches(tmp_path):
+    """Issue 5: the quick profile produces every figure and the report; an
+    edited parameter reruns the jobs that read it (and their aggregates and
+    figures), a style edit only the figures."""
+    proj = _project_copy(tmp_path)
+    out = _snakemake(proj, "--profile", "profiles/quick")
+    figs = proj / "results" / "figures"
+    for name in ("fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4", "figS5",
+                 "figS6", "audit"):
+        for ext in ("png", "pdf"):
+            assert (figs / f"{name}.{ext}").stat().st_size > 5_000, (name, ext)
+    assert "| twitch time to peak (ms) |" in (proj / "results" / "validation" / "report.md").read_text()
+    assert _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n")) == {}
+
+    quick = proj / "config" / "quick.yaml"
+    q0 = quick.read_text()
+    cfg = yaml.safe_load(q0)
+    # gamma of one condition: only that condition's simulations rerun
+    cfg["conditions"] = yaml.safe_load((proj / "config" / "config.yaml").read_text())["conditions"]
+    cfg["conditions"]["pi20"]["overrides"] = ["gamma*=0.9"]
+    quick.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
+    n_loads = len(cfg["loads_TB"])
+    pi_freqs = set(cfg["studies"]["phosphate"]["frequencies"]) | {100}
+    assert sched.get("isotonic") == len(pi_freqs) * n_loads
+    assert sched.get("fv") == len(pi_freqs)
+    assert sched.get("excitation") == 1            # Fig. S6's pi20 excitation run
+    assert "series" not in sched and "isometric" not in sched
+    assert sched.get("figure_data") == 2 and sched.get("plot_fig6") == 1 and sched.get("plot_figS6") == 1
+    assert "plot_fig3" not in sched and "fig2" not in sched
+
+    # a motor parameter everywhere: every mechanical job, no excitation job
+    cfg = yaml.safe_load(q0)
+    cfg["overrides"] = ["kh*=1.01"]
+    quick.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
+    assert "excitation" not in sched and "fig2" not in sched
+    assert sched.get("series") == 2 * len(cfg["studies"]["series"]["conditions"])
+
+    # figure style: only the plots
+    cfg = yaml.safe_load(q0)
+    cfg["figures"] = {"formats": ["png", "pdf"], "style": {"dpi": 120}}
+    quick.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
+    assert set(sched) - {"all"} == {"fig2"} | {f"plot_{n}" for n in ("fig3", "fig4", "fig5", "fig6", "figS1", "figS2",
+                                                                  "figS3", "figS4", "figS5", "figS6", "audit")}
