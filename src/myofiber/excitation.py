@@ -96,11 +96,10 @@ def sensor_rates(V, p):
 
 
 @njit(cache=True)
-def ryr_matrix(V, p, M):
-    """Generator M (10x10, column = source state) of the Ríos scheme at V:
-    d(ryr)/dt = M @ ryr.  States C0..C4 (0..4), O0..O4 (5..9)."""
-    kD, kmD = sensor_rates(V, p)
-    g = p.gamma
+def _ryr_fill(M, a, b, kr, kmr, g):
+    """Generator-shaped matrix of the Ríos scheme (column = source state):
+    per-sensor rates a (activation) and b (deactivation), RyR opening kr and
+    closing kmr at m = 0; the diagonal makes every column sum to zero."""
     M[:, :] = 0.0
     gm = 1.0  # gamma**m, by recurrence (no pow in the hot loop)
     for m in range(5):
@@ -108,13 +107,13 @@ def ryr_matrix(V, p, M):
         if m > 0:
             gm *= g
         if m < 4:  # sensor activation
-            M[c + 1, c] += (4 - m) * kD
-            M[o + 1, o] += (4 - m) * kD / g
+            M[c + 1, c] += (4 - m) * a
+            M[o + 1, o] += (4 - m) * a / g
         if m > 0:  # sensor deactivation
-            M[c - 1, c] += m * kmD
-            M[o - 1, o] += m * g * kmD
-        M[o, c] += p.kR / gm
-        M[c, o] += gm * p.kmR
+            M[c - 1, c] += m * b
+            M[o - 1, o] += m * g * b
+        M[o, c] += kr / gm
+        M[c, o] += gm * kmr
     for j in range(10):
         s = 0.0
         for i in range(10):
@@ -124,26 +123,20 @@ def ryr_matrix(V, p, M):
 
 
 @njit(cache=True)
+def ryr_matrix(V, p, M):
+    """Generator M (10x10, column = source state) of the Ríos scheme at V:
+    d(ryr)/dt = M @ ryr.  States C0..C4 (0..4), O0..O4 (5..9)."""
+    kD, kmD = sensor_rates(V, p)
+    _ryr_fill(M, kD, kmD, p.kR, p.kmR, p.gamma)
+
+
+@njit(cache=True)
 def ryr_dmatrix_dV(V, p, M):
-    """d(generator)/dV, for the explicit time dependence of the Rosenbrock step."""
+    """d(generator)/dV, for the explicit time dependence of the Rosenbrock
+    step: dkD/dV = kD/(8K), dk-D/dV = -k-D/(8K), the RyR gating is V-free."""
     kD, kmD = sensor_rates(V, p)
     s = 1.0 / (8.0 * p.K_V)
-    g = p.gamma
-    M[:, :] = 0.0
-    for m in range(5):
-        c, o = m, 5 + m
-        if m < 4:
-            M[c + 1, c] += (4 - m) * kD * s
-            M[o + 1, o] += (4 - m) * kD * s / g
-        if m > 0:
-            M[c - 1, c] -= m * kmD * s
-            M[o - 1, o] -= m * g * kmD * s
-    for j in range(10):
-        t = 0.0
-        for i in range(10):
-            if i != j:
-                t += M[i, j]
-        M[j, j] = -t
+    _ryr_fill(M, kD * s, -kmD * s, 0.0, 0.0, p.gamma)
 
 
 # ---- §3-4 right-hand side ---------------------------------------------------

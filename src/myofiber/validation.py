@@ -102,9 +102,8 @@ def _zero_load(ds):
 
 def _peak_eff(ds):
     eff = ds["efficiency"].values
-    vb = ds["VB"].values
 
-    def stat(eff, vb=None):
+    def stat(eff):
         m = _nanmean(eff)
         return float(np.nanmax(m)) if np.isfinite(m).any() else math.nan
     return stat, [eff]
@@ -256,8 +255,8 @@ def _efficiency_vs_frequency_row(group):
         return row
     peaks = {}
     for f_hz, ds in iso.items():
-        m = _nanmean(ds["efficiency"].values)
-        peaks[f_hz] = float(np.nanmax(m)) if np.isfinite(m).any() else math.nan
+        stat, arrays = _peak_eff(ds)
+        peaks[f_hz] = stat(*arrays)
     fs = sorted(peaks)
     low = [f for f in fs if f <= 60]
     high = [peaks[f] for f in fs if f >= 60]
