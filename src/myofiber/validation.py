@@ -193,8 +193,35 @@ def _isometric_rows(group, rng, T0):
                 row.note = (f"length-clamp force {float(clamp['isometric_force_mean']):.1f} ± "
                             f"{float(clamp['isometric_force_sem']):.1f} pN")
             row.extra["slipped"] = int(ds["n_slipped"].sum())
+            half = _half_failure_load(ds)
+            row.extra["half_failure_load"] = half
+            row.note = "; ".join(x for x in (row.note, (
+                f"runs that slip or lengthen: {_failure_profile(ds)}; half of the runs fail at "
+                f"{half:.0f} pN" if math.isfinite(half) else f"runs that slip or lengthen: {_failure_profile(ds)}")) if x)
         out.append(row)
     return out
+
+
+def _failure_fraction(ds):
+    """Per load: fraction of runs that slip or do not shorten (v <= 0)."""
+    v = ds["velocity"].values
+    slipped = ds["slipped"].values.astype(bool)
+    return ((slipped | ~(v > 0)).sum(axis=-1)) / v.shape[-1]
+
+
+def _failure_profile(ds):
+    return ", ".join(f"{x:g} pN {f:.0%}" for x, f in zip(ds["load"].values, _failure_fraction(ds)) if f > 0)
+
+
+def _half_failure_load(ds):
+    """Load at which half of the runs slip or lengthen (linear interpolation):
+    a force-control reading of the 'isometric load' that counts the runs the
+    zero-velocity load leaves out."""
+    loads, frac = ds["load"].values, _failure_fraction(ds)
+    for i in range(loads.size - 1):
+        if frac[i] < 0.5 <= frac[i + 1]:
+            return float(loads[i] + (0.5 - frac[i]) * (loads[i + 1] - loads[i]) / (frac[i + 1] - frac[i]))
+    return math.nan
 
 
 def _power_ratio_rows(group, rng, T0):
