@@ -57,7 +57,7 @@ def _frequency(f: float) -> float:
     return f
 
 
-def _write_ensemble(ds, ps, args, kind):
+def _write_ensemble(ds, ps, args):
     from . import io
 
     ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"],
@@ -80,7 +80,7 @@ def cmd_isotonic(args) -> int:
         if not x > 0:
             raise UsageError(f"--load-pN values must be > 0, got {x!r}")
     ds = ensemble.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs)
-    return _write_ensemble(ds, ps, args, "isotonic")
+    return _write_ensemble(ds, ps, args)
 
 
 def cmd_isometric(args) -> int:
@@ -90,7 +90,7 @@ def cmd_isometric(args) -> int:
     _frequency(args.frequency)
     _replicates(args.replicates)
     ds = ensemble.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs)
-    return _write_ensemble(ds, ps, args, "isometric")
+    return _write_ensemble(ds, ps, args)
 
 
 def cmd_series(args) -> int:
@@ -99,7 +99,7 @@ def cmd_series(args) -> int:
     ps = _params(args)
     _replicates(args.replicates)
     ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs)
-    return _write_ensemble(ds, ps, args, args.command)
+    return _write_ensemble(ds, ps, args)
 
 
 def _figure(figures, name):
@@ -116,7 +116,8 @@ def cmd_aggregate(args) -> int:
         from . import ensemble
 
         ds = ensemble.concat_loads([io.read_netcdf(p) for p in args.inputs])
-        ds.attrs["inputs"] = json.dumps([str(p) for p in args.inputs])
+        # the aggregate's own provenance; parameters and seeds stay the inputs'
+        ds.attrs.update(io.provenance(None, None, inputs=[str(p) for p in args.inputs]))
     else:
         builder = _figure(figures, args.figure)[0]
         try:

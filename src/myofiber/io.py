@@ -98,7 +98,7 @@ def read_netcdf(path: str | Path) -> xr.Dataset:
 def lineage(path: str | Path) -> dict:
     """A file's provenance and, recursively, that of the files it was made from."""
     ds = read_netcdf(path)
-    keys = ("created", "git_commit", "git_dirty", "parameters_hash", "parameter_recipe",
+    keys = ("created", "git_commit", "git_dirty", "git_diff_sha256", "condition", "parameters_hash", "parameter_recipe",
             "command", "seeds", "protocol", "snakemake_rule", "wildcards")
     node = {"file": str(path)}
     node.update({k: ds.attrs[k] for k in keys if k in ds.attrs})
