@@ -206,3 +206,24 @@ def test_quick_profile_builds_everything_and_reruns_what_an_edit_touches(tmp_pat
     sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
     assert set(sched) - {"all"} == {"fig2"} | {f"plot_{n}" for n in ("fig3", "fig4", "fig5", "fig6", "figS1", "figS2",
                                                                   "figS3", "figS4", "figS5", "figS6", "audit")}
+
+
+def test_default_dry_run_lists_the_full_dag(config):
+    # --forceall: the whole DAG, whatever a checkout has already built
+    sched = _scheduled(_snakemake(ROOT, "-n", "--quiet", "rules", "--forceall"))
+    st = config["studies"]
+    sens = st["sensitivity"]
+    pairs = {(st["frequency"]["condition"], f) for f in st["frequency"]["frequencies"] + [40, 100]}
+    pairs |= {(st["phosphate"]["condition"], f) for f in st["phosphate"]["frequencies"] + [100]}
+    pairs |= {(st["ca_precipitation"]["condition"], f) for f in st["ca_precipitation"]["frequencies"]}
+    pairs |= {(st["audit"]["condition"], f) for f in st["audit"]["frequencies"] + [40, 100]}
+    pairs |= {(f"{p}_x{s:g}", f) for p in sens["parameters"] for s in sens["scales"] if s != 1.0
+              for f in sens["frequencies"]}
+    assert sched["isotonic"] == len(pairs) * len(config["loads_TB"])
+    assert sched["fv"] == len(pairs)
+    assert sched["series"] == 2 * len(st["series"]["conditions"])
+    assert sched["isometric"] == len(st["isometric"]["conditions"]) * len(st["isometric"]["frequencies"])
+    assert sched["excitation"] == len(config["excitation"]["frequencies"]) + 2   # + Fig. S6's two
+    assert sched["figure_data"] == 11 and sched["validation"] == 1 and sched["fig2"] == 1
+    assert all(sched.get(f"plot_{n}") == 1 for n in ("fig3", "fig4", "fig5", "fig6", "figS1", "figS2",
+                                                     "figS3", "figS4", "figS5", "figS6", "audit"))
