@@ -72,17 +72,22 @@ def _iso_files(group, variant="base"):
 
 
 # ---- bootstrap -------------------------------------------------------------------
-def _boot(stat, arrays, rng, n=N_BOOT):
-    """Bootstrap sd of stat(*arrays) resampling the last axis (replicates)
-    of each array independently; returns (value, sem)."""
+def _boot_draws(stat, arrays, rng, n=N_BOOT):
+    """stat(*arrays) and its bootstrap draws, resampling the last axis
+    (replicates) of each array independently."""
     value = stat(*arrays)
     draws = []
     for _ in range(n):
         res = [a[..., rng.integers(0, a.shape[-1], a.shape[-1])] for a in arrays]
         draws.append(stat(*res))
-    draws = np.asarray(draws, float)
+    return float(value), np.asarray(draws, float)
+
+
+def _boot(stat, arrays, rng, n=N_BOOT):
+    """(value, bootstrap sem) of stat(*arrays); undefined draws are left out."""
+    value, draws = _boot_draws(stat, arrays, rng, n)
     draws = draws[np.isfinite(draws)]
-    return float(value), float(draws.std(ddof=1)) if draws.size > 2 else math.nan
+    return value, float(draws.std(ddof=1)) if draws.size > 2 else math.nan
 
 
 def _nanmean(a, axis=-1):
@@ -152,12 +157,18 @@ def _twitch_rows(group, rng):
     keys = ("time_to_peak", "t50", "return_time")
     for row, key, (target, frac) in zip(rows, keys, ((42, 0.2), (18, 0.3), (250, 0.3))):
         stat = lambda f, key=key: obs.twitch_metrics(t, _nanmean(f))[key]
-        row.value, row.sem = _boot(stat, [f], rng)
+        row.value, draws = _boot_draws(stat, [f], rng)
+        ok = np.isfinite(draws)
+        row.sem = float(draws[ok].std(ddof=1)) if ok.sum() > 2 else math.nan
         _band_check(row, *_rel_band(target, frac))
-        row.extra["n"] = int(f.shape[1])
+        # how often a resampled mean trace leaves the metric undefined (e.g.
+        # never back within 5% of the span before the run ends)
+        row.extra.update(n=int(f.shape[1]), undefined_fraction=float(1.0 - ok.mean()))
+        if not ok.all():
+            row.note = f"undefined in {1.0 - ok.mean():.0%} of the bootstrap resamples"
     m = obs.twitch_metrics(t, _nanmean(f))
-    rows[0].note = (f"baseline {m['baseline']:.1f} pN, peak amplitude {m['peak_amplitude']:.1f} pN "
-                    f"(mean trace of {f.shape[1]} replicates)")
+    rows[0].note = "; ".join(x for x in (rows[0].note, f"baseline {m['baseline']:.1f} pN, peak amplitude {m['peak_amplitude']:.1f} pN "
+                    f"(mean trace of {f.shape[1]} replicates)") if x)
     return rows
 
 
@@ -172,8 +183,22 @@ def _tetanus_rows(group, rng):
     f = ds["force"].values.T
     row.value, row.sem = _boot(lambda f: obs.relaxation_half_time(t, _nanmean(f), t_end), [f], rng)
     _band_check(row, *_rel_band(36, 0.25))
-    row.note = f"force at train end {_nanmean(f)[np.searchsorted(t, t_end)]:.1f} pN"
+    mean = _nanmean(f)
+    f_end = mean[np.searchsorted(t, t_end)]
+    base = float(mean[(t < 0) & (t >= -50.0)].mean())
+    # beside the literal definition: half-way down to the pre-stimulation level
+    rel = _half_way_time(t, mean, t_end, base)
+    row.extra.update(force_at_train_end=float(f_end), baseline=base, half_way_to_baseline_ms=rel)
+    row.note = (f"force at train end {f_end:.1f} pN, pre-stimulation baseline {base:.1f} pN: the force never "
+                f"falls to half its end-of-train value while the resting force is above it; half-way down "
+                f"to the baseline after {rel:.1f} ms")
     return [row]
+
+
+def _half_way_time(t, mean, t_end, base):
+    """Time after t_end until the mean force falls half-way from its value
+    at t_end to `base`."""
+    return obs.relaxation_half_time(t, mean - base, t_end)
 
 
 def _isometric_rows(group, rng, T0):
@@ -425,7 +450,7 @@ def to_markdown(report: dict, command: str = "") -> str:
             if r.note:
                 lines.append(f"* **{r.target}**: {r.note}")
         lines += ["", f"Parameter hashes: {', '.join(report[c]['parameters_hash'])}", "",
-                  "Inputs: " + ", ".join(f"`{Path(p).name}`" for p in report[c]["inputs"]), ""]
+                  "Inputs: " + ", ".join(f"`{p}`" for p in report[c]["inputs"]), ""]
     return "\n".join(lines)
 
 
