@@ -98,9 +98,11 @@ def fig2(ds: xr.Dataset, outs, style=None) -> list[Path]:
         ax[0, 1].plot(t, ds["R_active"].values[i], color=cols[i], lw=1.0, label=lab)
     ax[0, 0].set(xlabel="time (ms)", ylabel=r"$Ca_{MP}$ (µM)", title="(a) myoplasmic Ca$^{2+}$")
     ax[0, 1].set(xlabel="time (ms)", ylabel=r"$R_{active}$", title="(b) active regulatory units")
-    ax[0, 0].legend(fontsize=s["font_size"] - 1, ncol=2, frameon=False, loc="upper left",
-                    title="stimulation")
+    # the colour key of (a) and (b) sits in the empty corner of (c)
+    handles, labels = ax[0, 0].get_legend_handles_labels()
     ax[1, 0].plot(freqs, ds["R_active_saturated"].values, "o-", color="k")
+    ax[1, 0].legend(handles, labels, fontsize=s["font_size"] - 1, ncol=2, frameon=False, loc="lower right",
+                    title="(a), (b): stimulation")
     ax[1, 0].set(xlabel="stimulation frequency (Hz)", ylabel=r"$\bar R_{active}$",
                  title="(c) saturated $R_{active}$ (mean of the last "
                        f"{json.loads(ds.attrs.get('window_ms', '100'))} ms)")
