@@ -420,50 +420,76 @@ def sparse_plan(p):
             if Q[k, j]:
                 u_idx[c] = j
                 c += 1
+    # flat storage: the factor's entries in row-major pattern order, and every
+    # index the factorisation and the solves need, so the per-step work is
+    # straight loops over short integer lists
     nnz = np.sum(Q)
-    nz_a = np.empty(nnz, np.int64)
-    nz_b = np.empty(nnz, np.int64)
+    pos = np.full((n, n), -1, np.int64)
+    src = np.empty(nnz, np.int64)   # flat index of the entry in the full Jacobian
+    dia = np.zeros(nnz)             # 1 on the diagonal (W = I - g h J)
     c = 0
     for a in range(n):
         for b in range(n):
             if Q[a, b]:
-                nz_a[c] = a
-                nz_b[c] = b
+                pos[a, b] = c
+                src[c] = order[a] * n + order[b]
+                dia[c] = 1.0 if a == b else 0.0
                 c += 1
-    return order, l_ptr, l_idx, u_ptr, u_idx, nz_a, nz_b
-
-
-@njit(cache=True)
-def sparse_factor(Wp, plan):
-    order, l_ptr, l_idx, u_ptr, u_idx, nz_a, nz_b = plan
-    n = order.shape[0]
+    dpos = np.empty(n, np.int64)
+    lpos = np.empty(l_ptr[n], np.int64)
+    upos = np.empty(u_ptr[n], np.int64)
+    upd_ptr = np.zeros(n + 1, np.int64)
     for k in range(n):
-        inv = 1.0 / Wp[k, k]
-        for a in range(l_ptr[k], l_ptr[k + 1]):
-            i = l_idx[a]
-            Wp[i, k] *= inv
-            m = Wp[i, k]
-            for b in range(u_ptr[k], u_ptr[k + 1]):
-                j = u_idx[b]
-                Wp[i, j] -= m * Wp[k, j]
+        dpos[k] = pos[k, k]
+        for q in range(l_ptr[k], l_ptr[k + 1]):
+            lpos[q] = pos[l_idx[q], k]
+        for q in range(u_ptr[k], u_ptr[k + 1]):
+            upos[q] = pos[k, u_idx[q]]
+        upd_ptr[k + 1] = upd_ptr[k] + (l_ptr[k + 1] - l_ptr[k]) * (u_ptr[k + 1] - u_ptr[k])
+    upd_t = np.empty(upd_ptr[n], np.int64)  # W[i, j] -= W[i, k] * W[k, j]
+    upd_l = np.empty(upd_ptr[n], np.int64)
+    upd_u = np.empty(upd_ptr[n], np.int64)
+    c = 0
+    for k in range(n):
+        for qa in range(l_ptr[k], l_ptr[k + 1]):
+            for qb in range(u_ptr[k], u_ptr[k + 1]):
+                upd_t[c] = pos[l_idx[qa], u_idx[qb]]
+                upd_l[c] = lpos[qa]
+                upd_u[c] = upos[qb]
+                c += 1
+    return order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos, upd_ptr, upd_t, upd_l, upd_u, src, dia
 
 
-@njit(cache=True)
-def sparse_solve(Wp, plan, b, bp):
-    """Solve in place on b (original order); bp is scratch."""
-    order, l_ptr, l_idx, u_ptr, u_idx, nz_a, nz_b = plan
+@njit(cache=True, inline="always")
+def sparse_factor(w, plan):
+    """LU factorisation in place on the flat entries w (no pivoting)."""
+    (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
+     upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
+    for k in range(order.shape[0]):
+        inv = 1.0 / w[dpos[k]]
+        for q in range(l_ptr[k], l_ptr[k + 1]):
+            w[lpos[q]] *= inv
+        for q in range(upd_ptr[k], upd_ptr[k + 1]):
+            w[upd_t[q]] -= w[upd_l[q]] * w[upd_u[q]]
+
+
+@njit(cache=True, inline="always")
+def sparse_solve(w, plan, b, bp):
+    """Solve with the factor w in place on b (original order); bp is scratch."""
+    (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
+     upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
     n = order.shape[0]
     for a in range(n):
         bp[a] = b[order[a]]
     for k in range(n):
         x = bp[k]
-        for a in range(l_ptr[k], l_ptr[k + 1]):
-            bp[l_idx[a]] -= Wp[l_idx[a], k] * x
+        for q in range(l_ptr[k], l_ptr[k + 1]):
+            bp[l_idx[q]] -= w[lpos[q]] * x
     for k in range(n - 1, -1, -1):
-        s = bp[k]
-        for a in range(u_ptr[k], u_ptr[k + 1]):
-            s -= Wp[k, u_idx[a]] * bp[u_idx[a]]
-        bp[k] = s / Wp[k, k]
+        t = bp[k]
+        for q in range(u_ptr[k], u_ptr[k + 1]):
+            t -= w[upos[q]] * bp[u_idx[q]]
+        bp[k] = t / w[dpos[k]]
     for a in range(n):
         b[order[a]] = bp[a]
 
@@ -475,18 +501,19 @@ GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 @njit(cache=True)
 def make_workspace(p):
     """Scratch arrays and the sparse plan of one integration (per record p):
-    (Jf: full 35x35 Jacobian, dM: RyR scratch, Wp: factor, wk: vectors, plan).
+    (Jf: full 35x35 Jacobian, dM: RyR scratch, w: flat factor, wk: vectors, plan).
     Jf's off-diagonal blocks stay zero but for the J_rel coupling."""
-    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros((N_STATE, N_STATE)),
-            np.empty((7, N_STATE)), sparse_plan(p))
+    plan = sparse_plan(p)
+    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros(plan[12].shape[0]),
+            np.empty((7, N_STATE)), plan)
 
 
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
-    Jf, dM, Wp, wk, plan = ws
+    Jf, dM, w, wk, plan = ws
     f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
-    order, nz_a, nz_b = plan[0], plan[5], plan[6]
+    src, dia = plan[12], plan[13]
     M = Jf[:N_RYR, :N_RYR]
     g = GAMMA_ROS2
     gh = g * h
@@ -509,14 +536,14 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     for m in range(5, 10):  # J_rel coupling of the open states
         Jf[TMP + CA, m] = drel / p.Vol_TMP
         Jf[TSR_CA, m] = -drel / p.Vol_TSR
-    for c in range(nz_a.shape[0]):
-        a, b = nz_a[c], nz_b[c]
-        Wp[a, b] = (1.0 if a == b else 0.0) - gh * Jf[order[a], order[b]]
-    sparse_factor(Wp, plan)
+    jflat = Jf.reshape(N_STATE * N_STATE)
+    for c in range(src.shape[0]):
+        w[c] = dia[c] - gh * jflat[src[c]]
+    sparse_factor(w, plan)
     # stage 1: W k1 = f(t, y) + g h f_t
     for i in range(N_STATE):
         k1[i] = f0[i] + gh * ft[i]
-    sparse_solve(Wp, plan, k1, scratch)
+    sparse_solve(w, plan, k1, scratch)
     # stage 2: W k2 = f(t + h, y + h k1) - 2 k1 - g h f_t
     for i in range(N_STATE):
         ytmp[i] = y[i] + h * k1[i]
@@ -530,7 +557,7 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     rhs_calcium(ytmp, p, f1)
     for i in range(N_STATE):
         k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
-    sparse_solve(Wp, plan, k2, scratch)
+    sparse_solve(w, plan, k2, scratch)
     for i in range(N_STATE):
         y[i] += h * (1.5 * k1[i] + 0.5 * k2[i])
 
