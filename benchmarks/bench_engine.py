@@ -22,17 +22,14 @@ import numpy as np
 
 from myofiber import engine
 from myofiber import excitation as ex
+from myofiber import protocols
 from myofiber.params import resolve
 
 
 def activation(ps, f_hz=40.0):
-    rec = ps.to_record()
-    t_act = ps["activation_duration"] * 1e3
-    t_off = t_act + ps["loading_duration"] * 1e3
-    spikes = ex.spike_train(f_hz, 0.0, t_off)
-    y = ex.rest_state(ps, rec)
-    ex.advance(y, 0.0, t_act, rec, spikes, t_off, ex.make_workspace(rec))
-    return y, t_act, spikes, t_off
+    """The isotonic protocol's activation phase (myofiber.protocols)."""
+    act = protocols.activation(ps, f_hz, ps["loading_duration"])
+    return act.y.copy(), act.t_ms, act.spikes, act.t_off_ms
 
 
 def timed(ps, act, load, seed, **kw):

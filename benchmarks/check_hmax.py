@@ -20,17 +20,13 @@ import time
 import numpy as np
 
 from myofiber import engine
-from myofiber import excitation as ex
+from myofiber import protocols
 from myofiber.params import resolve
 
 
 def replicate_stats(ps, freq, load, reps, base_seed):
-    rec = ps.to_record()
-    t_act = ps["activation_duration"] * 1e3
-    t_off = t_act + ps["loading_duration"] * 1e3
-    spikes = ex.spike_train(freq, 0.0, t_off)
-    y = ex.rest_state(ps, rec)
-    ex.advance(y, 0.0, t_act, rec, spikes, t_off, ex.make_workspace(rec))
+    act = protocols.activation(ps, freq, ps["loading_duration"])
+    y, t_act, spikes, t_off = act.y, act.t_ms, act.spikes, act.t_off_ms
     t_ramp = load / ps["load_rate"]
     v, atp, slips = [], [], 0
     for child in np.random.SeedSequence(base_seed).spawn(reps):

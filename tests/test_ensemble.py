@@ -4,7 +4,6 @@ import json
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from myofiber import cli, ensemble, io, protocols
 from myofiber import params as P

@@ -4,7 +4,7 @@ names, and a switched-off feedback really is off."""
 import numpy as np
 import pytest
 
-from myofiber import engine, motors, protocols
+from myofiber import engine, motors
 from myofiber import excitation as ex
 from myofiber import params as P
 

@@ -165,7 +165,7 @@ def test_quick_profile_builds_everything_and_reruns_what_an_edit_touches(tmp_pat
     edited parameter reruns the jobs that read it (and their aggregates and
     figures), a style edit only the figures."""
     proj = _project_copy(tmp_path)
-    out = _snakemake(proj, "--profile", "profiles/quick")
+    _snakemake(proj, "--profile", "profiles/quick")
     figs = proj / "results" / "figures"
     for name in ("fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4", "figS5",
                  "figS6", "audit"):

@@ -851,15 +851,12 @@ def benchmark_case(ps, frequency_hz=40.0, load_pN=100.0, seed=1):
     """The isotonic benchmark replicate: activation (0.5 s ODE-only train
     from rest), then loading (force control, train continuing).  Returns
     (PhaseResult, wall seconds of the loading phase)."""
-    rec = ps.to_record()
-    t_act = ps["activation_duration"] * 1e3
-    t_load = ps["loading_duration"]
-    t_off = t_act + t_load * 1e3
-    spikes = ex.spike_train(frequency_hz, 0.0, t_off)
-    y = ex.rest_state(ps, rec)
-    ex.advance(y, 0.0, t_act, rec, spikes, t_off, ex.make_workspace(rec))
+    from . import protocols  # the protocols layer stands on this module
+
+    act = protocols.activation(ps, frequency_hz, ps["loading_duration"])
     t1 = time.perf_counter()
-    res = run_phase(ps, y, t_act, t_load, spikes, t_off, "force", load_pN, seed=seed)
+    res = run_phase(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes, act.t_off_ms, "force",
+                    load_pN, seed=seed)
     return res, time.perf_counter() - t1
 
 

@@ -203,7 +203,6 @@ def jac_calcium(y, p, J):
     o = N_RYR
     r = y[5] + y[6] + y[7] + y[8] + y[9]
     ca_t, ca_b = y[TMP + CA], y[BMP + CA]
-    ca_tsr, ca_gsr = y[TSR_CA], y[GSR_CA]
     iT, iB = TMP + CA - o, BMP + CA - o
     iTSR, iGSR = TSR_CA - o, GSR_CA - o
     dpump_t = p.km * p.c0 / (p.c0 + ca_t) ** 2
