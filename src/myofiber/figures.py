@@ -472,7 +472,8 @@ def motor_unit_data(paths: list[str], figure: str = "fig4", condition: str = "ba
 
 def fig4_data(paths: list[str], sizes=(50, 100, 200, 400), frequencies=(40, 100), condition: str = "baseline",
               reference_frequency: float = 100.0, reference_fibres: int = 100) -> xr.Dataset:
-    return motor_unit_data(paths, "fig4", condition, frequencies, sizes, "baseline", reference_frequency,
+    # T1 is the condition's own 100 Hz fibre
+    return motor_unit_data(paths, "fig4", condition, frequencies, sizes, condition, reference_frequency,
                            reference_fibres)
 
 

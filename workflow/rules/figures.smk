@@ -33,8 +33,12 @@ FIGURE_INPUTS = {
     + [f"results/series/{BASE}/twitch.nc", f"results/series/{ST['audit']['condition']}/twitch.nc"],
 }
 FIGURE_OPTIONS = {
-    "fig4": {"sizes": config["motor_units"]},
-    "fig6": {"sizes": config["motor_units"]},
+    "fig3": {"condition": BASE},
+    "fig4": {"sizes": config["motor_units"], "condition": BASE},
+    "fig5": {"condition": BASE},
+    "fig6": {"sizes": config["motor_units"], "condition": ST["phosphate"]["condition"], "reference_condition": BASE},
+    "figS2": {"condition": BASE},
+    "audit": {"conditions": [BASE, ST["audit"]["condition"]]},
     "figS3": {"parameter": "gamma"},
     "figS4": {"parameter": "kmR"},
     "figS5": {"parameter": "ka"},
