@@ -178,7 +178,8 @@ def cmd_provenance(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="myofiber", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="myofiber", description="Energetics of a single muscle fibre "
+                                 "(Xu & Chen 2026): simulations, figure data, figures, validation.")
     sub = ap.add_subparsers(dest="command", required=True)
 
     sp = sub.add_parser("excitation", help="excitation ODE alone (MODEL.md §1-4); Fig. 2")
