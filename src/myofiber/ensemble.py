@@ -107,7 +107,7 @@ def _replicate_coord(n):
     return ("replicate", np.arange(n), {"standard_name": "realization", "long_name": "replicate index"})
 
 
-def _attrs(kind, ps, base_seed, labels, protocol):
+def _attrs(kind, base_seed, labels, protocol):
     return {"protocol": json.dumps(dict(kind=kind, **protocol), sort_keys=True, default=float),
             "seeds": json.dumps({"base_seed": base_seed,
                                  "derivation": "SeedSequence(base_seed, spawn_key=(condition_key(label), replicate))",
@@ -144,7 +144,7 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
     ds["n_slipped"] = ds["slipped"].sum("replicate").assign_attrs(units="1")
     summarize(ds, obs.ISOTONIC)
     ds["frequency"] = ((), float(frequency_hz), {"units": "Hz"})
-    ds.attrs.update(_attrs("isotonic", ps, base_seed, labels,
+    ds.attrs.update(_attrs("isotonic", base_seed, labels,
                            {"frequency_hz": frequency_hz, "loads_pN": loads, "replicates": replicates}))
     return ds
 
@@ -170,7 +170,7 @@ def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int 
                 "replicate": _replicate_coord(replicates)})
     summarize(ds, ["isometric_force"])
     ds["frequency"] = ((), float(frequency_hz), {"units": "Hz"})
-    ds.attrs.update(_attrs("isometric", ps, base_seed, [label],
+    ds.attrs.update(_attrs("isometric", base_seed, [label],
                            {"frequency_hz": frequency_hz, "replicates": replicates}))
     return ds
 
@@ -202,16 +202,12 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
         },
         coords={"time": ("time", t, {"units": "ms", "long_name": "time from the stimulus onset"}),
                 "replicate": _replicate_coord(replicates)})
-    for v in ("force", "R_active", "n_attached"):
-        n = ds[v].notnull().sum("replicate")
-        ds[f"{v}_mean"] = ds[v].mean("replicate").assign_attrs(units=ds[v].attrs["units"], cell_methods="realization: mean")
-        ds[f"{v}_sem"] = (ds[v].std("replicate", ddof=1) / np.sqrt(n)).assign_attrs(
-            units=ds[v].attrs["units"], cell_methods="realization: standard_error_of_mean")
+    summarize(ds, ["force", "R_active", "n_attached"])
     protocol = {"replicates": replicates, "t_pre_s": ps["t_pre"],
                 "stimulus_spikes_ms": stim.spikes_ms.tolist(),
                 "t_off_ms": stim.t_off_ms if math.isfinite(stim.t_off_ms) else "inf",
                 "after_ms": stim.after_ms}
-    ds.attrs.update(_attrs(kind, ps, base_seed, [label], protocol))
+    ds.attrs.update(_attrs(kind, base_seed, [label], protocol))
     return ds
 
 

@@ -17,6 +17,7 @@ separately.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -740,6 +741,6 @@ def to_dataset(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
         data[name] = (("time",), states[:, i], {"units": unit, "long_name": f"state {name}"})
     ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "ms", "long_name": "time from stimulation onset"})})
     t_off = duration_ms if t_off_ms is None else t_off_ms
-    ds.attrs["protocol"] = (f'{{"kind": "excitation", "frequency_hz": {frequency_hz}, '
-                            f'"duration_ms": {duration_ms}, "sample_ms": {sample_ms}, "t_off_ms": {t_off}}}')
+    ds.attrs["protocol"] = json.dumps({"kind": "excitation", "frequency_hz": frequency_hz,
+                                       "duration_ms": duration_ms, "sample_ms": sample_ms, "t_off_ms": t_off})
     return ds
