@@ -1,4 +1,5 @@
-# myofiber: every figure of Xu & Chen 2026 and the validation report from one DAG.
+# myofiber: every figure of Xu & Chen 2026 for every figure set, the
+# validation report and the attribution study from one DAG.
 #   snakemake --cores 2                 everything (profiles/default)
 #   snakemake --profile profiles/quick  a few-minute demonstration
 #   snakemake --profile profiles/slurm  the same DAG on a SLURM cluster
@@ -8,20 +9,45 @@
 
 from snakemake.utils import min_version, validate
 
+
 min_version("8.0")
 
+
 configfile: "config/config.yaml"
+
+
 validate(config, "workflow/schemas/config.schema.yaml")
 
+
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    condition=CONDITION,
+    figset=CONDITION,
+    freq=NUMBER,
+    load=NUMBER,
+    protocol="|".join(SERIES_COMMANDS),
+    fig="|".join(FIGURE_NAMES),
+
+
 include: "workflow/rules/excitation.smk"
 include: "workflow/rules/simulation.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/validation.smk"
+include: "workflow/rules/attribution.smk"
 
 
 rule all:
+    """Every figure of every figure set, the audit figure, the validation
+    report and the attribution study."""
     input:
-        rules.fig2.output,
-        [f"results/figures/{fig}{ext}" for fig in FIGURE_INPUTS for ext in FORMATS],
+        figure_outputs(),
+        rules.plot_audit.output,
         rules.validation.output,
+        rules.attribution.output,
+    default_target: True
+    localrule: True

@@ -1,51 +1,72 @@
-# Pipeline settings (validated against workflow/schemas/config.schema.yaml).
-# `snakemake --cores 2` runs everything with these; profiles/quick swaps in
-# config/quick.yaml for a few-minute demonstration.
+# Pipeline settings, validated against workflow/schemas/config.schema.yaml;
+# config/README.md describes every key.  `snakemake --cores 2` runs everything
+# with these; profiles/quick merges config/quick.yaml over them.
+
+# Every output of the DAG lives under this directory.
+output_root: results
 
 # Global one-off overrides applied to every condition (e.g. ["gamma*=0.9"]).
 overrides: []
 
 # A condition is a parameter recipe: set + overlays + overrides.  The
-# sensitivity study adds `<parameter>_x<scale>` conditions on top of its base.
+# sensitivity and attribution studies generate more conditions from these.
 conditions:
   baseline: {set: paper}
   reference: {set: reference}
   pi20: {set: paper, overlays: [pi20]}
   pi20_cavail: {set: paper, overlays: [pi20, ca_precipitation]}
+  reference_pi20: {set: reference, overlays: [pi20]}
+  reference_pi20_cavail: {set: reference, overlays: [pi20, ca_precipitation]}
+
+# Figure sets: every figure of the paper is built for each, into
+# <output_root>/figures/<set>/.  A set names its base condition and the
+# conditions that play the other roles of the paper's studies.
+figure_sets:
+  baseline: {phosphate: pi20, ca_precipitation: pi20_cavail}
+  reference: {phosphate: reference_pi20, ca_precipitation: reference_pi20_cavail}
 
 seed: 20260101                 # base seed; replicate seeds derive from it (MODEL.md §7)
 
 replicates:
   isotonic: 100
-  sensitivity: 32
-  reference: 32                # the audit overlay's force-velocity runs
   isometric: 100
-  series: 100                  # twitch and tetanus
+  series: 100                  # twitch, tetanus and the twitch's no-stimulus control
 
 # force-velocity load grid, in units of T0 (T0_ref = 250 pN)
 loads_TB: [0.08, 0.12, 0.16, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
 
 studies:
-  frequency: {condition: baseline, frequencies: [20, 30, 40, 60, 80, 100]}     # Figs. 3, 5, S2
-  phosphate: {condition: pi20, frequencies: [40, 100]}                           # Fig. 6
-  ca_precipitation: {condition: pi20_cavail, frequencies: [100]}                 # Fig. S6
-  audit: {condition: reference, frequencies: [20, 40, 80, 100]}                  # audit figure, validation
+  frequency: {frequencies: [20, 30, 40, 60, 80, 100], error_bar_frequencies: [40, 100]}  # Figs. 3, 5, S2
+  motor_units: {sizes: [50, 100, 200, 400], frequencies: [40, 100], t1_frequency: 100, t1_fibres: 100}  # Figs. 4, 6
+  ca_precipitation: {frequency: 100}                                             # Fig. S6
   sensitivity:                                                                   # Figs. S3-S5
-    base: baseline
-    parameters: [gamma, kmR, ka]
+    sets: [baseline]
+    parameters: {gamma: figS3, kmR: figS4, ka: figS5}
     scales: [0.8, 0.9, 1.0, 1.1, 1.2]
     frequencies: [40, 100]
-  isometric: {conditions: [baseline, reference], frequencies: [20, 40, 100]}    # length-clamp force
-  series: {conditions: [baseline, reference]}                                    # Fig. S1: twitch, tetanus
-
-motor_units: [50, 100, 200, 400]   # fibres per motor unit (Figs. 4, 6)
+    replicates: 32
+  audit: {sets: [baseline, reference], frequencies: [40, 100]}                  # audit figure
+  isometric: {frequencies: [20, 40, 100]}                                        # length-clamp force
+  series: {protocols: [twitch, tetanus, twitch_control]}                         # Fig. S1; twitch control
+  attribution:                                                                   # issue 9: factor by factor
+    paper: baseline
+    reference: reference
+    factors: [ref_stiffness, ref_k10, ref_madppi_srx, ref_beta, ref_pi_release, ref_full_stroke, ref_ap,
+              ref_volumes, ref_start, ref_retry]
+    frequencies: [20, 40, 100]
+    clamp_frequencies: [20, 40]
+    loads_TB: [0.04, 0.08, 0.12, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.1]
+    replicates: {isotonic: 32, isometric: 32, series: 400}
 
 excitation:
-  condition: baseline
   frequencies: [10, 20, 30, 40, 60, 80, 100, 150, 200]   # Hz
   duration_ms: 500
   sample_ms: 0.1
   saturation_window_ms: 100    # Fig. 2c: mean R_active over the last 100 ms
+
+validation:
+  targets: config/validation_targets.yaml
+  bootstrap_seed: 0
 
 figures:
   formats: [png, pdf]
@@ -54,4 +75,3 @@ figures:
     width_in: 10.0
     height_in: 7.5
     font_size: 9
-    cmap: viridis

@@ -1,57 +1,125 @@
-# Helpers shared by the rules: the conditions (parameter recipes), the
-# resolved parameter subsets that go into each job's `params:`, and the file
-# lists of every study.
+# Helpers shared by the rules.  This is the only place that knows condition
+# names, studies and frequencies: it builds one table of conditions and one
+# of figures from the config, and every rule's file list derives from them.
+# The Python layer (the `myofiber` CLI) receives roles through options.
 
 import json
-import os
 import shlex
 from pathlib import Path
 
-# the CLI jobs and the DAG read the parameter files of this workflow's config/;
-# one thread per job: Snakemake runs the jobs side by side
-os.environ["MYOFIBER_CONFIG"] = str(Path(workflow.basedir) / "config")
-for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_v, "1")
+from snakemake.exceptions import WorkflowError
 
-from myofiber.params import ParameterError, resolve
+from myofiber.params import ParameterError, overlay_info, resolve
+from myofiber.yamlio import YAMLInputError, load_strict
 
+# the workflow's own config/ (a copy of the project reads its own)
+CONFIG_DIR = Path(workflow.basedir) / "config"
+PARAMS_DIR = CONFIG_DIR / "params"
+OUT = config["output_root"]
 EXCITATION_GROUPS = ("excitation", "excitation_numerics")
 ALL_GROUPS = None  # mechanical jobs read every group
+NUMBER = r"[0-9]+(\.[0-9]+)?"
+CONDITION = r"[A-Za-z0-9_][A-Za-z0-9_.-]*"
+
+
+def config_error(msg):
+    """A config mistake stops the DAG before any job runs."""
+    raise WorkflowError(f"config: {msg}")
+
+
+# a duplicate key in a config file would otherwise silently keep the last one
+for _cf in workflow.configfiles:
+    try:
+        load_strict(_cf)
+    except YAMLInputError as exc:
+        config_error(str(exc))
 
 
 def fmt_num(x):
-    return f"{float(x):g}"
+    """A number as it appears in file names: no exponent, no trailing zeros."""
+    text = f"{float(x):.6f}".rstrip("0").rstrip(".")
+    return text or "0"
 
 
-def _conditions():
-    """Configured conditions plus the sensitivity study's scaled ones, each
-    with the global overrides in front of its own."""
-    conds = {k: dict(v) for k, v in config["conditions"].items()}
-    sens = config["studies"]["sensitivity"]
-    base = conds[sens["base"]]
-    for par in sens["parameters"]:
-        for scale in sens["scales"]:
-            if float(scale) == 1.0:
-                continue
-            conds[f"{par}_x{fmt_num(scale)}"] = dict(
-                base, overrides=list(base.get("overrides", [])) + [f"{par}*={fmt_num(scale)}"])
-    for c in conds.values():
-        c["overrides"] = list(config.get("overrides", [])) + list(c.get("overrides", []))
-    return conds
+def cli_args(*pairs):
+    """Shell-quoted options from (flag, value) pairs."""
+    return " ".join(shlex.quote(str(a)) for pair in pairs for a in pair)
 
 
-CONDITIONS = _conditions()
+# ---- the table of conditions ---------------------------------------------------
+def _build_conditions(cfg):
+    """Configured conditions plus the ones the sensitivity and attribution
+    studies generate, each with its recipe (global overrides first), its
+    replicate counts and its load grid.  A generated name may not collide
+    with another."""
+    table = {}
+
+    def add(name, recipe, origin, replicates, loads_TB):
+        if name in table:
+            config_error(f"condition {name!r} of {origin} collides with the one of {table[name]['origin']}")
+        table[name] = {
+            "set": recipe.get("set", "paper"),
+            "overlays": list(recipe.get("overlays", [])),
+            "overrides": list(recipe.get("overrides", [])),
+            "origin": origin,
+            "replicates": dict(replicates),
+            "loads_TB": list(loads_TB),
+        }
+
+    def need(name, where):
+        if name not in table:
+            config_error(f"{where} names condition {name!r}, which is not defined; defined: {sorted(table)}")
+        return table[name]
+
+    glob = list(cfg.get("overrides", []))
+    for name, c in cfg["conditions"].items():
+        rec = dict(c, overrides=glob + list(c.get("overrides", [])))
+        add(name, rec, "conditions", cfg["replicates"], cfg["loads_TB"])
+    for name, roles in cfg["figure_sets"].items():
+        need(name, "figure_sets")
+        for role, cond in roles.items():
+            need(cond, f"figure_sets.{name}.{role}")
+
+    sens = cfg["studies"]["sensitivity"]
+    for s in sens["sets"]:
+        if s not in cfg["figure_sets"]:
+            config_error(f"studies.sensitivity.sets names {s!r}, which is not a figure set")
+        base = table[s]
+        reps = dict(base["replicates"], isotonic=sens["replicates"])
+        for par in sens["parameters"]:
+            for scale in sens["scales"]:
+                if float(scale) != 1.0:
+                    rec = dict(base, overrides=base["overrides"] + [f"{par}*={fmt_num(scale)}"])
+                    add(f"{s}-{par}_x{fmt_num(scale)}", rec, "studies.sensitivity", reps, base["loads_TB"])
+
+    att = cfg["studies"]["attribution"]
+    paper = need(att["paper"], "studies.attribution.paper")
+    ref = need(att["reference"], "studies.attribution.reference")
+    reps, loads = att["replicates"], att["loads_TB"]
+    add("attr-paper", paper, "studies.attribution", reps, loads)
+    add("attr-reference", ref, "studies.attribution", reps, loads)
+    for f in att["factors"]:
+        add(f"attr-in-{f}", dict(paper, overlays=paper["overlays"] + [f]), "studies.attribution", reps, loads)
+        others = [g for g in att["factors"] if g != f]
+        add(f"attr-out-{f}", dict(paper, overlays=paper["overlays"] + others), "studies.attribution", reps, loads)
+    return table
 
 
-def sensitivity_condition(par, scale):
-    return config["studies"]["sensitivity"]["base"] if float(scale) == 1.0 else f"{par}_x{fmt_num(scale)}"
+def _check_audit_sets(cfg):
+    for s in cfg["studies"]["audit"]["sets"]:
+        if s not in cfg["figure_sets"]:
+            config_error(f"studies.audit.sets names {s!r}, which is not a figure set")
+
+
+CONDITIONS = _build_conditions(config)
+_check_audit_sets(config)
 
 
 def condition(name):
     try:
         return CONDITIONS[name]
     except KeyError:
-        raise ValueError(f"unknown condition {name!r}; defined: {sorted(CONDITIONS)}") from None
+        raise WorkflowError(f"unknown condition {name!r}; defined: {sorted(CONDITIONS)}") from None
 
 
 _RESOLVED = {}
@@ -59,13 +127,13 @@ _RESOLVED = {}
 
 def resolved(name, overrides=None):
     c = condition(name)
-    ov = tuple(c.get("overrides", []) if overrides is None else overrides)
+    ov = tuple(c["overrides"] if overrides is None else overrides)
     key = (name, ov)
     if key not in _RESOLVED:
         try:
-            _RESOLVED[key] = resolve(c.get("set", "paper"), c.get("overlays", []), ov)
+            _RESOLVED[key] = resolve(c["set"], c["overlays"], ov, base_dir=PARAMS_DIR)
         except ParameterError as exc:
-            raise ValueError(f"condition {name!r}: {exc}") from None
+            config_error(f"condition {name!r}: {exc}")
     return _RESOLVED[key]
 
 
@@ -79,47 +147,221 @@ def relevant_overrides(name, groups):
     """The condition's overrides that change a value in `groups` (directly or
     through a derived parameter): a job is run with these only, so an edit of
     a parameter it does not read changes neither its command nor its params."""
-    overrides = list(condition(name).get("overrides", []))
+    overrides = condition(name)["overrides"]
     if groups is None:
         return overrides
     full = resolved(name).subset(groups)
-    return [o for i, o in enumerate(overrides)
-            if resolved(name, overrides[:i] + overrides[i + 1:]).subset(groups) != full]
+    return [
+        o
+        for i, o in enumerate(overrides)
+        if resolved(name, overrides[:i] + overrides[i + 1 :]).subset(groups) != full
+    ]
 
 
 def param_args(name, groups=None):
     c = condition(name)
-    args = ["--set", c.get("set", "paper")]
-    for ov in c.get("overlays", []):
-        args += ["--overlay", ov]
-    for o in relevant_overrides(name, groups):
-        args += ["--param", o]
-    return " ".join(shlex.quote(a) for a in args)
+    pairs = [("--config-dir", CONFIG_DIR), ("--set", c["set"])]
+    pairs += [("--overlay", ov) for ov in c["overlays"]]
+    pairs += [("--param", o) for o in relevant_overrides(name, groups)]
+    return cli_args(*pairs)
 
 
-def replicates_of(name):
-    reps = config["replicates"]
-    if name == config["studies"]["audit"]["condition"]:
-        return reps["reference"]
-    sens = config["studies"]["sensitivity"]
-    if any(name == f"{p}_x{fmt_num(s)}" for p in sens["parameters"] for s in sens["scales"]):
-        return reps["sensitivity"]
-    return reps["isotonic"]
+def replicates_of(name, kind):
+    return condition(name)["replicates"][kind]
 
 
 def loads_pN(name):
     T0 = resolved(name)["T0_ref"]
-    return [fmt_num(round(tb * T0, 6)) for tb in config["loads_TB"]]
+    return [fmt_num(round(tb * T0, 6)) for tb in condition(name)["loads_TB"]]
 
 
 def wildcards_json(w):
     return shlex.quote(json.dumps(dict(w.items()), sort_keys=True))
 
 
-def fv_file(cond, f):
-    return f"results/fv/{cond}/f{fmt_num(f)}Hz.nc"
+# the attribution's reference variant must be the composition of its factors
+def _check_attribution_factors(cfg):
+    att = cfg["studies"]["attribution"]
+    full = resolve(
+        "paper",
+        condition("attr-paper")["overlays"] + list(att["factors"]),
+        condition("attr-paper")["overrides"],
+        base_dir=PARAMS_DIR,
+    )
+    if full.canonical_json() != resolved("attr-reference").canonical_json():
+        diff = sorted(k for k in full.values if full[k] != resolved("attr-reference")[k])
+        config_error(
+            f"studies.attribution.factors do not compose condition {att['reference']!r}: they differ in {diff}"
+        )
 
 
-# validate every condition up front: a bad overlay or override stops the DAG
 for _name in CONDITIONS:
     resolved(_name)
+_check_attribution_factors(config)
+
+
+# ---- file names -------------------------------------------------------------------
+def out(*parts):
+    return "/".join([OUT, *map(str, parts)])
+
+
+def excitation_file(cond, f):
+    return out("excitation", cond, f"f{fmt_num(f)}Hz.nc")
+
+
+def fv_file(cond, f):
+    return out("fv", cond, f"f{fmt_num(f)}Hz.nc")
+
+
+def isotonic_files(w):
+    return [out("isotonic", w.condition, f"f{w.freq}Hz", f"T{x}pN.nc") for x in loads_pN(w.condition)]
+
+
+def isometric_file(cond, f):
+    return out("isometric", cond, f"f{fmt_num(f)}Hz.nc")
+
+
+def series_file(cond, protocol):
+    return out("series", cond, f"{protocol}.nc")
+
+
+def log_file(*parts):
+    return out("logs", *parts)
+
+
+def _union(*lists):
+    return sorted({float(x) for lst in lists for x in lst})
+
+
+# ---- the table of figures ---------------------------------------------------------
+ST = config["studies"]
+MU = ST["motor_units"]
+SENS = ST["sensitivity"]
+EXC = config["excitation"]
+FORMATS = list(config["figures"]["formats"])
+FIG_STYLE = json.dumps(config["figures"]["style"], sort_keys=True)
+MAIN, SUPP = "Main figures", "Supplementary"
+
+
+def _figure_set(s, roles):
+    """{figure: spec} of one figure set: the builder, its inputs, its options
+    (roles, frequencies, sizes) and where it goes in the report."""
+    P, C = roles["phosphate"], roles["ca_precipitation"]
+    freqs = ST["frequency"]["frequencies"]
+    mu = dict(sizes=MU["sizes"], frequencies=MU["frequencies"])
+    t1 = dict(reference_frequency=MU["t1_frequency"], reference_fibres=MU["t1_fibres"])
+    fs = ST["ca_precipitation"]["frequency"]
+    figs = {
+        "fig2": (MAIN, "a-c", [excitation_file(s, f) for f in EXC["frequencies"]],
+                 {"window_ms": EXC["saturation_window_ms"]}),
+        "fig3": (MAIN, "a-f", [fv_file(s, f) for f in freqs], {"condition": s, "frequencies": freqs}),
+        "fig4": (MAIN, "a-f", [fv_file(s, f) for f in _union(MU["frequencies"], [MU["t1_frequency"]])],
+                 dict(mu, condition=s, **t1)),
+        "fig5": (MAIN, "a-d", [fv_file(s, f) for f in freqs], {"condition": s, "frequencies": freqs}),
+        "fig6": (MAIN, "a-f",
+                 [fv_file(P, f) for f in MU["frequencies"]] + [fv_file(s, MU["t1_frequency"])],
+                 dict(mu, condition=P, reference_condition=s, **t1)),
+        "figS1": (SUPP, "a-b", [series_file(s, "twitch"), series_file(s, "tetanus")], {}),
+        "figS2": (SUPP, "a-d", [fv_file(s, f) for f in ST["frequency"]["error_bar_frequencies"]],
+                  {"condition": s, "frequencies": ST["frequency"]["error_bar_frequencies"]}),
+        "figS6": (SUPP, "a-d", [fv_file(P, fs), fv_file(C, fs), excitation_file(P, fs), excitation_file(C, fs)],
+                  {"frequency": fs, "parameter": "c_avail"}),
+    }
+    if s in SENS["sets"]:
+        for par, fig in SENS["parameters"].items():
+            conds = [s] + [f"{s}-{par}_x{fmt_num(x)}" for x in SENS["scales"] if float(x) != 1.0]
+            figs[fig] = (SUPP, "a-d", [fv_file(c, f) for c in conds for f in SENS["frequencies"]],
+                         {"parameter": par, "frequencies": SENS["frequencies"]})
+    return {
+        fig: {"builder": "sensitivity" if fig in SENS["parameters"].values() else fig, "category": cat,
+              "panels": panels, "inputs": inputs, "options": options}
+        for fig, (cat, panels, inputs, options) in figs.items()
+    }
+
+
+FIGURES = {s: _figure_set(s, roles) for s, roles in config["figure_sets"].items()}
+FIGURE_NAMES = sorted({fig for figs in FIGURES.values() for fig in figs})
+AUDIT_INPUTS = [fv_file(s, f) for s in ST["audit"]["sets"] for f in ST["audit"]["frequencies"]] + [
+    series_file(s, "twitch") for s in ST["audit"]["sets"]
+]
+
+
+def figure_spec(w):
+    try:
+        return FIGURES[w.figset][w.fig]
+    except KeyError:
+        raise WorkflowError(f"figure set {w.figset!r} has no figure {w.fig!r}") from None
+
+
+def figure_options(w):
+    spec = figure_spec(w)
+    opts = dict(spec["options"])
+    if spec["builder"] != w.fig:
+        opts["figure"] = w.fig
+    return json.dumps(opts, sort_keys=True)
+
+
+def figure_outputs():
+    return [
+        out("figures", s, f"{fig}.{ext}") for s, figs in FIGURES.items() for fig in figs for ext in FORMATS
+    ]
+
+
+# ---- validation and attribution ------------------------------------------------------
+def _validation_files(s, roles):
+    """A figure set's simulations that the validation targets read: the
+    base condition's and the phosphate role's F-V curves, clamps and series."""
+    freqs = _union(ST["frequency"]["frequencies"], MU["frequencies"], [MU["t1_frequency"]])
+    files = [fv_file(s, f) for f in freqs] + [fv_file(roles["phosphate"], f) for f in MU["frequencies"]]
+    files += [isometric_file(s, f) for f in ST["isometric"]["frequencies"]]
+    return files + [series_file(s, p) for p in ST["series"]["protocols"]]
+
+
+VALIDATION_INPUTS = [p for s, roles in config["figure_sets"].items() for p in _validation_files(s, roles)]
+VALIDATION_COLUMNS = json.dumps(
+    {s: {"base": s, "phosphate": r["phosphate"], "ca_precipitation": r["ca_precipitation"]}
+     for s, r in config["figure_sets"].items()},
+    sort_keys=True,
+)
+
+ATT = ST["attribution"]
+ATT_VARIANTS = {
+    "paper": "attr-paper",
+    "reference": "attr-reference",
+    "one_in": {f: f"attr-in-{f}" for f in ATT["factors"]},
+    "one_out": {f: f"attr-out-{f}" for f in ATT["factors"]},
+}
+ATT_CONDITIONS = ["attr-paper", "attr-reference"] + [
+    f"attr-{k}-{f}" for f in ATT["factors"] for k in ("in", "out")
+]
+ATTRIBUTION_INPUTS = (
+    [fv_file(c, f) for c in ATT_CONDITIONS for f in ATT["frequencies"]]
+    + [isometric_file(c, f) for c in ATT_CONDITIONS for f in ATT["clamp_frequencies"]]
+    + [series_file(c, "twitch") for c in ATT_CONDITIONS]
+)
+
+
+def attribution_factors():
+    info = {}
+    for f in ATT["factors"]:
+        try:
+            o = overlay_info(f, base_dir=PARAMS_DIR)
+        except ParameterError as exc:
+            config_error(f"studies.attribution.factors: {exc}")
+        info[f] = {"settings": o["resolved"], "description": o["description"]}
+    return json.dumps(info, sort_keys=True)
+
+
+# ---- what the rules pass on -------------------------------------------------------
+ENV = "../envs/myofiber.yaml"
+# provenance: the git state of the workflow's own directory, not of wherever
+# the package happens to be installed
+PROVENANCE_ARGS = cli_args(("--git-dir", workflow.basedir))
+SERIES_COMMANDS = {"twitch": "twitch", "tetanus": "tetanus", "twitch_control": "twitch --no-stimulus"}
+FIGURE_CATEGORY = {fig: spec["category"] for figs in FIGURES.values() for fig, spec in figs.items()}
+FIGURE_PANELS = {fig: spec["panels"] for figs in FIGURES.values() for fig, spec in figs.items()}
+FIGURE_BUILDER = {fig: spec["builder"] for figs in FIGURES.values() for fig, spec in figs.items()}
+FIGURE_LABEL = {fig: fig.replace("fig", "Fig. ") for fig in FIGURE_NAMES}
+AUDIT_OPTIONS = json.dumps(
+    {"conditions": ST["audit"]["sets"], "frequencies": ST["audit"]["frequencies"]}, sort_keys=True
+)

@@ -1,91 +1,94 @@
-# Figure datasets (one NetCDF per figure, aggregated from the simulation
-# files) and panels (PNG/PDF), registered in the Snakemake report.
-
-ST = config["studies"]
-BASE = ST["frequency"]["condition"]
-SENS = ST["sensitivity"]
-FIG_STYLE = json.dumps(config["figures"]["style"], sort_keys=True)
-FORMATS = [f".{e}" for e in config["figures"]["formats"]]
-
-
-def _fv(cond, freqs):
-    return [fv_file(cond, f) for f in freqs]
-
-
-def _sensitivity(par):
-    return [fv_file(sensitivity_condition(par, s), f) for s in SENS["scales"] for f in SENS["frequencies"]]
-
-
-FIGURE_INPUTS = {
-    "fig3": _fv(BASE, ST["frequency"]["frequencies"]),
-    "fig4": _fv(BASE, [40, 100]),
-    "fig5": _fv(BASE, ST["frequency"]["frequencies"]),
-    "fig6": _fv(ST["phosphate"]["condition"], [40, 100]) + _fv(BASE, [100]),
-    "figS1": [f"results/series/{BASE}/twitch.nc", f"results/series/{BASE}/tetanus.nc"],
-    "figS2": _fv(BASE, [40, 100]),
-    "figS3": _sensitivity("gamma"),
-    "figS4": _sensitivity("kmR"),
-    "figS5": _sensitivity("ka"),
-    "figS6": _fv(ST["phosphate"]["condition"], [100]) + _fv(ST["ca_precipitation"]["condition"], [100])
-    + [f"results/excitation/{ST['phosphate']['condition']}/f100Hz.nc",
-       f"results/excitation/{ST['ca_precipitation']['condition']}/f100Hz.nc"],
-    "audit": _fv(BASE, [40, 100]) + _fv(ST["audit"]["condition"], [40, 100])
-    + [f"results/series/{BASE}/twitch.nc", f"results/series/{ST['audit']['condition']}/twitch.nc"],
-}
-FIGURE_OPTIONS = {
-    "fig3": {"condition": BASE},
-    "fig4": {"sizes": config["motor_units"], "condition": BASE},
-    "fig5": {"condition": BASE},
-    "fig6": {"sizes": config["motor_units"], "condition": ST["phosphate"]["condition"], "reference_condition": BASE},
-    "figS2": {"condition": BASE},
-    "audit": {"conditions": [BASE, ST["audit"]["condition"]]},
-    "figS3": {"parameter": "gamma"},
-    "figS4": {"parameter": "kmR"},
-    "figS5": {"parameter": "ka"},
-}
-FIGURE_TITLES = {
-    "fig3": "Fig. 3: force-velocity and efficiency vs frequency",
-    "fig4": "Fig. 4: motor units",
-    "fig5": "Fig. 5: swing statistics",
-    "fig6": "Fig. 6: motor units at 20 mM Pi",
-    "figS1": "Fig. S1: twitch and tetanus",
-    "figS2": "Fig. S2: error bars",
-    "figS3": "Fig. S3: sensitivity to gamma",
-    "figS4": "Fig. S4: sensitivity to k-R",
-    "figS5": "Fig. S5: sensitivity to ka",
-    "figS6": "Fig. S6: Ca precipitation",
-    "audit": "Audit: paper vs reference",
-}
+# Figure datasets (one NetCDF per figure and figure set, aggregated from the
+# simulation files) and their panels, registered in the Snakemake report
+# (PNG only) by category, figure set and figure.
 
 
 rule figure_data:
+    """One figure's dataset for one figure set, from its simulation files."""
+    localrule: True
     input:
-        lambda w: FIGURE_INPUTS[w.fig],
+        lambda w: figure_spec(w)["inputs"],
     output:
-        "results/figures/{fig}.nc",
-    wildcard_constraints:
-        fig="|".join(FIGURE_INPUTS),
+        out("figures/{figset}/{fig}.nc"),
     params:
-        options=lambda w: json.dumps(FIGURE_OPTIONS.get(w.fig, {}), sort_keys=True),
+        builder=lambda w: figure_spec(w)["builder"],
+        options=figure_options,
+        provenance=PROVENANCE_ARGS,
+    log:
+        log_file("figures/{figset}/{fig}.log"),
+    conda:
+        ENV
     shell:
-        "myofiber aggregate {wildcards.fig} {input} --options {params.options:q} --out {output}"
+        "myofiber aggregate {params.builder} {input:q} --options {params.options:q} {params.provenance}"
+        " --out {output:q} 2> {log:q}"
 
 
-for _fig in FIGURE_INPUTS:
+for _fig in FIGURE_NAMES:
 
     rule:
         name:
             f"plot_{_fig}"
+        localrule: True
         input:
-            f"results/figures/{_fig}.nc",
+            out(f"figures/{{figset}}/{_fig}.nc"),
         output:
-            report(
-                multiext(f"results/figures/{_fig}", *FORMATS),
-                category=FIGURE_TITLES[_fig],
-                caption=f"../report/{_fig}.rst",
+            png=report(
+                out(f"figures/{{figset}}/{_fig}.png"),
+                caption=f"../report/{FIGURE_BUILDER[_fig]}.rst",
+                category=FIGURE_CATEGORY[_fig],
+                subcategory="{figset}",
+                labels={"figure": FIGURE_LABEL[_fig], "panels": FIGURE_PANELS[_fig]},
             ),
+            other=[out(f"figures/{{figset}}/{_fig}.{ext}") for ext in FORMATS if ext != "png"],
         params:
+            builder=FIGURE_BUILDER[_fig],
             style=FIG_STYLE,
-            fig=_fig,
+        log:
+            log_file(f"figures/{{figset}}/{_fig}.plot.log"),
+        conda:
+            ENV
         shell:
-            "myofiber figure {params.fig} {input} --style {params.style:q} --out {output}"
+            "myofiber figure {params.builder} {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"
+
+
+rule audit_data:
+    """The audit figure's dataset: the figure sets side by side."""
+    localrule: True
+    input:
+        AUDIT_INPUTS,
+    output:
+        out("figures/audit.nc"),
+    params:
+        options=AUDIT_OPTIONS,
+        provenance=PROVENANCE_ARGS,
+    log:
+        log_file("figures/audit.log"),
+    conda:
+        ENV
+    shell:
+        "myofiber aggregate audit {input:q} --options {params.options:q} {params.provenance}"
+        " --out {output:q} 2> {log:q}"
+
+
+rule plot_audit:
+    """The audit figure: paper set against the authors' program."""
+    localrule: True
+    input:
+        out("figures/audit.nc"),
+    output:
+        png=report(
+            out("figures/audit.png"),
+            caption="../report/audit.rst",
+            category="Validation",
+            subcategory="all sets",
+            labels={"figure": "audit", "panels": "a-d"},
+        ),
+        other=[out(f"figures/audit.{ext}") for ext in FORMATS if ext != "png"],
+    params:
+        style=FIG_STYLE,
+    log:
+        log_file("figures/audit.plot.log"),
+    conda:
+        ENV
+    shell:
+        "myofiber figure audit {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"

@@ -1,23 +1,28 @@
-# The validation report (MODEL.md §12): paper vs reference, side by side.
-
-AUDIT = ST["audit"]["condition"]
-ISO = ST["isometric"]
-
-VALIDATION_INPUTS = (
-    _fv(BASE, ST["frequency"]["frequencies"])
-    + _fv(ST["phosphate"]["condition"], ST["phosphate"]["frequencies"])
-    + _fv(AUDIT, ST["audit"]["frequencies"])
-    + [f"results/isometric/{c}/f{fmt_num(f)}Hz.nc" for c in ISO["conditions"] for f in ISO["frequencies"]]
-    + [f"results/series/{c}/{p}.nc" for c in ST["series"]["conditions"] for p in ("twitch", "tetanus")]
-)
+# The validation report (MODEL.md §12): one column per figure set.
 
 
 rule validation:
+    """The validation report against the paper's numbers (MODEL.md §12)."""
+    localrule: True
     input:
-        VALIDATION_INPUTS,
+        files=VALIDATION_INPUTS,
+        targets=config["validation"]["targets"],
     output:
-        md=report("results/validation/report.md", category="Validation", caption="../report/validation.rst"),
-        json="results/validation/report.json",
+        md=report(
+            out("validation/report.md"),
+            caption="../report/validation.rst",
+            category="Validation",
+            subcategory="all sets",
+            labels={"figure": "validation report", "panels": "table"},
+        ),
+        json=out("validation/report.json"),
+    params:
+        columns=VALIDATION_COLUMNS,
+        seed=config["validation"]["bootstrap_seed"],
+    log:
+        log_file("validation/report.log"),
+    conda:
+        ENV
     shell:
-        "myofiber validate {input} --out-md {output.md} --out-json {output.json}"
-        " --command-note 'snakemake --cores 2 results/validation/report.md'"
+        "myofiber validate {input.files:q} --targets {input.targets:q} --columns {params.columns:q}"
+        " --seed {params.seed} --out-md {output.md:q} --out-json {output.json:q} 2> {log:q}"

@@ -1,103 +1,232 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: myofiber pipeline configuration (config/config.yaml)
+description: >-
+  myofiber pipeline configuration (config/config.yaml; profiles/quick merges
+  config/quick.yaml over it).  config/README.md is generated from the
+  descriptions below (workflow/scripts/config_readme.py).
 type: object
 additionalProperties: false
-required: [conditions, seed, replicates, loads_TB, studies, motor_units, excitation, figures]
+required: [output_root, conditions, figure_sets, seed, replicates, loads_TB, studies, excitation, validation, figures]
 $defs:
-  override: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*\\*?=.+$"}
+  override:
+    type: string
+    pattern: "^[A-Za-z_][A-Za-z0-9_]*\\*?=.+$"
+    description: "a one-off parameter override: NAME=VALUE, NAME=VALUE[unit] or NAME*=FACTOR"
   # must list config/params/overlays/*.yaml (tests/test_workflow.py checks)
-  overlay: {enum: [ca_precipitation, no_ru_feedback, no_thick_feedback, paper_literal_kb, pi20, reference, ryr_shorten2007]}
-  condition_name: {type: string, pattern: "^[A-Za-z0-9_.]+$"}
+  overlay:
+    description: "the name of an overlay file config/params/overlays/NAME.yaml"
+    enum: [ca_precipitation, no_ru_feedback, no_thick_feedback, paper_literal_kb, pi20, reference, ryr_shorten2007]
+  condition_name:
+    description: "a condition name: letters, digits, '_', '-', '.', not starting with '.' or '-' (it names directories)"
+    type: string
+    pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$"
   condition:
     type: object
     additionalProperties: false
     properties:
-      set: {enum: [paper, reference], default: paper}
-      overlays: {type: array, items: {$ref: "#/$defs/overlay"}, default: []}
-      overrides: {type: array, items: {$ref: "#/$defs/override"}, default: []}
+      set: {enum: [paper, reference], default: paper, description: "the parameter set the recipe starts from"}
+      overlays: {type: array, uniqueItems: true, items: {$ref: "#/$defs/overlay"}, default: [],
+                 description: "overlays applied in order on top of the set"}
+      overrides: {type: array, items: {$ref: "#/$defs/override"}, default: [],
+                  description: "one-off overrides applied after the overlays"}
   positive_number: {type: number, exclusiveMinimum: 0}
   positive_int: {type: integer, minimum: 1}
-  frequencies: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_number"}}
-  fv_study:
-    type: object
-    additionalProperties: false
-    required: [condition, frequencies]
-    properties:
-      condition: {$ref: "#/$defs/condition_name"}
-      frequencies: {$ref: "#/$defs/frequencies"}
+  frequencies:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {$ref: "#/$defs/positive_number"}
+    description: "stimulation frequencies, Hz"
+  load_grid:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {$ref: "#/$defs/positive_number"}
+    description: "force-velocity loads as TB = T / T0"
+  set_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {$ref: "#/$defs/condition_name"}
+    description: "figure sets (keys of figure_sets) the study is run for"
 properties:
-  overrides: {type: array, items: {$ref: "#/$defs/override"}, default: []}
+  output_root:
+    type: string
+    pattern: "^[A-Za-z0-9_][A-Za-z0-9_./-]*$"
+    not: {pattern: "(^|/)\\.\\.(/|$)"}
+    description: "directory (relative to the workflow) under which every output is written"
+  overrides:
+    type: array
+    items: {$ref: "#/$defs/override"}
+    default: []
+    description: "overrides applied to every condition, before the condition's own"
   conditions:
     type: object
     minProperties: 1
     propertyNames: {$ref: "#/$defs/condition_name"}
     additionalProperties: {$ref: "#/$defs/condition"}
-  seed: {type: integer, minimum: 0}
+    description: "named parameter recipes; every simulation runs one condition"
+  figure_sets:
+    type: object
+    minProperties: 1
+    propertyNames: {$ref: "#/$defs/condition_name"}
+    description: >-
+      figure sets, keyed by their base condition: every paper figure is built
+      for each, into <output_root>/figures/<set>/, and the validation report
+      has one column per set
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [phosphate, ca_precipitation]
+      properties:
+        phosphate: {$ref: "#/$defs/condition_name", description: "the set's 20 mM Pi condition (Fig. 6)"}
+        ca_precipitation: {$ref: "#/$defs/condition_name",
+                           description: "the set's 20 mM Pi condition with Ca precipitation (Fig. S6)"}
+  seed: {type: integer, minimum: 0, description: "base seed; every replicate's seed derives from it (MODEL.md §7)"}
   replicates:
     type: object
     additionalProperties: false
-    required: [isotonic, sensitivity, reference, isometric, series]
+    required: [isotonic, isometric, series]
+    description: "replicates per job of the figure sets' conditions"
     properties:
-      isotonic: {$ref: "#/$defs/positive_int"}
-      sensitivity: {$ref: "#/$defs/positive_int"}
-      reference: {$ref: "#/$defs/positive_int"}
-      isometric: {$ref: "#/$defs/positive_int"}
-      series: {$ref: "#/$defs/positive_int"}
-  loads_TB: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_number"}}
+      isotonic: {$ref: "#/$defs/positive_int", description: "per force-velocity load"}
+      isometric: {$ref: "#/$defs/positive_int", description: "per length-clamp frequency"}
+      series: {$ref: "#/$defs/positive_int", description: "per twitch, tetanus or twitch-control run"}
+  loads_TB: {$ref: "#/$defs/load_grid"}
   studies:
     type: object
     additionalProperties: false
-    required: [frequency, phosphate, ca_precipitation, audit, sensitivity, isometric, series]
+    required: [frequency, motor_units, ca_precipitation, sensitivity, audit, isometric, series, attribution]
+    description: "what each study runs"
     properties:
-      frequency: {$ref: "#/$defs/fv_study"}
-      phosphate: {$ref: "#/$defs/fv_study"}
-      ca_precipitation: {$ref: "#/$defs/fv_study"}
-      audit: {$ref: "#/$defs/fv_study"}
+      frequency:
+        type: object
+        additionalProperties: false
+        required: [frequencies, error_bar_frequencies]
+        description: "force-velocity curves per frequency (Figs. 3, 5, S2)"
+        properties:
+          frequencies: {$ref: "#/$defs/frequencies"}
+          error_bar_frequencies: {$ref: "#/$defs/frequencies", description: "the frequencies of Fig. S2, Hz"}
+      motor_units:
+        type: object
+        additionalProperties: false
+        required: [sizes, frequencies, t1_frequency, t1_fibres]
+        description: "motor units of many fibres (Figs. 4, 6)"
+        properties:
+          sizes: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/positive_int"},
+                  description: "fibres per motor unit"}
+          frequencies: {$ref: "#/$defs/frequencies"}
+          t1_frequency: {$ref: "#/$defs/positive_number",
+                         description: "T1 = t1_fibres x the zero-velocity load of one fibre at this frequency, Hz"}
+          t1_fibres: {$ref: "#/$defs/positive_int", description: "the fibre count of T1"}
+      ca_precipitation:
+        type: object
+        additionalProperties: false
+        required: [frequency]
+        description: "Ca precipitation at 20 mM Pi (Fig. S6)"
+        properties:
+          frequency: {$ref: "#/$defs/positive_number", description: "stimulation frequency, Hz"}
       sensitivity:
         type: object
         additionalProperties: false
-        required: [base, parameters, scales, frequencies]
+        required: [sets, parameters, scales, frequencies, replicates]
+        description: "one-parameter sensitivity of the force-velocity curves (Figs. S3-S5)"
         properties:
-          base: {$ref: "#/$defs/condition_name"}
-          parameters: {type: array, minItems: 1, items: {enum: [gamma, kmR, ka]}}
-          scales: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_number"}}
+          sets: {$ref: "#/$defs/set_list"}
+          parameters:
+            type: object
+            minProperties: 1
+            propertyNames: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+            additionalProperties: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+            description: "scaled parameter -> the name of its figure"
+          scales: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/positive_number"},
+                   description: "factors the parameter is scaled by (1 is the set itself)"}
+          frequencies: {$ref: "#/$defs/frequencies"}
+          replicates: {$ref: "#/$defs/positive_int", description: "per load of the scaled conditions"}
+      audit:
+        type: object
+        additionalProperties: false
+        required: [sets, frequencies]
+        description: "the audit figure: figure sets side by side"
+        properties:
+          sets: {$ref: "#/$defs/set_list"}
           frequencies: {$ref: "#/$defs/frequencies"}
       isometric:
         type: object
         additionalProperties: false
-        required: [conditions, frequencies]
+        required: [frequencies]
+        description: "isometric steady state (length clamp) of every figure set"
         properties:
-          conditions: {type: array, items: {$ref: "#/$defs/condition_name"}}
           frequencies: {$ref: "#/$defs/frequencies"}
       series:
         type: object
         additionalProperties: false
-        required: [conditions]
+        required: [protocols]
+        description: "isometric time series of every figure set (Fig. S1)"
         properties:
-          conditions: {type: array, items: {$ref: "#/$defs/condition_name"}}
-  motor_units: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_int"}}
+          protocols:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [twitch, tetanus, twitch_control]}
+            description: "twitch, tetanus, and twitch_control (the twitch's pre-stimulation without the spike, same seeds)"
+      attribution:
+        type: object
+        additionalProperties: false
+        required: [paper, reference, factors, frequencies, clamp_frequencies, loads_TB, replicates]
+        description: "factor-by-factor attribution of the paper's text against the authors' program (issue 9)"
+        properties:
+          paper: {$ref: "#/$defs/condition_name", description: "the condition the one-in variants start from"}
+          reference: {$ref: "#/$defs/condition_name", description: "the condition the factors compose"}
+          factors:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+            description: "overlays whose composition on the paper condition is the reference condition"
+          frequencies: {$ref: "#/$defs/frequencies"}
+          clamp_frequencies: {$ref: "#/$defs/frequencies", description: "length-clamp frequencies, Hz"}
+          loads_TB: {$ref: "#/$defs/load_grid"}
+          replicates:
+            type: object
+            additionalProperties: false
+            required: [isotonic, isometric, series]
+            description: "replicates per job of every variant"
+            properties:
+              isotonic: {$ref: "#/$defs/positive_int"}
+              isometric: {$ref: "#/$defs/positive_int"}
+              series: {$ref: "#/$defs/positive_int"}
   excitation:
     type: object
     additionalProperties: false
-    required: [condition, frequencies, duration_ms, sample_ms, saturation_window_ms]
+    required: [frequencies, duration_ms, sample_ms, saturation_window_ms]
+    description: "the excitation ODE alone, per figure set (Fig. 2)"
     properties:
-      condition: {$ref: "#/$defs/condition_name"}
       frequencies: {$ref: "#/$defs/frequencies"}
-      duration_ms: {$ref: "#/$defs/positive_number"}
-      sample_ms: {$ref: "#/$defs/positive_number"}
-      saturation_window_ms: {$ref: "#/$defs/positive_number"}
+      duration_ms: {$ref: "#/$defs/positive_number", description: "run length, ms"}
+      sample_ms: {$ref: "#/$defs/positive_number", description: "output sampling interval, ms"}
+      saturation_window_ms: {$ref: "#/$defs/positive_number", description: "Fig. 2c averages R_active over the last window, ms"}
+  validation:
+    type: object
+    additionalProperties: false
+    required: [targets, bootstrap_seed]
+    description: "the validation report (MODEL.md §12)"
+    properties:
+      targets: {type: string, description: "the targets file (values, bands, checks), relative to the workflow"}
+      bootstrap_seed: {type: integer, minimum: 0, description: "seed of the bootstrap resampling"}
   figures:
     type: object
     additionalProperties: false
     required: [formats, style]
+    description: "figure files"
     properties:
-      formats: {type: array, minItems: 1, items: {enum: [png, pdf, svg]}}
+      formats: {type: array, minItems: 1, uniqueItems: true, items: {enum: [png, pdf, svg]},
+                description: "file formats of every figure (the report shows the PNGs)"}
       style:
         type: object
         additionalProperties: false
+        description: "matplotlib settings"
         properties:
-          dpi: {type: integer, minimum: 50}
-          width_in: {$ref: "#/$defs/positive_number"}
-          height_in: {$ref: "#/$defs/positive_number"}
-          font_size: {$ref: "#/$defs/positive_number"}
-          cmap: {type: string}
+          dpi: {type: integer, minimum: 50, description: "raster resolution, dots per inch"}
+          width_in: {$ref: "#/$defs/positive_number", description: "figure width, inches"}
+          height_in: {$ref: "#/$defs/positive_number", description: "figure height, inches"}
+          font_size: {$ref: "#/$defs/positive_number", description: "font size, points"}

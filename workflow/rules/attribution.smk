@@ -1,0 +1,42 @@
+# The attribution study (issue 9): which difference between the paper's text
+# and the authors' program moves which result, one factor at a time.
+
+
+rule attribution:
+    """Targets of paper, reference and every one-in / one-out variant."""
+    localrule: True
+    input:
+        ATTRIBUTION_INPUTS,
+    output:
+        json=out("attribution/attribution.json"),
+        md=report(
+            out("attribution/attribution.md"),
+            caption="../report/attribution.rst",
+            category="Attribution",
+            subcategory="paper vs reference",
+            labels={"figure": "attribution table", "panels": "table"},
+        ),
+        png=report(
+            out("attribution/attribution.png"),
+            caption="../report/attribution.rst",
+            category="Attribution",
+            subcategory="paper vs reference",
+            labels={"figure": "attribution matrix", "panels": "one in, one out"},
+        ),
+        other=[out(f"attribution/attribution.{ext}") for ext in FORMATS if ext != "png"],
+    params:
+        variants=json.dumps(ATT_VARIANTS, sort_keys=True),
+        factors=attribution_factors(),
+        options=cli_args(
+            ("--fv-frequencies", *map(fmt_num, ATT["frequencies"])),
+            ("--clamp-frequencies", *map(fmt_num, ATT["clamp_frequencies"])),
+            ("--seed", config["validation"]["bootstrap_seed"]),
+        ),
+    log:
+        log_file("attribution/attribution.log"),
+    conda:
+        ENV
+    shell:
+        "myofiber attribution {input:q} --variants {params.variants:q} --factors {params.factors:q}"
+        " {params.options} --out-json {output.json:q} --out-md {output.md:q}"
+        " --out-figure {output.png:q} {output.other:q} 2> {log:q}"
