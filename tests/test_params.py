@@ -94,7 +94,7 @@ def _copy_config(tmp_path):
 def test_malformed_overlay_and_unknown_name_in_overlay(tmp_path):
     d = _copy_config(tmp_path)
     (d / "overlays" / "broken.yaml").write_text("set: [unclosed\n")
-    with pytest.raises(ParameterError, match="malformed YAML in overlay 'broken'"):
+    with pytest.raises(ParameterError, match=r"overlay 'broken': malformed YAML in .*broken\.yaml: line 2"):
         P.resolve("paper", ["broken"], base_dir=d)
     (d / "overlays" / "typo.yaml").write_text(yaml.safe_dump({"set": {"kmr": 1.0}}))
     with pytest.raises(ParameterError, match="overlay 'typo': unknown parameter 'kmr'"):
@@ -113,3 +113,52 @@ def test_record_carries_every_parameter(paper):
 def test_paramset_is_immutable(paper):
     with pytest.raises(TypeError):
         paper.values["gamma"] = 1.0
+
+
+def test_duplicate_key_in_a_parameter_file_is_an_error(tmp_path):
+    # issue 12, finding 5: the last duplicate used to win silently
+    d = _copy_config(tmp_path)
+    (d / "overlays" / "dup.yaml").write_text("set:\n  k10: 1.0\n  kh: 2.0\n  k10: 3.0\n")
+    with pytest.raises(ParameterError, match=r"overlay 'dup': .*dup\.yaml: line 4.*duplicate key 'k10' \(first on line 2\)"):
+        P.resolve("paper", ["dup"], base_dir=d)
+    base = d / "paper.yaml"
+    base.write_text(base.read_text() + "  gamma: {value: 0.3, unit: '1', group: excitation, constraint: positive, source: x}\n")
+    with pytest.raises(ParameterError, match=r"paper\.yaml: line \d+.*duplicate key 'gamma'"):
+        P.resolve("paper", base_dir=d)
+
+
+@pytest.mark.parametrize("override, culprit", [
+    ("gamma=1e400", "'gamma' must be finite"),
+    ("gamma=inf", "'gamma' must be finite"),
+    ("gamma=-inf", "'gamma' must be finite"),
+    ("V0=inf", "'V0' must be finite"),
+    ("gamma*=inf", "scale factor 'inf' must be finite"),
+    ("gamma*=1e400", "scale factor '1e400' must be finite"),
+    ("kmR*=1e308", "'kmR' must be finite"),        # finite factor, infinite product
+    ("la=1e-310", "'k_thin' must be finite"),       # finite value, infinite derived EA_thin / la
+    ("Nm=1e400", "'Nm'"),
+    ("k_anchor*=0", "'k_anchor' is NaN"),          # inf * 0
+])
+def test_non_finite_values_are_rejected(override, culprit):
+    # issue 12, finding 2: inf used to resolve, and the run gave NaN with exit 0
+    with pytest.raises(ParameterError, match=culprit):
+        P.resolve(overrides=[override])
+
+
+def test_inf_stays_allowed_where_declared(paper):
+    # `positive_or_inf`: rigid anchor, constant kPi, AP window of the whole period
+    assert {n for n, s in paper.specs.items() if s.constraint == "positive_or_inf"} == {
+        "k_anchor", "kPi_Pi_scale", "ap_window"}
+    assert math.isinf(paper.ap_window) and math.isinf(paper.k_anchor)
+    ps = P.resolve(overrides=["ap_window=4", "ap_window=inf", "k_anchor*=2"])
+    assert math.isinf(ps.ap_window) and math.isinf(ps.k_anchor)
+    with pytest.raises(ParameterError, match="'ap_window' must be finite"):
+        P.resolve(overrides=["ap_window=-inf"])
+
+
+def test_config_dir_is_the_repository_config_and_base_dir_is_carried(tmp_path):
+    assert (P.config_dir() / "params" / "paper.yaml").is_file()
+    d = _copy_config(tmp_path)
+    (d / "overlays" / "mine.yaml").write_text("set: {k10: 123.0}\n")
+    ps = P.resolve("paper", ["mine"], base_dir=d)
+    assert ps.with_overrides("kh=151").k10 == 123.0  # re-resolved from the same config

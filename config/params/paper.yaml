@@ -1,6 +1,7 @@
 # The `paper` parameter set (the default): MODEL.md with the paper's tables,
 # gaps filled as MODEL.md states.  Every entry: value, unit, group, source,
-# and a constraint checked on load (positive: > 0, nonnegative: >= 0,
+# and a constraint checked on load (positive: > 0, positive_or_inf: > 0 or
+# .inf where inf has a declared meaning, nonnegative: >= 0,
 # fraction: in [0, 1], any).  `value: null` marks a derived parameter; its
 # `derived` field says how it is computed when the set is resolved.
 #
@@ -26,7 +27,7 @@ parameters:
   ap_rise_rate:  {value: 6.0, unit: 1/ms, group: excitation, constraint: positive, source: "MODEL.md §1"}
   ap_decay_rate: {value: 1.5, unit: 1/ms, group: excitation, constraint: positive, source: "MODEL.md §1"}
   ap_decay_only: {value: false, unit: "1", group: excitation, constraint: any, source: "MODEL.md §1, §11 (reference: decay-only waveform)"}
-  ap_window:     {value: .inf, unit: ms, group: excitation, constraint: positive, source: "MODEL.md §1 (reference: 4 ms of each period; paper: the whole period)"}
+  ap_window:     {value: .inf, unit: ms, group: excitation, constraint: positive_or_inf, source: "MODEL.md §1 (reference: 4 ms of each period; paper: the whole period)"}
   # --- 2. DHPR-RyR (Rios) ----------------------------------------------------
   alpha:   {value: 0.2, unit: 1/ms, group: excitation, constraint: positive, source: "MODEL.md §2; Table S2"}
   V_bar:   {value: -20.0, unit: mV, group: excitation, constraint: any, source: "MODEL.md §2; Table S2"}
@@ -93,7 +94,7 @@ parameters:
   EA_thin:   {value: 23000.0, unit: pN, group: mechanics, constraint: positive, source: "MODEL.md §5; Table 2"}
   k_thick:   {value: null, derived: "EA_thick / lm", unit: pN/nm, group: mechanics, constraint: positive, source: "MODEL.md §5, §11 (reference: 45813)"}
   k_thin:    {value: null, derived: "EA_thin / la", unit: pN/nm, group: mechanics, constraint: positive, source: "MODEL.md §5, §11 (reference: 22725)"}
-  k_anchor:  {value: .inf, unit: pN/nm, group: mechanics, constraint: positive, source: "MODEL.md §11 (inf: M-line node fixed; reference: 45813 spring to ground)"}
+  k_anchor:  {value: .inf, unit: pN/nm, group: mechanics, constraint: positive_or_inf, source: "MODEL.md §11 (inf: M-line node fixed; reference: 45813 spring to ground)"}
   motor_on_anchor: {value: false, unit: "1", group: mechanics, constraint: any, source: "MODEL.md §11 (reference: a motor on the anchored node)"}
   q:         {value: 2.0, unit: pN/nm, group: mechanics, constraint: positive, source: "MODEL.md §5; Table 2"}
   # --- 6. Myosin cycle -------------------------------------------------------
@@ -106,7 +107,7 @@ parameters:
   q_bind: {value: null, derived: "q", unit: pN/nm, group: motors, constraint: positive, source: "MODEL.md §6, §11 (stiffness in beta of k_bi; reference: 3)"}
   bind_cutoff_U: {value: 4.0, unit: "1", group: motors, constraint: positive, source: "MODEL.md §6 (|U| > 4 skipped)"}
   kPi:    {value: 250.0, unit: 1/s, group: motors, constraint: nonnegative, source: "MODEL.md §6; Table 2"}
-  kPi_Pi_scale: {value: .inf, unit: mM, group: motors, constraint: positive, source: "MODEL.md §11 (kPi exp(-[Pi]/scale); inf: constant kPi; reference: 2.555)"}
+  kPi_Pi_scale: {value: .inf, unit: mM, group: motors, constraint: positive_or_inf, source: "MODEL.md §11 (kPi exp(-[Pi]/scale); inf: constant kPi; reference: 2.555)"}
   Pi:     {value: 0.0, unit: mM, group: motors, constraint: nonnegative, source: "MODEL.md §6 (low Pi: k-Pi = 0; reference: 0.005; elevated-Pi study: 20)"}
   kmax_Pi: {value: 1000.0, unit: 1/s, group: motors, constraint: nonnegative, source: "MODEL.md §6 (authors' value)"}
   cM_Pi:  {value: 1.9, unit: mM, group: motors, constraint: positive, source: "MODEL.md §6 (authors' value)"}

@@ -22,14 +22,14 @@ import ast
 import hashlib
 import json
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable, Mapping
 
 import numpy as np
-import yaml
+
+from .yamlio import YAMLInputError, load_strict
 
 __all__ = [
     "ParameterError",
@@ -37,11 +37,15 @@ __all__ = [
     "config_dir",
     "load_spec",
     "available_overlays",
+    "overlay_info",
     "resolve",
     "parse_override",
 ]
 
-CONSTRAINTS = ("any", "positive", "nonnegative", "fraction")
+# Every constraint but `positive_or_inf` also demands a finite value: inf is
+# allowed only where a parameter declares that it means something (a rigid
+# anchor, a constant rate, a window of the whole period).
+CONSTRAINTS = ("any", "positive", "positive_or_inf", "nonnegative", "fraction")
 GROUPS = (
     "excitation",
     "excitation_numerics",
@@ -58,10 +62,8 @@ class ParameterError(ValueError):
 
 
 def config_dir() -> Path:
-    """The project's `config/` (env `MYOFIBER_CONFIG` overrides)."""
-    env = os.environ.get("MYOFIBER_CONFIG")
-    if env:
-        return Path(env)
+    """The project's `config/` (the default; the CLI's `--config-dir` points
+    elsewhere by passing `base_dir` to `resolve`)."""
     return Path(__file__).resolve().parents[2] / "config"
 
 
@@ -96,12 +98,12 @@ class Spec:
 def load_spec(base_dir: Path | None = None) -> dict[str, Spec]:
     """Read and check the base parameter file."""
     path = _params_dir(base_dir) / "paper.yaml"
+    if not path.is_file():
+        raise ParameterError(f"base parameter file not found: {path}")
     try:
-        doc = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ParameterError(f"base parameter file not found: {path}") from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f"malformed YAML in {path}: {exc}") from None
+        doc = load_strict(path)
+    except YAMLInputError as exc:
+        raise ParameterError(str(exc)) from None
     if not isinstance(doc, dict) or not isinstance(doc.get("parameters"), dict):
         raise ParameterError(f"{path}: expected a mapping with a 'parameters' mapping")
     specs: dict[str, Spec] = {}
@@ -139,18 +141,63 @@ def available_overlays(base_dir: Path | None = None) -> list[str]:
 
 
 def _load_overlay(name: str, base_dir: Path | None) -> dict:
+    """One overlay file: `set:` (a mapping, may be empty or absent when there
+    are includes), `include:` (a list of overlay names), `description:`."""
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ParameterError(f"overlay name {name!r} is not a plain name")
     path = _params_dir(base_dir) / "overlays" / f"{name}.yaml"
     if not path.is_file():
         raise ParameterError(
             f"unknown overlay {name!r}; available: {', '.join(available_overlays(base_dir))}"
         )
     try:
-        doc = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ParameterError(f"malformed YAML in overlay {name!r} ({path}): {exc}") from None
-    if not isinstance(doc, dict) or not isinstance(doc.get("set"), dict):
-        raise ParameterError(f"overlay {name!r} ({path}) needs a 'set' mapping")
-    return doc
+        doc = load_strict(path)
+    except YAMLInputError as exc:
+        raise ParameterError(f"overlay {name!r}: {exc}") from None
+    if not isinstance(doc, dict):
+        raise ParameterError(f"overlay {name!r} ({path}) needs a mapping")
+    include = doc.get("include", [])
+    if not isinstance(include, list) or not all(isinstance(i, str) for i in include):
+        raise ParameterError(f"overlay {name!r} ({path}): 'include' must be a list of overlay names")
+    if len(set(include)) != len(include):
+        raise ParameterError(f"overlay {name!r} ({path}): 'include' lists an overlay twice")
+    settings = doc.get("set", {} if include else None)
+    if not isinstance(settings, dict):
+        raise ParameterError(f"overlay {name!r} ({path}) needs a 'set' mapping (or an 'include' list)")
+    return {"description": str(doc.get("description", "")), "include": include, "set": settings}
+
+
+def _overlay_settings(name: str, base_dir: Path | None, specs: Mapping[str, Spec],
+                      stack: tuple[str, ...] = ()) -> list[tuple[str, str, object]]:
+    """(overlay, parameter, value) in the order they apply: an overlay's
+    includes first (recursively, in their listed order), then its own `set`."""
+    if name in stack:
+        raise ParameterError(f"overlay {name!r} includes itself: {' -> '.join(stack + (name,))}")
+    doc = _load_overlay(name, base_dir)
+    out: list[tuple[str, str, object]] = []
+    for inc in doc["include"]:
+        out += _overlay_settings(inc, base_dir, specs, stack + (name,))
+    for pname, value in doc["set"].items():
+        if pname not in specs:
+            raise ParameterError(f"overlay {name!r}: unknown parameter {pname!r}")
+        out.append((name, pname, _coerce(specs[pname], value, f"overlay {name!r}")))
+    return out
+
+
+def overlay_info(name: str, base_dir: Path | None = None) -> dict:
+    """What an overlay is, for studies that report it (e.g. attribution):
+    `description`, its own `settings`, its `includes`, and `resolved` (every
+    setting it makes, includes applied; JSON-safe values)."""
+    specs = load_spec(base_dir)
+    doc = _load_overlay(name, base_dir)
+    own: dict = {}
+    resolved: dict = {}
+    for origin, pname, value in _overlay_settings(name, base_dir, specs):
+        resolved[pname] = _json_value(value)
+        if origin == name:
+            own[pname] = _json_value(value)
+    return {"name": name, "description": doc["description"], "settings": own,
+            "includes": list(doc["include"]), "resolved": resolved}
 
 
 def _coerce(spec: Spec, value, origin: str):
@@ -187,7 +234,7 @@ def _parse_scalar(text: str, spec: Spec, origin: str):
         raise ParameterError(f"{origin}: parameter {spec.name!r} is a boolean, got {text!r}")
     try:
         return int(t) if spec.kind == "int" and t.lstrip("+-").isdigit() else float(t)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise ParameterError(f"{origin}: parameter {spec.name!r} needs a number, got {text!r}") from None
 
 
@@ -198,7 +245,9 @@ def _check_constraint(spec: Spec, value, origin: str) -> None:
     if math.isnan(v):
         raise ParameterError(f"{origin}: parameter {spec.name!r} is NaN")
     c = spec.constraint
-    if c == "positive" and not v > 0:
+    if math.isinf(v) and not (c == "positive_or_inf" and v > 0):
+        raise ParameterError(f"{origin}: parameter {spec.name!r} must be finite ({spec.unit}), got {value!r}")
+    if c in ("positive", "positive_or_inf") and not v > 0:
         raise ParameterError(f"{origin}: parameter {spec.name!r} must be > 0 ({spec.unit}), got {value!r}")
     if c == "nonnegative" and not v >= 0:
         raise ParameterError(f"{origin}: parameter {spec.name!r} must be >= 0 ({spec.unit}), got {value!r}")
@@ -237,7 +286,10 @@ def _eval_derived(expr: str, values: Mapping, owner: str):
     missing = [n for n in names if values.get(n) is None]
     if missing:
         return None
-    return float(eval(compile(tree, "<derived>", "eval"), {"__builtins__": {}}, {n: values[n] for n in names}))
+    try:
+        return float(eval(compile(tree, "<derived>", "eval"), {"__builtins__": {}}, {n: values[n] for n in names}))
+    except (ZeroDivisionError, OverflowError) as exc:
+        raise ParameterError(f"derived parameter {owner!r} = {expr}: {exc}") from None
 
 
 def _json_value(v):
@@ -255,6 +307,7 @@ class ParamSet:
     set_name: str = "paper"
     overlays: tuple[str, ...] = ()
     overrides: tuple[str, ...] = ()
+    base_dir: str | None = field(default=None, repr=False, compare=False)
 
     def __getitem__(self, name: str):
         try:
@@ -263,7 +316,7 @@ class ParamSet:
             raise ParameterError(f"unknown parameter {name!r}") from None
 
     def __getattr__(self, name: str):
-        if name.startswith("_") or name in ("values", "specs"):
+        if name.startswith("_") or name in ("values", "specs", "base_dir"):
             raise AttributeError(name)
         try:
             return self.values[name]
@@ -301,14 +354,15 @@ class ParamSet:
         return arr[0]
 
     def __reduce__(self):  # picklable (process pools): mapping proxies are not
-        return (_rebuild, (dict(self.values), dict(self.specs), self.set_name, self.overlays, self.overrides))
+        return (_rebuild, (dict(self.values), dict(self.specs), self.set_name, self.overlays, self.overrides,
+                           self.base_dir))
 
     def with_overrides(self, *overrides: str) -> "ParamSet":
-        return resolve(self.set_name, self.overlays, self.overrides + tuple(overrides))
+        return resolve(self.set_name, self.overlays, self.overrides + tuple(overrides), base_dir=self.base_dir)
 
 
-def _rebuild(values, specs, set_name, overlays, overrides) -> ParamSet:
-    return ParamSet(MappingProxyType(values), MappingProxyType(specs), set_name, overlays, overrides)
+def _rebuild(values, specs, set_name, overlays, overrides, base_dir=None) -> ParamSet:
+    return ParamSet(MappingProxyType(values), MappingProxyType(specs), set_name, overlays, overrides, base_dir)
 
 
 def resolve(
@@ -328,11 +382,8 @@ def resolve(
     values: dict = {n: s.default for n, s in specs.items()}
 
     for ov in chain:
-        doc = _load_overlay(ov, base_dir)
-        for name, value in doc["set"].items():
-            if name not in specs:
-                raise ParameterError(f"overlay {ov!r}: unknown parameter {name!r}")
-            values[name] = _coerce(specs[name], value, f"overlay {ov!r}")
+        for _, name, value in _overlay_settings(ov, base_dir, specs):
+            values[name] = value
 
     scales: list[tuple[str, float, str]] = []
     for text in overrides:
@@ -345,6 +396,8 @@ def resolve(
                 factor = float(rhs)
             except ValueError:
                 raise ParameterError(f"override {text!r}: scale factor {rhs!r} is not a number") from None
+            if not math.isfinite(factor):
+                raise ParameterError(f"override {text!r}: scale factor {rhs!r} must be finite")
             if spec.kind != "float":
                 raise ParameterError(f"override {text!r}: only real-valued parameters can be scaled")
             scales.append((name, factor, text))
@@ -387,5 +440,6 @@ def resolve(
         set_name=set_name,
         overlays=overlays,
         overrides=overrides,
+        base_dir=None if base_dir is None else str(base_dir),
     )
 
