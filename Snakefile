@@ -9,7 +9,6 @@
 
 from snakemake.utils import min_version, validate
 
-
 min_version("8.0")
 
 
@@ -42,6 +41,7 @@ include: "workflow/rules/attribution.smk"
 
 
 rule all:
+    default_target: True
     """Every figure of every figure set, the audit figure, the validation
     report and the attribution study."""
     input:
@@ -49,5 +49,4 @@ rule all:
         rules.plot_audit.output,
         rules.validation.output,
         rules.attribution.output,
-    default_target: True
     localrule: True

@@ -3,8 +3,6 @@
 
 
 rule attribution:
-    """Targets of paper, reference and every one-in / one-out variant."""
-    localrule: True
     input:
         ATTRIBUTION_INPUTS,
     output:
@@ -24,6 +22,12 @@ rule attribution:
             labels={"figure": "attribution matrix", "panels": "one in, one out"},
         ),
         other=[out(f"attribution/attribution.{ext}") for ext in FORMATS if ext != "png"],
+    log:
+        log_file("attribution/attribution.log"),
+    """Targets of paper, reference and every one-in / one-out variant."""
+    localrule: True
+    conda:
+        ENV
     params:
         variants=json.dumps(ATT_VARIANTS, sort_keys=True),
         factors=attribution_factors(),
@@ -32,10 +36,6 @@ rule attribution:
             ("--clamp-frequencies", *map(fmt_num, ATT["clamp_frequencies"])),
             ("--seed", config["validation"]["bootstrap_seed"]),
         ),
-    log:
-        log_file("attribution/attribution.log"),
-    conda:
-        ENV
     shell:
         "myofiber attribution {input:q} --variants {params.variants:q} --factors {params.factors:q}"
         " {params.options} --out-json {output.json:q} --out-md {output.md:q}"

@@ -56,7 +56,9 @@ def _build_conditions(cfg):
 
     def add(name, recipe, origin, replicates, loads_TB):
         if name in table:
-            config_error(f"condition {name!r} of {origin} collides with the one of {table[name]['origin']}")
+            config_error(
+                f"condition {name!r} of {origin} collides with the one of {table[name]['origin']}"
+            )
         table[name] = {
             "set": recipe.get("set", "paper"),
             "overlays": list(recipe.get("overlays", [])),
@@ -68,7 +70,9 @@ def _build_conditions(cfg):
 
     def need(name, where):
         if name not in table:
-            config_error(f"{where} names condition {name!r}, which is not defined; defined: {sorted(table)}")
+            config_error(
+                f"{where} names condition {name!r}, which is not defined; defined: {sorted(table)}"
+            )
         return table[name]
 
     glob = list(cfg.get("overrides", []))
@@ -83,14 +87,24 @@ def _build_conditions(cfg):
     sens = cfg["studies"]["sensitivity"]
     for s in sens["sets"]:
         if s not in cfg["figure_sets"]:
-            config_error(f"studies.sensitivity.sets names {s!r}, which is not a figure set")
+            config_error(
+                f"studies.sensitivity.sets names {s!r}, which is not a figure set"
+            )
         base = table[s]
         reps = dict(base["replicates"], isotonic=sens["replicates"])
         for par in sens["parameters"]:
             for scale in sens["scales"]:
                 if float(scale) != 1.0:
-                    rec = dict(base, overrides=base["overrides"] + [f"{par}*={fmt_num(scale)}"])
-                    add(f"{s}-{par}_x{fmt_num(scale)}", rec, "studies.sensitivity", reps, base["loads_TB"])
+                    rec = dict(
+                        base, overrides=base["overrides"] + [f"{par}*={fmt_num(scale)}"]
+                    )
+                    add(
+                        f"{s}-{par}_x{fmt_num(scale)}",
+                        rec,
+                        "studies.sensitivity",
+                        reps,
+                        base["loads_TB"],
+                    )
 
     att = cfg["studies"]["attribution"]
     paper = need(att["paper"], "studies.attribution.paper")
@@ -99,9 +113,21 @@ def _build_conditions(cfg):
     add("attr-paper", paper, "studies.attribution", reps, loads)
     add("attr-reference", ref, "studies.attribution", reps, loads)
     for f in att["factors"]:
-        add(f"attr-in-{f}", dict(paper, overlays=paper["overlays"] + [f]), "studies.attribution", reps, loads)
+        add(
+            f"attr-in-{f}",
+            dict(paper, overlays=paper["overlays"] + [f]),
+            "studies.attribution",
+            reps,
+            loads,
+        )
         others = [g for g in att["factors"] if g != f]
-        add(f"attr-out-{f}", dict(paper, overlays=paper["overlays"] + others), "studies.attribution", reps, loads)
+        add(
+            f"attr-out-{f}",
+            dict(paper, overlays=paper["overlays"] + others),
+            "studies.attribution",
+            reps,
+            loads,
+        )
     return table
 
 
@@ -119,7 +145,9 @@ def condition(name):
     try:
         return CONDITIONS[name]
     except KeyError:
-        raise WorkflowError(f"unknown condition {name!r}; defined: {sorted(CONDITIONS)}") from None
+        raise WorkflowError(
+            f"unknown condition {name!r}; defined: {sorted(CONDITIONS)}"
+        ) from None
 
 
 _RESOLVED = {}
@@ -189,7 +217,9 @@ def _check_attribution_factors(cfg):
         base_dir=PARAMS_DIR,
     )
     if full.canonical_json() != resolved("attr-reference").canonical_json():
-        diff = sorted(k for k in full.values if full[k] != resolved("attr-reference")[k])
+        diff = sorted(
+            k for k in full.values if full[k] != resolved("attr-reference")[k]
+        )
         config_error(
             f"studies.attribution.factors do not compose condition {att['reference']!r}: they differ in {diff}"
         )
@@ -211,10 +241,6 @@ def excitation_file(cond, f):
 
 def fv_file(cond, f):
     return out("fv", cond, f"f{fmt_num(f)}Hz.nc")
-
-
-def isotonic_files(w):
-    return [out("isotonic", w.condition, f"f{w.freq}Hz", f"T{x}pN.nc") for x in loads_pN(w.condition)]
 
 
 def isometric_file(cond, f):
@@ -252,45 +278,98 @@ def _figure_set(s, roles):
     t1 = dict(reference_frequency=MU["t1_frequency"], reference_fibres=MU["t1_fibres"])
     fs = ST["ca_precipitation"]["frequency"]
     figs = {
-        "fig2": (MAIN, "a-c", [excitation_file(s, f) for f in EXC["frequencies"]],
-                 {"window_ms": EXC["saturation_window_ms"]}),
-        "fig3": (MAIN, "a-f", [fv_file(s, f) for f in freqs], {"condition": s, "frequencies": freqs}),
-        "fig4": (MAIN, "a-f", [fv_file(s, f) for f in _union(MU["frequencies"], [MU["t1_frequency"]])],
-                 dict(mu, condition=s, **t1)),
-        "fig5": (MAIN, "a-d", [fv_file(s, f) for f in freqs], {"condition": s, "frequencies": freqs}),
-        "fig6": (MAIN, "a-f",
-                 [fv_file(P, f) for f in MU["frequencies"]] + [fv_file(s, MU["t1_frequency"])],
-                 dict(mu, condition=P, reference_condition=s, **t1)),
-        "figS1": (SUPP, "a-b", [series_file(s, "twitch"), series_file(s, "tetanus")], {}),
-        "figS2": (SUPP, "a-d", [fv_file(s, f) for f in ST["frequency"]["error_bar_frequencies"]],
-                  {"condition": s, "frequencies": ST["frequency"]["error_bar_frequencies"]}),
-        "figS6": (SUPP, "a-d", [fv_file(P, fs), fv_file(C, fs), excitation_file(P, fs), excitation_file(C, fs)],
-                  {"frequency": fs, "parameter": "c_avail"}),
+        "fig2": (
+            MAIN,
+            "a-c",
+            [excitation_file(s, f) for f in EXC["frequencies"]],
+            {"window_ms": EXC["saturation_window_ms"]},
+        ),
+        "fig3": (
+            MAIN,
+            "a-f",
+            [fv_file(s, f) for f in freqs],
+            {"condition": s, "frequencies": freqs},
+        ),
+        "fig4": (
+            MAIN,
+            "a-f",
+            [fv_file(s, f) for f in _union(MU["frequencies"], [MU["t1_frequency"]])],
+            dict(mu, condition=s, **t1),
+        ),
+        "fig5": (
+            MAIN,
+            "a-d",
+            [fv_file(s, f) for f in freqs],
+            {"condition": s, "frequencies": freqs},
+        ),
+        "fig6": (
+            MAIN,
+            "a-f",
+            [fv_file(P, f) for f in MU["frequencies"]]
+            + [fv_file(s, MU["t1_frequency"])],
+            dict(mu, condition=P, reference_condition=s, **t1),
+        ),
+        "figS1": (
+            SUPP,
+            "a-b",
+            [series_file(s, "twitch"), series_file(s, "tetanus")],
+            {},
+        ),
+        "figS2": (
+            SUPP,
+            "a-d",
+            [fv_file(s, f) for f in ST["frequency"]["error_bar_frequencies"]],
+            {"condition": s, "frequencies": ST["frequency"]["error_bar_frequencies"]},
+        ),
+        "figS6": (
+            SUPP,
+            "a-d",
+            [
+                fv_file(P, fs),
+                fv_file(C, fs),
+                excitation_file(P, fs),
+                excitation_file(C, fs),
+            ],
+            {"frequency": fs, "parameter": "c_avail"},
+        ),
     }
     if s in SENS["sets"]:
         for par, fig in SENS["parameters"].items():
-            conds = [s] + [f"{s}-{par}_x{fmt_num(x)}" for x in SENS["scales"] if float(x) != 1.0]
-            figs[fig] = (SUPP, "a-d", [fv_file(c, f) for c in conds for f in SENS["frequencies"]],
-                         {"parameter": par, "frequencies": SENS["frequencies"]})
+            conds = [s] + [
+                f"{s}-{par}_x{fmt_num(x)}" for x in SENS["scales"] if float(x) != 1.0
+            ]
+            figs[fig] = (
+                SUPP,
+                "a-d",
+                [fv_file(c, f) for c in conds for f in SENS["frequencies"]],
+                {"parameter": par, "frequencies": SENS["frequencies"]},
+            )
     return {
-        fig: {"builder": "sensitivity" if fig in SENS["parameters"].values() else fig, "category": cat,
-              "panels": panels, "inputs": inputs, "options": options}
+        fig: {
+            "builder": "sensitivity" if fig in SENS["parameters"].values() else fig,
+            "category": cat,
+            "panels": panels,
+            "inputs": inputs,
+            "options": options,
+        }
         for fig, (cat, panels, inputs, options) in figs.items()
     }
 
 
 FIGURES = {s: _figure_set(s, roles) for s, roles in config["figure_sets"].items()}
 FIGURE_NAMES = sorted({fig for figs in FIGURES.values() for fig in figs})
-AUDIT_INPUTS = [fv_file(s, f) for s in ST["audit"]["sets"] for f in ST["audit"]["frequencies"]] + [
-    series_file(s, "twitch") for s in ST["audit"]["sets"]
-]
+AUDIT_INPUTS = [
+    fv_file(s, f) for s in ST["audit"]["sets"] for f in ST["audit"]["frequencies"]
+] + [series_file(s, "twitch") for s in ST["audit"]["sets"]]
 
 
 def figure_spec(w):
     try:
         return FIGURES[w.figset][w.fig]
     except KeyError:
-        raise WorkflowError(f"figure set {w.figset!r} has no figure {w.fig!r}") from None
+        raise WorkflowError(
+            f"figure set {w.figset!r} has no figure {w.fig!r}"
+        ) from None
 
 
 def figure_options(w):
@@ -303,7 +382,10 @@ def figure_options(w):
 
 def figure_outputs():
     return [
-        out("figures", s, f"{fig}.{ext}") for s, figs in FIGURES.items() for fig in figs for ext in FORMATS
+        out("figures", s, f"{fig}.{ext}")
+        for s, figs in FIGURES.items()
+        for fig in figs
+        for ext in FORMATS
     ]
 
 
@@ -311,16 +393,28 @@ def figure_outputs():
 def _validation_files(s, roles):
     """A figure set's simulations that the validation targets read: the
     base condition's and the phosphate role's F-V curves, clamps and series."""
-    freqs = _union(ST["frequency"]["frequencies"], MU["frequencies"], [MU["t1_frequency"]])
-    files = [fv_file(s, f) for f in freqs] + [fv_file(roles["phosphate"], f) for f in MU["frequencies"]]
+    freqs = _union(
+        ST["frequency"]["frequencies"], MU["frequencies"], [MU["t1_frequency"]]
+    )
+    files = [fv_file(s, f) for f in freqs] + [
+        fv_file(roles["phosphate"], f) for f in MU["frequencies"]
+    ]
     files += [isometric_file(s, f) for f in ST["isometric"]["frequencies"]]
     return files + [series_file(s, p) for p in ST["series"]["protocols"]]
 
 
-VALIDATION_INPUTS = [p for s, roles in config["figure_sets"].items() for p in _validation_files(s, roles)]
+VALIDATION_INPUTS = [
+    p for s, roles in config["figure_sets"].items() for p in _validation_files(s, roles)
+]
 VALIDATION_COLUMNS = json.dumps(
-    {s: {"base": s, "phosphate": r["phosphate"], "ca_precipitation": r["ca_precipitation"]}
-     for s, r in config["figure_sets"].items()},
+    {
+        s: {
+            "base": s,
+            "phosphate": r["phosphate"],
+            "ca_precipitation": r["ca_precipitation"],
+        }
+        for s, r in config["figure_sets"].items()
+    },
     sort_keys=True,
 )
 
@@ -357,11 +451,22 @@ ENV = "../envs/myofiber.yaml"
 # provenance: the git state of the workflow's own directory, not of wherever
 # the package happens to be installed
 PROVENANCE_ARGS = cli_args(("--git-dir", workflow.basedir))
-SERIES_COMMANDS = {"twitch": "twitch", "tetanus": "tetanus", "twitch_control": "twitch --no-stimulus"}
-FIGURE_CATEGORY = {fig: spec["category"] for figs in FIGURES.values() for fig, spec in figs.items()}
-FIGURE_PANELS = {fig: spec["panels"] for figs in FIGURES.values() for fig, spec in figs.items()}
-FIGURE_BUILDER = {fig: spec["builder"] for figs in FIGURES.values() for fig, spec in figs.items()}
+SERIES_COMMANDS = {
+    "twitch": "twitch",
+    "tetanus": "tetanus",
+    "twitch_control": "twitch --no-stimulus",
+}
+FIGURE_CATEGORY = {
+    fig: spec["category"] for figs in FIGURES.values() for fig, spec in figs.items()
+}
+FIGURE_PANELS = {
+    fig: spec["panels"] for figs in FIGURES.values() for fig, spec in figs.items()
+}
+FIGURE_BUILDER = {
+    fig: spec["builder"] for figs in FIGURES.values() for fig, spec in figs.items()
+}
 FIGURE_LABEL = {fig: fig.replace("fig", "Fig. ") for fig in FIGURE_NAMES}
 AUDIT_OPTIONS = json.dumps(
-    {"conditions": ST["audit"]["sets"], "frequencies": ST["audit"]["frequencies"]}, sort_keys=True
+    {"conditions": ST["audit"]["sets"], "frequencies": ST["audit"]["frequencies"]},
+    sort_keys=True,
 )

@@ -6,17 +6,19 @@ rule excitation:
     """Excitation ODE alone at one stimulation frequency (MODEL.md §1-4)."""
     output:
         out("excitation/{condition}/f{freq}Hz.nc"),
-    params:
-        parameters=lambda w: param_subset(w.condition, EXCITATION_GROUPS),
-        args=lambda w: param_args(w.condition, EXCITATION_GROUPS),
-        options=cli_args(("--duration-ms", EXC["duration_ms"]), ("--sample-ms", EXC["sample_ms"])),
-        provenance=PROVENANCE_ARGS,
     log:
         log_file("excitation/{condition}/f{freq}Hz.log"),
     benchmark:
         out("benchmarks/excitation/{condition}/f{freq}Hz.tsv")
     conda:
         ENV
+    params:
+        parameters=lambda w: param_subset(w.condition, EXCITATION_GROUPS),
+        args=lambda w: param_args(w.condition, EXCITATION_GROUPS),
+        options=cli_args(
+            ("--duration-ms", EXC["duration_ms"]), ("--sample-ms", EXC["sample_ms"])
+        ),
+        provenance=PROVENANCE_ARGS,
     shell:
         "myofiber excitation {params.args} {params.provenance} --frequency {wildcards.freq}"
         " {params.options} --out {output:q} 2> {log:q}"

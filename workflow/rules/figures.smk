@@ -4,20 +4,20 @@
 
 
 rule figure_data:
-    """One figure's dataset for one figure set, from its simulation files."""
-    localrule: True
     input:
         lambda w: figure_spec(w)["inputs"],
     output:
         out("figures/{figset}/{fig}.nc"),
+    log:
+        log_file("figures/{figset}/{fig}.log"),
+    """One figure's dataset for one figure set, from its simulation files."""
+    localrule: True
+    conda:
+        ENV
     params:
         builder=lambda w: figure_spec(w)["builder"],
         options=figure_options,
         provenance=PROVENANCE_ARGS,
-    log:
-        log_file("figures/{figset}/{fig}.log"),
-    conda:
-        ENV
     shell:
         "myofiber aggregate {params.builder} {input:q} --options {params.options:q} {params.provenance}"
         " --out {output:q} 2> {log:q}"
@@ -28,7 +28,6 @@ for _fig in FIGURE_NAMES:
     rule:
         name:
             f"plot_{_fig}"
-        localrule: True
         input:
             out(f"figures/{{figset}}/{_fig}.nc"),
         output:
@@ -39,40 +38,43 @@ for _fig in FIGURE_NAMES:
                 subcategory="{figset}",
                 labels={"figure": FIGURE_LABEL[_fig], "panels": FIGURE_PANELS[_fig]},
             ),
-            other=[out(f"figures/{{figset}}/{_fig}.{ext}") for ext in FORMATS if ext != "png"],
+            other=[
+                out(f"figures/{{figset}}/{_fig}.{ext}")
+                for ext in FORMATS
+                if ext != "png"
+            ],
+        log:
+            log_file(f"figures/{{figset}}/{_fig}.plot.log"),
+        localrule: True
+        conda:
+            ENV
         params:
             builder=FIGURE_BUILDER[_fig],
             style=FIG_STYLE,
-        log:
-            log_file(f"figures/{{figset}}/{_fig}.plot.log"),
-        conda:
-            ENV
         shell:
             "myofiber figure {params.builder} {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"
 
 
 rule audit_data:
-    """The audit figure's dataset: the figure sets side by side."""
-    localrule: True
     input:
         AUDIT_INPUTS,
     output:
         out("figures/audit.nc"),
+    log:
+        log_file("figures/audit.log"),
+    """The audit figure's dataset: the figure sets side by side."""
+    localrule: True
+    conda:
+        ENV
     params:
         options=AUDIT_OPTIONS,
         provenance=PROVENANCE_ARGS,
-    log:
-        log_file("figures/audit.log"),
-    conda:
-        ENV
     shell:
         "myofiber aggregate audit {input:q} --options {params.options:q} {params.provenance}"
         " --out {output:q} 2> {log:q}"
 
 
 rule plot_audit:
-    """The audit figure: paper set against the authors' program."""
-    localrule: True
     input:
         out("figures/audit.nc"),
     output:
@@ -84,11 +86,13 @@ rule plot_audit:
             labels={"figure": "audit", "panels": "a-d"},
         ),
         other=[out(f"figures/audit.{ext}") for ext in FORMATS if ext != "png"],
-    params:
-        style=FIG_STYLE,
     log:
         log_file("figures/audit.plot.log"),
+    """The audit figure: paper set against the authors' program."""
+    localrule: True
     conda:
         ENV
+    params:
+        style=FIG_STYLE,
     shell:
         "myofiber figure audit {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"

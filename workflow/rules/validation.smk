@@ -2,8 +2,6 @@
 
 
 rule validation:
-    """The validation report against the paper's numbers (MODEL.md §12)."""
-    localrule: True
     input:
         files=VALIDATION_INPUTS,
         targets=config["validation"]["targets"],
@@ -16,13 +14,15 @@ rule validation:
             labels={"figure": "validation report", "panels": "table"},
         ),
         json=out("validation/report.json"),
+    log:
+        log_file("validation/report.log"),
+    """The validation report against the paper's numbers (MODEL.md §12)."""
+    localrule: True
+    conda:
+        ENV
     params:
         columns=VALIDATION_COLUMNS,
         seed=config["validation"]["bootstrap_seed"],
-    log:
-        log_file("validation/report.log"),
-    conda:
-        ENV
     shell:
         "myofiber validate {input.files:q} --targets {input.targets:q} --columns {params.columns:q}"
         " --seed {params.seed} --out-md {output.md:q} --out-json {output.json:q} 2> {log:q}"

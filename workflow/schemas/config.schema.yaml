@@ -14,7 +14,7 @@ $defs:
   # must list config/params/overlays/*.yaml (tests/test_workflow.py checks)
   overlay:
     description: "the name of an overlay file config/params/overlays/NAME.yaml"
-    enum: [ca_precipitation, no_ru_feedback, no_thick_feedback, paper_literal_kb, pi20, reference, ryr_shorten2007]
+    enum: [ca_precipitation, no_ru_feedback, no_thick_feedback, paper_literal_kb, pi20, ref_ap, ref_beta, ref_full_stroke, ref_k10, ref_madppi_srx, ref_pi_release, ref_retry, ref_start, ref_stiffness, ref_volumes, reference, ryr_shorten2007]
   condition_name:
     description: "a condition name: letters, digits, '_', '-', '.', not starting with '.' or '-' (it names directories)"
     type: string
@@ -192,9 +192,9 @@ properties:
             required: [isotonic, isometric, series]
             description: "replicates per job of every variant"
             properties:
-              isotonic: {$ref: "#/$defs/positive_int"}
-              isometric: {$ref: "#/$defs/positive_int"}
-              series: {$ref: "#/$defs/positive_int"}
+              isotonic: {$ref: "#/$defs/positive_int", description: "per force-velocity load"}
+              isometric: {$ref: "#/$defs/positive_int", description: "per length-clamp frequency"}
+              series: {$ref: "#/$defs/positive_int", description: "per twitch"}
   excitation:
     type: object
     additionalProperties: false
