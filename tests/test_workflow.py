@@ -1,4 +1,5 @@
-"""The Snakemake pipeline: config schema, DAG, and reruns after an edit."""
+"""The Snakemake pipeline: config schema and checks, the DAG, and reruns
+after an edit (dry runs; the quick DAG itself runs in test_cluster.py)."""
 
 import copy
 import os
@@ -44,12 +45,6 @@ def test_schema_rejects_negative_replicates(config):
     _rejects(config, "-5")
 
 
-def test_quick_config_merged_is_valid(config):
-    quick = yaml.safe_load((ROOT / "config" / "quick.yaml").read_text())
-    config.update(quick)
-    validate(config, str(SCHEMA))
-
-
 def test_schema_rejects_unknown_overlay(config):
     config["conditions"]["bad"] = {"set": "paper", "overlays": ["refrence"]}
     _rejects(config, "refrence")
@@ -60,26 +55,65 @@ def test_schema_rejects_nonpositive_frequency(config):
     _rejects(config, "0")
 
 
+def test_schema_rejects_repeated_frequency(config):
+    # issue 12 (5): [40, 40.0] used to fail only after every simulation ran
+    config["studies"]["frequency"]["frequencies"] = [20, 40, 40.0]
+    _rejects(config, "non-unique")
+
+
+@pytest.mark.parametrize("name", ["..", "../x", "a/b", ".hidden", "-x"])
+def test_schema_rejects_condition_names_that_are_paths(config, name):
+    # issue 12 (5): a condition named '..' wrote results/isometric/../f40Hz.nc
+    config["conditions"][name] = {"set": "paper"}
+    _rejects(config, name)
+
+
+def test_schema_rejects_output_root_outside_the_workflow(config):
+    config["output_root"] = "results/../../elsewhere"
+    _rejects(config, "output_root")
+
+
 def test_schema_overlay_list_matches_overlay_files():
     schema = yaml.safe_load(SCHEMA.read_text())
     assert sorted(schema["$defs"]["overlay"]["enum"]) == P.available_overlays()
 
 
+def test_every_config_key_has_a_description_and_the_readme_is_current():
+    out = subprocess.run([sys.executable, "workflow/scripts/config_readme.py", "--check"], cwd=ROOT,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    rows = [r for r in (ROOT / "config" / "README.md").read_text().splitlines() if r.startswith("| `")]
+    assert len(rows) > 40
+    assert all(r.split("|")[3].strip() for r in rows), [r for r in rows if not r.split("|")[3].strip()]
+
+
+def test_conda_env_matches_environment_txt():
+    out = subprocess.run([sys.executable, "workflow/scripts/make_env.py", "--check"], cwd=ROOT,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+
+
+# ---- dry runs of copies of the project -------------------------------------------
 def _project_copy(tmp_path):
-    for name in ("Snakefile", "workflow", "config", "profiles"):
+    for name in ("Snakefile", "workflow", "config", "profiles", "tests"):
         src = ROOT / name
         (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
     return tmp_path
 
 
-def _snakemake(cwd, *args):
+def _env():
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.pop("MYOFIBER_CONFIG", None)
-    out = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, env=env,
-                         capture_output=True, text=True, timeout=900)
-    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    return out.stdout + out.stderr
+    return env
+
+
+def _snakemake(cwd, *args, ok=True, timeout=900):
+    out = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, env=_env(),
+                         capture_output=True, text=True, timeout=timeout)
+    if ok:
+        assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    return out.returncode, out.stdout + out.stderr
 
 
 def _scheduled(text):
@@ -90,62 +124,165 @@ def _scheduled(text):
             if m.group(1) != "total"}
 
 
-def _set_overrides(proj, overrides):
-    path = proj / "config" / "config.yaml"
+def _edit(proj, fn, name="config.yaml"):
+    path = proj / "config" / name
     cfg = yaml.safe_load(path.read_text())
-    cfg["conditions"]["baseline"]["overrides"] = overrides
+    fn(cfg)
     path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+
+
+def _outputs(cwd, *args):
+    """Every output file of a DAG (dry run, all jobs)."""
+    _, text = _snakemake(cwd, "-n", "--forceall", "--quiet", "all", "-p", *args)
+    files = set()
+    for m in re.finditer(r"--out(?:-\w+)? (.+?)(?: 2>| --|$)", text, re.M):
+        files |= set(m.group(1).replace("'", "").split())
+    return files
+
+
+def _fails_naming(proj, *needles):
+    code, text = _snakemake(proj, "-n", ok=False)
+    assert code != 0
+    assert "Traceback" not in text.split("Building DAG")[-1] or all(n in text for n in needles)
+    for n in needles:
+        assert n in text, (n, text[-2000:])
+
+
+def test_duplicate_config_key_stops_the_dag(tmp_path):
+    proj = _project_copy(tmp_path)
+    path = proj / "config" / "config.yaml"
+    path.write_text(path.read_text() + "\nseed: 7\n")
+    _fails_naming(proj, "duplicate key 'seed'")
+
+
+def test_generated_condition_may_not_replace_a_configured_one(tmp_path):
+    proj = _project_copy(tmp_path)
+    _edit(proj, lambda c: c["conditions"].update({"baseline-gamma_x0.8": {"set": "paper"}}))
+    _fails_naming(proj, "baseline-gamma_x0.8", "collides")
+
+
+def test_undefined_sensitivity_set_is_a_clear_error(tmp_path):
+    proj = _project_copy(tmp_path)
+    _edit(proj, lambda c: c["studies"]["sensitivity"].update(sets=["nosuch"]))
+    _fails_naming(proj, "studies.sensitivity.sets", "nosuch")
+
+
+def test_factors_that_do_not_compose_the_reference_are_an_error(tmp_path):
+    proj = _project_copy(tmp_path)
+    _edit(proj, lambda c: c["studies"]["attribution"]["factors"].remove("ref_k10"))
+    _fails_naming(proj, "do not compose", "k10")
+
+
+def test_injection_through_a_target_gives_no_job():
+    # issue 12 (1): the freq wildcard went into the shell unquoted
+    code, text = _snakemake(ROOT, "-n", "-p", "results/excitation/baseline/f40$(touch${IFS}PWNED)Hz.nc", ok=False)
+    assert code != 0 and ("MissingRuleException" in text or "No rule to produce" in text)
+    assert "--frequency 40$(" not in text
+    assert not (ROOT / "PWNED").exists()
+
+
+def test_default_dry_run_lists_the_full_dag(config):
+    # --forceall: the whole DAG, whatever a checkout has already built
+    _, text = _snakemake(ROOT, "-n", "--quiet", "rules", "--forceall")
+    sched = _scheduled(text)
+    st, sets = config["studies"], config["figure_sets"]
+    mu, sens, att = st["motor_units"], st["sensitivity"], st["attribution"]
+    pairs = set()
+    for s, roles in sets.items():
+        pairs |= {(s, float(f)) for f in st["frequency"]["frequencies"] + mu["frequencies"]
+                  + [mu["t1_frequency"]] + st["audit"]["frequencies"]}
+        pairs |= {(roles["phosphate"], float(f)) for f in mu["frequencies"] + [st["ca_precipitation"]["frequency"]]}
+        pairs.add((roles["ca_precipitation"], float(st["ca_precipitation"]["frequency"])))
+    for s in sens["sets"]:
+        pairs |= {(f"{s}-{p}_x{x:g}", float(f)) for p in sens["parameters"] for x in sens["scales"] if x != 1.0
+                  for f in sens["frequencies"]}
+    variants = 2 + 2 * len(att["factors"])
+    assert sched["isotonic"] == len(pairs) + variants * len(att["frequencies"])
+    assert sched["series"] == len(sets) * len(st["series"]["protocols"]) + variants
+    assert sched["isometric"] == len(sets) * len(st["isometric"]["frequencies"]) + variants * len(
+        att["clamp_frequencies"])
+    assert sched["excitation"] == len(sets) * (len(config["excitation"]["frequencies"]) + 2)  # + Fig. S6's two
+    n_figs = len(sets) * 8 + len(sens["sets"]) * len(sens["parameters"])
+    assert sched["figure_data"] == n_figs
+    assert sum(v for k, v in sched.items() if k.startswith("plot_") and k != "plot_audit") == n_figs
+    assert sched["validation"] == sched["attribution"] == sched["audit_data"] == sched["plot_audit"] == 1
+
+
+def test_renamed_condition_builds_the_same_dag_under_the_new_name(tmp_path, config):
+    """Issue 9: no Python code knows a condition name; renaming one in the
+    config renames every file of the DAG and changes nothing else."""
+    before = _outputs(ROOT)
+    proj = _project_copy(tmp_path)
+
+    def rename(c):
+        c["conditions"]["paper_text"] = c["conditions"].pop("baseline")
+        c["figure_sets"] = {("paper_text" if k == "baseline" else k): v for k, v in c["figure_sets"].items()}
+        for study in ("sensitivity", "audit"):
+            c["studies"][study]["sets"] = ["paper_text" if s == "baseline" else s for s in c["studies"][study]["sets"]]
+        c["studies"]["attribution"]["paper"] = "paper_text"
+    _edit(proj, rename)
+    after = _outputs(proj)
+
+    def sub(path):
+        return re.sub(r"(?<=/)baseline(?=[/-])", "paper_text", path)
+    assert len(before) > 200
+    assert {sub(p) for p in before} == after
+
+
+def test_quick_and_full_dags_share_no_output_file():
+    full = _outputs(ROOT)
+    quick = _outputs(ROOT, "--profile", "profiles/quick")
+    assert full and quick
+    assert not full & quick
+    assert all(p.startswith("results/quick/") for p in quick)
 
 
 def test_fig2_pipeline_reruns_exactly_what_an_edit_touches(tmp_path):
     proj = _project_copy(tmp_path)
-    # keep the run short: three frequencies, 100 ms
-    path = proj / "config" / "config.yaml"
-    cfg = yaml.safe_load(path.read_text())
-    cfg["excitation"].update(frequencies=[20, 40, 100], duration_ms=100, sample_ms=0.5)
-    cfg["excitation"]["saturation_window_ms"] = 20
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
 
-    target = "results/figures/fig2.png"
+    def short(c):  # three frequencies, 100 ms
+        c["excitation"].update(frequencies=[20, 40, 100], duration_ms=100, sample_ms=0.5, saturation_window_ms=20)
+    _edit(proj, short)
+
+    target = "results/figures/baseline/fig2.png"
     _snakemake(proj, "--cores", "2", target)
     assert (proj / target).stat().st_size > 10_000
-    assert _scheduled(_snakemake(proj, "-n", target)) == {}
+    log = proj / "results" / "logs" / "excitation" / "baseline" / "f40Hz.log"
+    assert log.read_text().strip(), "the excitation log is empty"
+    assert _scheduled(_snakemake(proj, "-n", target)[1]) == {}
+
+    def overrides(ov):
+        return lambda c: c["conditions"]["baseline"].update(overrides=ov)
 
     # a motor parameter: the excitation does not read it, nothing reruns
-    _set_overrides(proj, ["kh=151"])
-    assert _scheduled(_snakemake(proj, "-n", target)) == {}
+    _edit(proj, overrides(["kh=151"]))
+    assert _scheduled(_snakemake(proj, "-n", target)[1]) == {}
 
     # an excitation parameter: every excitation job, the aggregate and the figure
-    _set_overrides(proj, ["gamma*=0.9"])
-    assert _scheduled(_snakemake(proj, "-n", target)) == {"excitation": 3, "fig2_data": 1, "fig2": 1}
+    _edit(proj, overrides(["gamma*=0.9"]))
+    assert _scheduled(_snakemake(proj, "-n", target)[1]) == {"excitation": 3, "figure_data": 1, "plot_fig2": 1}
 
     # figure style only: just the figure
-    _set_overrides(proj, [])
-    cfg = yaml.safe_load(path.read_text())
-    cfg["figures"]["style"]["font_size"] = 11
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    assert _scheduled(_snakemake(proj, "-n", target)) == {"fig2": 1}
+    _edit(proj, overrides([]))
+    _edit(proj, lambda c: c["figures"]["style"].update(font_size=11))
+    assert _scheduled(_snakemake(proj, "-n", target)[1]) == {"plot_fig2": 1}
 
 
 def test_killed_job_leaves_no_complete_output_and_rerun_finishes(tmp_path):
     import signal
     import time
 
+    import xarray as xr
+
     proj = _project_copy(tmp_path)
-    path = proj / "config" / "config.yaml"
-    cfg = yaml.safe_load(path.read_text())
-    cfg["replicates"]["series"] = 60
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    _edit(proj, lambda c: c["replicates"].update(series=60))
     target = "results/series/baseline/twitch.nc"
-    env = dict(os.environ)
-    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
-    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "1", target], cwd=proj, env=env,
+    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "1", target], cwd=proj, env=_env(),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     log = proj / "results" / "logs" / "series" / "baseline" / "twitch.log"
     deadline = time.time() + 120
-    while not log.exists() and time.time() < deadline:
+    while not (log.exists() and log.read_text().count("\n") >= 2) and time.time() < deadline:
         time.sleep(0.2)
-    time.sleep(3.0)  # the job is simulating now
     assert proc.poll() is None, "the job finished before it could be killed"
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
@@ -154,76 +291,6 @@ def test_killed_job_leaves_no_complete_output_and_rerun_finishes(tmp_path):
     assert not [p for p in out.parent.glob("*") if p.suffix == ".nc"]
     _snakemake(proj, "--unlock")
     _snakemake(proj, "--cores", "1", target)
-    import xarray as xr
     with xr.open_dataset(out) as ds:
         assert ds.sizes["replicate"] == 60
-    assert _scheduled(_snakemake(proj, "-n", target)) == {}
-
-
-def test_quick_profile_builds_everything_and_reruns_what_an_edit_touches(tmp_path):
-    """Issue 5: the quick profile produces every figure and the report; an
-    edited parameter reruns the jobs that read it (and their aggregates and
-    figures), a style edit only the figures."""
-    proj = _project_copy(tmp_path)
-    _snakemake(proj, "--profile", "profiles/quick")
-    figs = proj / "results" / "figures"
-    for name in ("fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4", "figS5",
-                 "figS6", "audit"):
-        for ext in ("png", "pdf"):
-            assert (figs / f"{name}.{ext}").stat().st_size > 5_000, (name, ext)
-    assert "| twitch time to peak (ms) |" in (proj / "results" / "validation" / "report.md").read_text()
-    assert _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n")) == {}
-
-    quick = proj / "config" / "quick.yaml"
-    q0 = quick.read_text()
-    cfg = yaml.safe_load(q0)
-    # gamma of one condition: only that condition's simulations rerun
-    cfg["conditions"] = yaml.safe_load((proj / "config" / "config.yaml").read_text())["conditions"]
-    cfg["conditions"]["pi20"]["overrides"] = ["gamma*=0.9"]
-    quick.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
-    n_loads = len(cfg["loads_TB"])
-    pi_freqs = set(cfg["studies"]["phosphate"]["frequencies"]) | {100}
-    assert sched.get("isotonic") == len(pi_freqs) * n_loads
-    assert sched.get("fv") == len(pi_freqs)
-    assert sched.get("excitation") == 1            # Fig. S6's pi20 excitation run
-    assert "series" not in sched and "isometric" not in sched
-    assert sched.get("figure_data") == 2 and sched.get("plot_fig6") == 1 and sched.get("plot_figS6") == 1
-    assert "plot_fig3" not in sched and "fig2" not in sched
-
-    # a motor parameter everywhere: every mechanical job, no excitation job
-    cfg = yaml.safe_load(q0)
-    cfg["overrides"] = ["kh*=1.01"]
-    quick.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
-    assert "excitation" not in sched and "fig2" not in sched
-    assert sched.get("series") == 2 * len(cfg["studies"]["series"]["conditions"])
-
-    # figure style: only the plots
-    cfg = yaml.safe_load(q0)
-    cfg["figures"] = {"formats": ["png", "pdf"], "style": {"dpi": 120}}
-    quick.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    sched = _scheduled(_snakemake(proj, "--profile", "profiles/quick", "-n"))
-    assert set(sched) - {"all"} == {"fig2"} | {f"plot_{n}" for n in ("fig3", "fig4", "fig5", "fig6", "figS1", "figS2",
-                                                                  "figS3", "figS4", "figS5", "figS6", "audit")}
-
-
-def test_default_dry_run_lists_the_full_dag(config):
-    # --forceall: the whole DAG, whatever a checkout has already built
-    sched = _scheduled(_snakemake(ROOT, "-n", "--quiet", "rules", "--forceall"))
-    st = config["studies"]
-    sens = st["sensitivity"]
-    pairs = {(st["frequency"]["condition"], f) for f in st["frequency"]["frequencies"] + [40, 100]}
-    pairs |= {(st["phosphate"]["condition"], f) for f in st["phosphate"]["frequencies"] + [100]}
-    pairs |= {(st["ca_precipitation"]["condition"], f) for f in st["ca_precipitation"]["frequencies"]}
-    pairs |= {(st["audit"]["condition"], f) for f in st["audit"]["frequencies"] + [40, 100]}
-    pairs |= {(f"{p}_x{s:g}", f) for p in sens["parameters"] for s in sens["scales"] if s != 1.0
-              for f in sens["frequencies"]}
-    assert sched["isotonic"] == len(pairs) * len(config["loads_TB"])
-    assert sched["fv"] == len(pairs)
-    assert sched["series"] == 2 * len(st["series"]["conditions"])
-    assert sched["isometric"] == len(st["isometric"]["conditions"]) * len(st["isometric"]["frequencies"])
-    assert sched["excitation"] == len(config["excitation"]["frequencies"]) + 2   # + Fig. S6's two
-    assert sched["figure_data"] == 11 and sched["validation"] == 1 and sched["fig2"] == 1
-    assert all(sched.get(f"plot_{n}") == 1 for n in ("fig3", "fig4", "fig5", "fig6", "figS1", "figS2",
-                                                     "figS3", "figS4", "figS5", "figS6", "audit"))
+    assert _scheduled(_snakemake(proj, "-n", target)[1]) == {}

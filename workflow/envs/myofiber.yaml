@@ -9,9 +9,11 @@ dependencies:
       - annotated-types==0.8.0
       - argparse-dataclass==2.0.0
       - attrs==26.1.0
+      - black==26.12.0
       - certifi==2026.10.19.post1
       - cftime==1.6.6.1
       - charset-normalizer==3.5.3
+      - click==8.5.1
       - conda-inject==1.3.2
       - ConfigArgParse==1.10.2
       - connection_pool==0.0.3
@@ -29,19 +31,21 @@ dependencies:
       - immutables==0.21
       - iniconfig==2.3.1
       - Jinja2==3.1.6
-      - jsonschema==4.26.0
       - jsonschema-specifications==2025.9.1
+      - jsonschema==4.26.0
       - jupyter_core==5.9.1
       - kiwisolver==1.5.1
       - llvmlite==0.50.0
       - MarkupSafe==3.0.4
       - matplotlib==3.11.2
+      - mypy_extensions==1.2.0
       - nbformat==5.11.1
       - netCDF4==1.7.5.1.post1
       - numba==0.68.1
       - numpy==2.4.6
       - packaging==25.0
       - pandas==3.1.2
+      - pathspec==1.1.1
       - pillow==13.0.0
       - platformdirs==4.14.10
       - pluggy==1.7.0
@@ -53,22 +57,26 @@ dependencies:
       - pyparsing==3.3.3
       - pytest==9.2.0
       - python-dateutil==4.0.0
+      - pytokens==0.4.1
       - PyYAML==6.0.4
       - referencing==0.37.0
       - requests==2.34.2
       - rpds-py==2026.9.1
       - scipy==1.17.1
+      - shfmt-py==4.2.0
       - smart_open==7.7.1
       - smmap==5.0.3
-      - snakemake==9.27.1
-      - snakemake-executor-plugin-slurm==2.8.0
+      - snakefmt==2.1.0
+      - snakemake-executor-plugin-cluster-generic==1.0.9
       - snakemake-executor-plugin-slurm-jobstep==0.6.1
+      - snakemake-executor-plugin-slurm==2.8.0
       - snakemake-interface-common==1.23.0
       - snakemake-interface-executor-plugins==9.4.0
       - snakemake-interface-logger-plugins==2.1.0
       - snakemake-interface-report-plugins==1.3.0
       - snakemake-interface-scheduler-plugins==2.0.2
       - snakemake-interface-storage-plugins==4.4.1
+      - snakemake==9.27.1
       - SQLAlchemy==2.0.59
       - sqlmodel==0.0.37
       - tabulate==0.10.0
