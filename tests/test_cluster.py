@@ -1,0 +1,109 @@
+"""The quick DAG, run as a cluster would run it (issue 12): every job
+submitted through snakemake-executor-plugin-cluster-generic to a stand-in
+scheduler (tests/cluster/submit.sh) that starts it as a separate background
+process.  profiles/cluster-generic differs from profiles/slurm only in the
+executor.  The same run checks what the quick profile must give (issue 11):
+every figure of every figure set, the validation report, the attribution
+table, non-empty logs and a report with its categories; then dry runs show
+that an edit reruns exactly what reads it."""
+
+import json
+import re
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from test_workflow import _edit, _project_copy, _scheduled, _snakemake
+
+QUICK = ("--profile", "profiles/cluster-generic", "--configfile", "config/quick.yaml")
+
+
+def test_profiles_differ_only_in_the_executor():
+    root = Path(__file__).resolve().parents[1] / "profiles"
+    slurm = yaml.safe_load((root / "slurm" / "config.yaml").read_text())
+    generic = yaml.safe_load((root / "cluster-generic" / "config.yaml").read_text())
+    own = {"executor", "jobs", "cluster-generic-submit-cmd", "default-resources"}
+    assert {k: v for k, v in slurm.items() if k not in own} == {k: v for k, v in generic.items() if k not in own}
+    strip = lambda r: {k: v for k, v in r.items() if not k.startswith("slurm_")}  # noqa: E731
+    assert strip(slurm["default-resources"]) == generic["default-resources"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    proj = _project_copy(tmp_path_factory.mktemp("quick"))
+    _snakemake(proj, *QUICK, timeout=1500)
+    return proj
+
+
+def test_quick_dag_through_a_scheduler_builds_everything(quick_run):
+    proj = quick_run
+    root = proj / "results" / "quick"
+    cfg = yaml.safe_load((proj / "config" / "config.yaml").read_text())
+    quick = yaml.safe_load((proj / "config" / "quick.yaml").read_text())
+    sens = dict(cfg["studies"]["sensitivity"], **quick["studies"]["sensitivity"])
+    for s in cfg["figure_sets"]:
+        names = ["fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS6"]
+        names += list(sens["parameters"].values()) if s in sens["sets"] else []
+        for name in names:
+            for ext in cfg["figures"]["formats"]:
+                assert (root / "figures" / s / f"{name}.{ext}").stat().st_size > 5_000, (s, name, ext)
+    assert (root / "figures" / "audit.png").stat().st_size > 5_000
+    report = (root / "validation" / "report.md").read_text()
+    for s in cfg["figure_sets"]:
+        assert s in report
+    att = json.loads((root / "attribution" / "attribution.json").read_text())
+    schema = json.loads((proj / "workflow" / "schemas" / "attribution.schema.json").read_text())
+    jsonschema.validate(att, schema)
+    assert set(att["factors"]) == set(cfg["studies"]["attribution"]["factors"])
+    # nothing was written outside the quick run's own root
+    assert {p.name for p in (proj / "results").iterdir()} == {"quick"}
+    # every job left a log with something in it
+    logs = list((root / "logs").rglob("*.log"))
+    assert len(logs) > 50
+    assert not [p for p in logs if not p.read_text().strip()], "empty logs"
+    assert _scheduled(_snakemake(proj, *QUICK, "-n")[1]) == {}
+
+
+def test_report_has_its_categories_and_only_pngs(quick_run, tmp_path):
+    out = tmp_path / "report.html"
+    _snakemake(quick_run, *QUICK, "--report", str(out))
+    html = out.read_text()
+    for cat in ("Main figures", "Supplementary", "Validation", "Attribution"):
+        assert cat in html, cat
+    assert "fig3.png" in html and "fig3.pdf" not in html
+    assert "Xu &amp; Chen" in html or "Xu & Chen" in html
+
+
+def test_edits_rerun_exactly_what_reads_them(quick_run):
+    proj = quick_run
+    cfg = yaml.safe_load((proj / "config" / "config.yaml").read_text())
+    quick = yaml.safe_load((proj / "config" / "quick.yaml").read_text())
+    q0 = (proj / "config" / "quick.yaml").read_text()
+    freqs = set(cfg["studies"]["motor_units"]["frequencies"]) | {cfg["studies"]["ca_precipitation"]["frequency"]}
+
+    # gamma of one condition: only that condition's simulations, aggregates and figures
+    _edit(proj, lambda c: c["conditions"]["pi20"].update(overrides=["gamma*=0.9"]))
+    sched = _scheduled(_snakemake(proj, *QUICK, "-n")[1])
+    assert sched.get("isotonic") == len(freqs)
+    assert sched.get("excitation") == 1            # Fig. S6's pi20 excitation run
+    assert "series" not in sched and "isometric" not in sched and "attribution" not in sched
+    assert sched.get("plot_fig6") == 1 and sched.get("plot_figS6") == 1 and sched.get("validation") == 1
+    assert "plot_fig3" not in sched and "plot_fig2" not in sched
+    _edit(proj, lambda c: c["conditions"]["pi20"].update(overrides=[]))
+
+    # a motor parameter everywhere: every mechanical job, no excitation job
+    _edit(proj, lambda c: c.update(overrides=["kh*=1.01"]), "quick.yaml")
+    sched = _scheduled(_snakemake(proj, *QUICK, "-n")[1])
+    assert "excitation" not in sched and "plot_fig2" not in sched
+    n_variants = 2 + 2 * len(cfg["studies"]["attribution"]["factors"])
+    assert sched.get("series") == len(cfg["figure_sets"]) * len(cfg["studies"]["series"]["protocols"]) + n_variants
+    (proj / "config" / "quick.yaml").write_text(q0)
+
+    # figure style: only the plots
+    _edit(proj, lambda c: c.update(figures={"formats": ["png", "pdf"], "style": {"dpi": 120}}), "quick.yaml")
+    sched = _scheduled(_snakemake(proj, *QUICK, "-n")[1])
+    assert set(sched) - {"all"} and all(k.startswith("plot_") for k in set(sched) - {"all"})
+    (proj / "config" / "quick.yaml").write_text(q0)
+    assert quick  # the quick config was read
