@@ -122,7 +122,8 @@ def test_duplicate_key_in_a_parameter_file_is_an_error(tmp_path):
     with pytest.raises(ParameterError, match=r"overlay 'dup': .*dup\.yaml: line 4.*duplicate key 'k10' \(first on line 2\)"):
         P.resolve("paper", ["dup"], base_dir=d)
     base = d / "paper.yaml"
-    base.write_text(base.read_text() + "  gamma: {value: 0.3, unit: '1', group: excitation, constraint: positive, source: x}\n")
+    base.write_text(base.read_text().replace(
+        "parameters:\n", "parameters:\n  gamma: {value: 0.3, unit: '1', group: excitation, constraint: positive, source: x}\n"))
     with pytest.raises(ParameterError, match=r"paper\.yaml: line \d+.*duplicate key 'gamma'"):
         P.resolve("paper", base_dir=d)
 
@@ -162,3 +163,14 @@ def test_config_dir_is_the_repository_config_and_base_dir_is_carried(tmp_path):
     (d / "overlays" / "mine.yaml").write_text("set: {k10: 123.0}\n")
     ps = P.resolve("paper", ["mine"], base_dir=d)
     assert ps.with_overrides("kh=151").k10 == 123.0  # re-resolved from the same config
+
+
+def test_relations_between_parameters_are_checked(paper):
+    # issue 12, finding 3: h_max=10 h_ap=10 used to end in a ZeroDivisionError
+    # inside the excitation solver
+    rules = [r for r, _ in P.load_relations()]
+    assert "h_ap <= h_max" in rules
+    with pytest.raises(ParameterError, match=r"h_max \* ap_decay_rate <= 1 fails .*h_max = 10.0"):
+        P.resolve(overrides=["h_max=10", "h_ap=10"])
+    with pytest.raises(ParameterError, match=r"h_ap <= h_max fails"):
+        P.resolve(overrides=["h_ap=0.1"])

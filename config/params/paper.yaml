@@ -159,3 +159,12 @@ parameters:
   T0_ref:   {value: 250.0, unit: pN, group: observables, constraint: positive, source: "MODEL.md §9"}
   V_ref:    {value: 1000.0, unit: nm/s, group: observables, constraint: positive, source: "MODEL.md §9 (L_T / s)"}
   p0:       {value: 83.0, unit: pN*nm, group: observables, constraint: positive, source: "MODEL.md §9; Table 2"}
+# Relations between parameters, checked after every resolution (each is a
+# comparison over parameter names; `why` is the message when it fails).
+relations:
+  - rule: "h_ap <= h_max"
+    why: "the fine excitation step h_ap cannot be coarser than the normal step h_max (MODEL.md §7)"
+  - rule: "h_max * ap_decay_rate <= 1"
+    why: "the excitation step h_max must resolve the action-potential decay, 1/ap_decay_rate (MODEL.md §1, §7)"
+  - rule: "h_ap * ap_rise_rate <= 1"
+    why: "the fine step h_ap must resolve the action-potential rise, 1/ap_rise_rate (MODEL.md §1, §7)"

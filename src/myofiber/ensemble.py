@@ -10,6 +10,7 @@ import json
 import math
 import os
 import sys
+import time
 from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 
@@ -44,19 +45,32 @@ def _progress(n, desc):
     return None
 
 
-def _map(fn, items, jobs: int, desc: str):
-    """Map in order (serial, or a process pool); results in input order."""
-    bar = _progress(len(items), desc)
+def _timed(fn, item):
+    t0 = time.perf_counter()
+    row = fn(item)
+    return row, time.perf_counter() - t0
+
+
+def _map(fn, items, jobs: int, desc: str, progress=None):
+    """Map in order (serial, or a process pool); results in input order.
+    `progress(i, row, seconds)`, if given, is called as each result arrives
+    (in order) instead of drawing the terminal bar."""
+    bar = _progress(len(items), desc) if progress is None else None
     out = []
+    fn = partial(_timed, fn)
     if jobs > 1 and len(items) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for r in pool.map(fn, items):
+            results = pool.map(fn, items)
+            for i, (r, dt) in enumerate(results):
                 out.append(r)
                 bar and bar.update()
+                progress and progress(i, r, dt)
     else:
-        for it in items:
-            out.append(fn(it))
+        for i, it in enumerate(items):
+            r, dt = fn(it)
+            out.append(r)
             bar and bar.update()
+            progress and progress(i, r, dt)
     if bar:
         bar.close()
     return out
@@ -120,7 +134,7 @@ def _check_replicates(n):
 
 
 def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed: int = 0,
-                      jobs: int = 1) -> xr.Dataset:
+                      jobs: int = 1, progress=None) -> xr.Dataset:
     """Force-velocity ensemble at one frequency: every load x replicate."""
     _check_replicates(replicates)
     loads = [float(x) for x in loads]
@@ -132,7 +146,7 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
     act = protocols.activation(ps, frequency_hz, ps["loading_duration"])
     labels = [f"isotonic/f={frequency_hz:g}/T={x:g}" for x in loads]
     items = [(x, replicate_seed(base_seed, lab, r)) for x, lab in zip(loads, labels) for r in range(replicates)]
-    rows = _map(partial(_isotonic_one, ps=ps, act=act), items, jobs, f"isotonic {frequency_hz:g} Hz")
+    rows = _map(partial(_isotonic_one, ps=ps, act=act), items, jobs, f"isotonic {frequency_hz:g} Hz", progress)
     names = list(obs.ISOTONIC) + ["t_slip", "n_events", "d2_clamps", "retries"]
     data = {}
     for name in names:
@@ -150,12 +164,12 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
 
 
 def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int = 0,
-                       jobs: int = 1) -> xr.Dataset:
+                       jobs: int = 1, progress=None) -> xr.Dataset:
     _check_replicates(replicates)
     act = protocols.activation(ps, frequency_hz, ps["isometric_duration"])
     label = f"isometric/f={frequency_hz:g}"
     seeds = [replicate_seed(base_seed, label, r) for r in range(replicates)]
-    rows = _map(partial(_isometric_one, ps=ps, act=act), seeds, jobs, f"isometric {frequency_hz:g} Hz")
+    rows = _map(partial(_isometric_one, ps=ps, act=act), seeds, jobs, f"isometric {frequency_hz:g} Hz", progress)
     t = rows[0]["t"] * 1e3
     ds = xr.Dataset(
         {
@@ -175,7 +189,8 @@ def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int 
     return ds
 
 
-def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1) -> xr.Dataset:
+def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1,
+                    progress=None) -> xr.Dataset:
     """Twitch or tetanus: force(t) per replicate on the record grid, time in
     ms from the stimulus onset (negative during the pre-stimulation phase)."""
     _check_replicates(replicates)
@@ -187,7 +202,7 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
         raise ValueError(f"unknown series protocol {kind!r}")
     label = kind
     seeds = [replicate_seed(base_seed, label, r) for r in range(replicates)]
-    rows = _map(partial(_series_one, ps=ps, stim=stim), seeds, jobs, kind)
+    rows = _map(partial(_series_one, ps=ps, stim=stim), seeds, jobs, kind, progress)
     t = rows[0]["t_ms"]
     ds = xr.Dataset(
         {

@@ -37,7 +37,7 @@ def _save(fig, outs) -> list[Path]:
     written = []
     for path in map(Path, [outs] if isinstance(outs, (str, Path)) else outs):
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+        tmp = io.temp_path(path)
         fig.savefig(tmp, dpi=fig.dpi, bbox_inches="tight")
         tmp.replace(path)
         written.append(path)

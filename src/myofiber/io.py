@@ -22,15 +22,19 @@ from . import __version__
 SOFTWARE = ("numpy", "scipy", "numba", "xarray", "netCDF4", "matplotlib", "snakemake")
 
 
-def git_state(repo: Path | None = None) -> dict[str, str]:
-    """Commit and dirty flag of the code that runs (unknown outside a repo)."""
-    repo = repo or Path(__file__).resolve().parents[2]
+def git_state(repo: str | Path | None = None) -> dict[str, str]:
+    """Commit and dirty flag of the git work tree at `repo` (the directory the
+    workflow runs in, passed by the CLI's `--workdir-git`; default: the
+    current directory).  "unknown" outside a repository."""
+    repo = Path(repo) if repo is not None else Path.cwd()
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True,
                                 text=True, check=True, timeout=10).stdout.strip()
         status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo,
                                 capture_output=True, text=True, check=True, timeout=10).stdout
-        out = {"git_commit": commit, "git_dirty": "true" if status.strip() else "false"}
+        top = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=repo, capture_output=True,
+                             text=True, check=True, timeout=10).stdout.strip()
+        out = {"git_commit": commit, "git_dirty": "true" if status.strip() else "false", "git_workdir": top}
         if status.strip():
             # a dirty tree: the hash of the uncommitted diff tells apart runs of
             # different uncommitted code on the same commit
@@ -44,6 +48,10 @@ def git_state(repo: Path | None = None) -> dict[str, str]:
 
 def software_versions() -> dict[str, str]:
     out = {"python": platform.python_version(), "myofiber": __version__}
+    try:  # the installed distribution (may differ from the imported source)
+        out["myofiber_installed"] = metadata.version("myofiber")
+    except metadata.PackageNotFoundError:
+        out["myofiber_installed"] = "not installed"
     for name in SOFTWARE:
         try:
             out[name] = metadata.version(name)
@@ -52,9 +60,11 @@ def software_versions() -> dict[str, str]:
     return out
 
 
-def provenance(ps=None, command: list[str] | str | None = None, **extra) -> dict[str, str]:
+def provenance(ps=None, command: list[str] | str | None = None, workdir: str | Path | None = None,
+               **extra) -> dict[str, str]:
     """Global attributes: code version, parameters (resolved, JSON, hash),
-    recipe, command, software versions, creation time, plus `extra`."""
+    recipe, command, software versions, creation time, plus `extra`.
+    `workdir`: the directory whose git state is recorded (default: cwd)."""
     attrs: dict[str, str] = {
         "Conventions": "CF-1.10",
         "source": "myofiber single-fibre model (Xu & Chen 2026; MODEL.md)",
@@ -62,8 +72,9 @@ def provenance(ps=None, command: list[str] | str | None = None, **extra) -> dict
         "software_versions": json.dumps(software_versions(), sort_keys=True),
         "command": command if isinstance(command, str) else " ".join(command or sys.argv),
         "host": platform.node(),
+        "myofiber_location": str(Path(__file__).resolve().parent),
     }
-    attrs.update(git_state())
+    attrs.update(git_state(workdir))
     if ps is not None:
         attrs["parameters"] = ps.canonical_json()
         attrs["parameters_hash"] = ps.hash()
@@ -76,11 +87,123 @@ def provenance(ps=None, command: list[str] | str | None = None, **extra) -> dict
     return attrs
 
 
+class InputError(ValueError):
+    """An input file that is missing, unreadable, or from the wrong step; the
+    message names the file."""
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def temp_path(path: str | Path) -> Path:
+    """Temp name for an atomic write of `path`: `.NAME.HOST-PID.tmpSUFFIX` in
+    the same directory (the suffix stays last, so writers that pick the
+    format from it still work).  Temps of `path` left by dead processes of
+    this host (a SIGKILL skips every `finally`) are removed first."""
+    path = Path(path)
+    host = platform.node().replace("-", "_").replace(".", "_") or "host"
+    if path.parent.is_dir():
+        for old in path.parent.glob(f".{glob_escape(path.name)}.*.tmp{glob_escape(path.suffix)}"):
+            tag = old.name[len(path.name) + 2:].rsplit(".tmp", 1)[0]
+            h, _, pid = tag.rpartition("-")
+            if h == host and pid.isdigit() and not _pid_alive(int(pid)):
+                try:
+                    old.unlink()
+                except OSError:
+                    pass
+    return path.with_name(f".{path.name}.{host}-{os.getpid()}.tmp{path.suffix}")
+
+
+def glob_escape(text: str) -> str:
+    import glob
+
+    return glob.escape(text)
+
+
+def check_writable(path: str | Path, what: str = "--out") -> Path:
+    """Before computing: can `path` be written?  It must not be a directory,
+    and its nearest existing ancestor must be a writable directory (probed
+    by creating and removing a temp file, which also catches read-only file
+    systems for root).  Raises InputError naming the option and path."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{what} {path}: is a directory")
+    if not path.name or path.name in (".", ".."):
+        raise InputError(f"{what} {path!s}: not a file name")
+    anc = path.parent
+    while not anc.exists():
+        if anc == anc.parent:
+            break
+        anc = anc.parent
+    if not anc.is_dir():
+        raise InputError(f"{what} {path}: {anc} is not a directory")
+    probe = anc / f".myofiber-probe.{os.getpid()}"
+    try:
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"{what} {path}: cannot write in {anc} ({exc.strerror or exc})") from None
+    return path
+
+
+def relative_inputs(ds: xr.Dataset, out: str | Path) -> xr.Dataset:
+    """Rewrite the `inputs` attribute (paths as given, relative to the cwd)
+    relative to the directory of `out`, the file that will list them, so
+    that `lineage` finds them from anywhere."""
+    if "inputs" not in ds.attrs:
+        return ds
+    base = Path(out).resolve().parent
+    paths = json.loads(ds.attrs["inputs"])
+    ds.attrs["inputs"] = json.dumps([os.path.relpath(Path(p).resolve(), base) for p in paths])
+    ds.attrs["inputs_relative_to"] = "file"
+    return ds
+
+
+def read_checked(path: str | Path, kinds: str | tuple[str, ...] = (), variables=(),
+                 figure: str | None = None) -> xr.Dataset:
+    """Read a NetCDF made by an earlier step and check that it is from the
+    right one: its `protocol` kind is in `kinds` (simulation files) or its
+    `figure` attribute is `figure` (figure datasets), and it has every
+    name in `variables`.  Every failure is an InputError naming the file."""
+    path = Path(path)
+    kinds = (kinds,) if isinstance(kinds, str) else tuple(kinds)
+    if not path.is_file():
+        raise InputError(f"{path}: no such file" if not path.exists() else f"{path}: not a file")
+    try:
+        ds = read_netcdf(path)
+    except (OSError, ValueError, RuntimeError, KeyError, IndexError) as exc:
+        # netCDF4 raises OSError for truncated/empty files, xarray ValueError
+        # when no backend recognises it
+        raise InputError(f"{path}: not a readable NetCDF file ({type(exc).__name__}: "
+                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+    if kinds:
+        try:
+            kind = json.loads(ds.attrs.get("protocol", "{}")).get("kind", "")
+        except (json.JSONDecodeError, AttributeError):
+            raise InputError(f"{path}: attribute 'protocol' is not a JSON object") from None
+        if kind not in kinds:
+            raise InputError(f"{path}: expected a {'/'.join(kinds)} file, got kind {kind or 'none'!r}")
+    if figure is not None and ds.attrs.get("figure") != figure:
+        got = ds.attrs.get("figure") or json.loads(ds.attrs.get("protocol", "{}") or "{}").get("kind", "?")
+        raise InputError(f"{path}: expected the dataset of {figure}, got {got!r}")
+    missing = [v for v in variables if v not in ds.variables]
+    if missing:
+        raise InputError(f"{path}: lacks variable(s) {', '.join(missing)}")
+    return ds
+
+
 def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
     """Atomic write: temp file in the same directory, then rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp = temp_path(path)
     try:
         ds.to_netcdf(tmp, engine="netcdf4")
         os.replace(tmp, path)
@@ -95,13 +218,33 @@ def read_netcdf(path: str | Path) -> xr.Dataset:
         return ds.load()
 
 
-def lineage(path: str | Path) -> dict:
-    """A file's provenance and, recursively, that of the files it was made from."""
-    ds = read_netcdf(path)
-    keys = ("created", "git_commit", "git_dirty", "git_diff_sha256", "condition", "parameters_hash", "parameter_recipe",
-            "command", "seeds", "protocol", "snakemake_rule", "wildcards")
+def lineage(path: str | Path, _chain: tuple[str, ...] = ()) -> dict:
+    """A file's provenance and, recursively, that of the files it was made
+    from.  Inputs are resolved relative to the file that lists them (or to
+    the cwd for files written before that convention); a file already on
+    the current chain is reported as a cycle instead of being followed."""
+    path = Path(path)
+    key = str(path.resolve())
     node = {"file": str(path)}
+    if key in _chain:
+        node["cycle"] = True
+        return node
+    ds = read_checked(path)
+    keys = ("created", "git_commit", "git_dirty", "git_diff_sha256", "git_workdir", "condition", "parameters_hash",
+            "parameter_recipe", "command", "seeds", "protocol", "snakemake_rule", "wildcards", "figure")
     node.update({k: ds.attrs[k] for k in keys if k in ds.attrs})
-    inputs = json.loads(ds.attrs.get("inputs", "[]"))
-    node["inputs"] = [lineage(p) if Path(p).exists() else {"file": p, "missing": True} for p in inputs]
+    try:
+        inputs = json.loads(ds.attrs.get("inputs", "[]"))
+    except json.JSONDecodeError:
+        raise InputError(f"{path}: attribute 'inputs' is not JSON") from None
+    if not isinstance(inputs, list):
+        raise InputError(f"{path}: attribute 'inputs' is not a list")
+    base = path.parent if ds.attrs.get("inputs_relative_to") == "file" else Path.cwd()
+    node["inputs"] = []
+    for p in inputs:
+        q = base / p
+        if not q.exists():
+            node["inputs"].append({"file": str(q), "missing": True})
+        else:
+            node["inputs"].append(lineage(q, _chain + (key,)))
     return node

@@ -275,6 +275,39 @@ def parse_override(text: str) -> tuple[str, str, str | None]:
 
 _ALLOWED_AST = (ast.Expression, ast.BinOp, ast.Name, ast.Constant, ast.Load,
                 ast.Mult, ast.Div, ast.Add, ast.Sub, ast.UnaryOp, ast.USub)
+_RELATION_AST = _ALLOWED_AST + (ast.Compare, ast.Lt, ast.LtE, ast.Gt, ast.GtE)
+
+
+def load_relations(base_dir: Path | None = None) -> list[tuple[str, str]]:
+    """The base file's `relations:` [(rule, why)], comparisons between
+    parameters that every resolved set must satisfy."""
+    path = _params_dir(base_dir) / "paper.yaml"
+    try:
+        doc = load_strict(path)
+    except YAMLInputError as exc:
+        raise ParameterError(str(exc)) from None
+    out = []
+    for entry in doc.get("relations", []) or []:
+        if not isinstance(entry, dict) or not isinstance(entry.get("rule"), str):
+            raise ParameterError(f"{path}: each relation needs a 'rule' string, got {entry!r}")
+        tree = ast.parse(entry["rule"], mode="eval")
+        if not isinstance(tree.body, ast.Compare) or any(not isinstance(n, _RELATION_AST) for n in ast.walk(tree)):
+            raise ParameterError(f"{path}: relation {entry['rule']!r} is not a comparison of parameters")
+        out.append((entry["rule"], str(entry.get("why", entry["rule"]))))
+    return out
+
+
+def _check_relations(relations, values: Mapping, origin: str) -> None:
+    for rule, why in relations:
+        tree = ast.parse(rule, mode="eval")
+        names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+        unknown = names - set(values)
+        if unknown:
+            raise ParameterError(f"relation {rule!r} names unknown parameter(s) {sorted(unknown)}")
+        ok = eval(compile(tree, "<relation>", "eval"), {"__builtins__": {}}, {n: values[n] for n in names})
+        if not ok:
+            got = ", ".join(f"{n} = {values[n]!r}" for n in sorted(names))
+            raise ParameterError(f"{origin}: {rule} fails ({got}): {why}")
 
 
 def _eval_derived(expr: str, values: Mapping, owner: str):
@@ -434,6 +467,7 @@ def resolve(
 
     for name, value in values.items():
         _check_constraint(specs[name], value, f"parameter set {set_name!r}")
+    _check_relations(load_relations(base_dir), values, f"parameter set {set_name!r}")
     return ParamSet(
         values=MappingProxyType(dict(values)),
         specs=MappingProxyType(specs),
