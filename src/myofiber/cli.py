@@ -1,30 +1,89 @@
 """The `myofiber` command line.  Thin: parses, resolves parameters, calls the
 library, writes a NetCDF with provenance.  Bad input exits with status 2 and
-a message naming the culprit, and writes nothing."""
+a one-line message naming the culprit, writes nothing, and prints no
+traceback; an interrupt exits with 130 (docs/reliability.md)."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import time
+from pathlib import Path
 
+from . import __version__
 from .params import ParameterError, resolve
+
+# Documented upper bounds (docs/reliability.md).
+MAX_REPLICATES = 10_000  # 10x the largest study count (the ~1,000-replicate twitch of issue 9)
+MAX_SAMPLES = 1_000_000  # excitation records: duration / sample (about 0.3 GB of float64 states)
+# The excitation grid needs h_ap << 1/f: a stimulation period must span at
+# least this many fine steps h_ap (MODEL.md §7), so f <= 1000 / (100 h_ap[ms]) Hz
+# (1 kHz with the default h_ap = 0.01 ms).
+STEPS_PER_PERIOD = 100
+PARAMETER_SETS = ("paper", "reference")
 
 
 class UsageError(ValueError):
     pass
 
 
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Defaults in the help, except where there is none to show."""
+
+    def _get_help_string(self, action):
+        d = action.default
+        if d is None or d is False or (isinstance(d, (str, list)) and not d) or action.required:
+            return action.help
+        return super()._get_help_string(action)
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return v
+
+
+def _nonneg_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
+def _add_common(sp: argparse.ArgumentParser) -> None:
+    sp.add_argument("--config-dir", default=None, metavar="DIR",
+                    help="configuration directory holding params/ (default: the repository's config/)")
+    sp.add_argument("--workdir-git", default=None, metavar="DIR",
+                    help="directory whose git state goes into the provenance (the workflow's working "
+                         "directory; default: the current directory)")
+
+
 def _add_params(sp: argparse.ArgumentParser) -> None:
-    sp.add_argument("--set", default="paper", help="parameter set: paper (default) or reference")
+    _add_common(sp)
+    sp.add_argument("--set", default="paper", choices=PARAMETER_SETS,
+                    help="parameter set: the paper's tables or the authors' program (MODEL.md §11)")
     sp.add_argument("--overlay", action="append", default=[], metavar="NAME",
-                    help="apply the overlay config/params/overlays/NAME.yaml (repeatable)")
+                    help="apply the overlay params/overlays/NAME.yaml of the config directory (repeatable)")
     sp.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                    help="one-off override: NAME=VALUE, NAME=VALUE[unit] or NAME*=FACTOR (repeatable)")
+                    help="one-off override: NAME=VALUE, NAME=VALUE[unit] or NAME*=FACTOR, in the "
+                         "parameter's declared unit (repeatable)")
 
 
 def _params(args):
-    return resolve(args.set, args.overlay, args.param)
+    base = None if args.config_dir is None else Path(args.config_dir) / "params"
+    if base is not None and not (base / "paper.yaml").is_file():
+        raise UsageError(f"--config-dir {args.config_dir}: no params/paper.yaml there")
+    return resolve(args.set, args.overlay, args.param, base_dir=base)
 
 
 def _positive(name: str, value: float) -> float:
@@ -33,73 +92,174 @@ def _positive(name: str, value: float) -> float:
     return value
 
 
+def _cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover (not Linux)
+        return os.cpu_count() or 1
+
+
+def _frequency(f: float, ps, allow_zero: bool = False) -> float:
+    if allow_zero and f <= 0:
+        return f
+    if not f > 0:
+        raise UsageError(f"--frequency must be > 0 Hz for this protocol (it needs stimulation), got {f!r}")
+    f_max = 1000.0 / (STEPS_PER_PERIOD * ps["h_ap"])
+    if f > f_max:
+        raise UsageError(f"--frequency {f:g} Hz is above {f_max:g} Hz: a period must span at least "
+                         f"{STEPS_PER_PERIOD} fine excitation steps (h_ap = {ps['h_ap']:g} ms)")
+    return f
+
+
+def _replicates(n: int) -> int:
+    if not 1 <= n <= MAX_REPLICATES:
+        raise UsageError(f"--replicates must be in [1, {MAX_REPLICATES}], got {n}")
+    return n
+
+
+def _jobs(jobs: int, work_items: int) -> int:
+    top = min(work_items, _cpus())
+    if not 1 <= jobs <= top:
+        raise UsageError(f"--jobs must be in [1, {top}] (min of the {work_items} replicate run(s) and "
+                         f"{_cpus()} CPU(s)), got {jobs}")
+    return jobs
+
+
+def _command() -> str:
+    return " ".join(["myofiber"] + sys.argv[1:])
+
+
+def _check_finite_results(ds, names, what):
+    """A run whose observables are NaN without having slipped is a failure of
+    the model or its parameters, not a result (issue 12, finding 2)."""
+    import numpy as np
+
+    for name in names:
+        if name not in ds:
+            continue
+        v = ds[name]
+        bad = ~np.isfinite(v.values)
+        if "slipped" in ds and ds["slipped"].dims == v.dims:
+            bad &= ds["slipped"].values == 0
+        if bad.any():
+            idx = np.argwhere(bad)[0]
+            where = ", ".join(f"{d} {v[d].values[i] if d in v.coords else i}" for d, i in zip(v.dims, idx))
+            raise UsageError(f"{what}: {name} is not finite at {where} without a slip "
+                             f"({int(bad.sum())} value(s)); nothing written")
+
+
+class _Progress:
+    """One log line per replicate (load, seed, time taken, slipped or not)
+    and a summary; used when stderr is not a terminal (the workflow's logs)."""
+
+    def __init__(self, what, replicates, seed, loads=None):
+        self.what, self.n, self.seed, self.loads = what, replicates, seed, loads
+        self.total = replicates * (len(loads) if loads else 1)
+        self.slipped = 0
+        self.t0 = time.perf_counter()
+
+    def __call__(self, i, row, seconds):
+        r = i % self.n
+        load = f" load {self.loads[i // self.n]:g} pN" if self.loads else ""
+        slipped = row.get("slipped")
+        self.slipped += bool(slipped)
+        tail = "" if slipped is None else f", slipped {'yes' if slipped else 'no'}"
+        print(f"{self.what}{load} replicate {r + 1}/{self.n} (seed {self.seed}/{r}): {seconds:.2f} s{tail}",
+              file=sys.stderr, flush=True)
+
+    def summary(self, out):
+        print(f"{self.what}: {self.total} run(s), {self.slipped} slipped, "
+              f"{time.perf_counter() - self.t0:.1f} s wall -> {out}", file=sys.stderr, flush=True)
+
+
+def _progress(args, what, loads=None):
+    return None if sys.stderr.isatty() else _Progress(what, args.replicates, args.seed, loads)
+
+
 def cmd_excitation(args) -> int:
     from . import excitation, io
 
     ps = _params(args)
     _positive("--duration-ms", args.duration_ms)
     _positive("--sample-ms", args.sample_ms)
+    _frequency(args.frequency, ps, allow_zero=True)
+    if args.sample_ms > args.duration_ms:
+        raise UsageError(f"--sample-ms {args.sample_ms:g} exceeds --duration-ms {args.duration_ms:g}")
+    if args.duration_ms / args.sample_ms > MAX_SAMPLES:
+        raise UsageError(f"--duration-ms / --sample-ms = {args.duration_ms / args.sample_ms:.3g} records, "
+                         f"above {MAX_SAMPLES}")
+    if args.t_off_ms is not None and args.t_off_ms < 0:
+        raise UsageError(f"--t-off-ms must be >= 0, got {args.t_off_ms!r}")
+    io.check_writable(args.out)
     ds = excitation.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
-    ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"]))
+    _check_finite_results(ds, [v for v in ds.data_vars], "excitation")
+    ds.attrs.update(io.provenance(ps, _command(), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
     io.write_netcdf(ds, args.out)
     return 0
 
 
-def _replicates(n: int) -> int:
-    if n < 1:
-        raise UsageError(f"--replicates must be >= 1, got {n}")
-    return n
-
-
-def _frequency(f: float) -> float:
-    if not f > 0:
-        raise UsageError(f"--frequency must be > 0 Hz for this protocol (it needs stimulation), got {f!r}")
-    return f
-
-
-def _write_ensemble(ds, ps, args):
+def _write_ensemble(ds, ps, args, progress=None):
     from . import io
 
-    ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"],
+    ds.attrs.update(io.provenance(ps, _command(), workdir=args.workdir_git, protocol=ds.attrs["protocol"],
                                   seeds=ds.attrs["seeds"]))
     if args.wildcards:
         ds.attrs["wildcards"] = args.wildcards
     if args.condition:
         ds.attrs["condition"] = args.condition
     io.write_netcdf(ds, args.out)
+    if progress is not None:
+        progress.summary(args.out)
     return 0
+
+
+def _ensemble_checks(args, ps, work_items):
+    from . import io
+
+    _replicates(args.replicates)
+    _jobs(args.jobs, work_items)
+    io.check_writable(args.out)
 
 
 def cmd_isotonic(args) -> int:
     from . import ensemble
 
     ps = _params(args)
-    _frequency(args.frequency)
-    _replicates(args.replicates)
+    _frequency(args.frequency, ps)
     for x in args.load_pN:
         if not x > 0:
             raise UsageError(f"--load-pN values must be > 0, got {x!r}")
-    ds = ensemble.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs)
-    return _write_ensemble(ds, ps, args)
+    if len(set(args.load_pN)) != len(args.load_pN):
+        raise UsageError(f"--load-pN lists a load twice: {args.load_pN}")
+    _ensemble_checks(args, ps, args.replicates * len(args.load_pN))
+    prog = _progress(args, f"isotonic {args.frequency:g} Hz", list(args.load_pN))
+    ds = ensemble.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
+                                    progress=prog)
+    _check_finite_results(ds, ["velocity"], "isotonic")
+    return _write_ensemble(ds, ps, args, prog)
 
 
 def cmd_isometric(args) -> int:
     from . import ensemble
 
     ps = _params(args)
-    _frequency(args.frequency)
-    _replicates(args.replicates)
-    ds = ensemble.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs)
-    return _write_ensemble(ds, ps, args)
+    _frequency(args.frequency, ps)
+    _ensemble_checks(args, ps, args.replicates)
+    prog = _progress(args, f"isometric {args.frequency:g} Hz")
+    ds = ensemble.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
+    _check_finite_results(ds, ["isometric_force", "force"], "isometric")
+    return _write_ensemble(ds, ps, args, prog)
 
 
 def cmd_series(args) -> int:
     from . import ensemble
 
     ps = _params(args)
-    _replicates(args.replicates)
-    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs)
-    return _write_ensemble(ds, ps, args)
+    _ensemble_checks(args, ps, args.replicates)
+    prog = _progress(args, args.command)
+    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs, progress=prog)
+    _check_finite_results(ds, ["force"], args.command)
+    return _write_ensemble(ds, ps, args, prog)
 
 
 def _figure(figures, name):
@@ -109,27 +269,57 @@ def _figure(figures, name):
         raise UsageError(f"unknown figure {name!r}; known: {', '.join(sorted(figures.FIGURES))}") from None
 
 
+FV_VARIABLES = ("load", "frequency", "slipped", "n_slipped")
+
+
 def cmd_aggregate(args) -> int:
     from . import figures, io
 
+    io.check_writable(args.out)
     if args.figure == "fv":  # per-load isotonic files -> one F-V dataset
         from . import ensemble
+        from .observables import ISOTONIC
 
-        ds = ensemble.concat_loads([io.read_netcdf(p) for p in args.inputs])
+        need = FV_VARIABLES + tuple(ISOTONIC) + tuple(f"{v}_{s}" for v in ISOTONIC for s in ("mean", "sem"))
+        data = [io.read_checked(p, kinds="isotonic", variables=need) for p in args.inputs]
+        ds = ensemble.concat_loads(data)
         # the aggregate's own provenance; parameters and seeds stay the inputs'
-        ds.attrs.update(io.provenance(None, None, inputs=[str(p) for p in args.inputs]))
+        ds.attrs.update(io.provenance(None, None, workdir=args.workdir_git, inputs=[str(p) for p in args.inputs]))
     else:
         builder = _figure(figures, args.figure)[0]
         try:
             kwargs = json.loads(args.options) if args.options else {}
         except json.JSONDecodeError as exc:
             raise UsageError(f"--options is not valid JSON: {exc}") from None
+        if not isinstance(kwargs, dict):
+            raise UsageError(f"--options must be a JSON object, got {args.options!r}")
         if args.window_ms is not None:
             kwargs["window_ms"] = args.window_ms
+        for p in args.inputs:  # each input is a readable simulation file (the builder checks kinds)
+            io.read_checked(p)
         ds = builder(args.inputs, **kwargs)
-    ds.attrs["command"] = " ".join(["myofiber"] + sys.argv[1:])
+    ds.attrs["command"] = _command()
+    io.relative_inputs(ds, args.out)
     io.write_netcdf(ds, args.out)
     return 0
+
+
+def _figure_outputs(outs):
+    """Every --out has a format matplotlib writes and can be written, checked
+    before drawing (so no output is left behind by a later one failing)."""
+    from matplotlib.figure import Figure
+
+    from . import io
+
+    formats = Figure().canvas.get_supported_filetypes()
+    for o in outs:
+        suffix = Path(o).suffix.lower().lstrip(".")
+        if suffix not in formats:
+            raise UsageError(f"--out {o}: unknown figure format {suffix or '(no suffix)'!r}; "
+                             f"use one of {', '.join(sorted(formats))}")
+        io.check_writable(o)
+    if len(set(map(str, outs))) != len(outs):
+        raise UsageError(f"--out lists a file twice: {outs}")
 
 
 def cmd_figure(args) -> int:
@@ -139,15 +329,27 @@ def cmd_figure(args) -> int:
         style = json.loads(args.style) if args.style else {}
     except json.JSONDecodeError as exc:
         raise UsageError(f"--style is not valid JSON: {exc}") from None
-    data = [io.read_netcdf(p) for p in args.inputs]
-    _figure(figures, args.figure)[1](*data, args.out, style=style)
+    if not isinstance(style, dict):
+        raise UsageError(f"--style must be a JSON object, got {args.style!r}")
+    draw = _figure(figures, args.figure)[1]
+    _figure_outputs(args.out)
+    data = [io.read_checked(p, figure=args.figure) for p in args.inputs]
+    before = {o: (Path(o).stat().st_mtime_ns if Path(o).exists() else None) for o in args.out}
+    try:
+        draw(*data, args.out, style=style)
+    except BaseException:
+        # a later output failing must not leave the earlier ones of this run behind
+        for o, mtime in before.items():
+            if Path(o).exists() and Path(o).stat().st_mtime_ns != mtime:
+                Path(o).unlink()
+        raise
     return 0
 
 
 def cmd_validate(args) -> int:
     from pathlib import Path
 
-    from . import validation
+    from . import io, validation
 
     report = validation.build(args.inputs, seed=args.seed)
     command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
@@ -156,7 +358,7 @@ def cmd_validate(args) -> int:
         if path:
             path = Path(path)
             path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f".{path.name}.tmp")
+            tmp = io.temp_path(path)
             tmp.write_text(text)
             tmp.replace(path)
     if not args.out_md and not args.out_json:
@@ -177,87 +379,167 @@ def cmd_provenance(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="myofiber", description="Energetics of a single muscle fibre "
-                                 "(Xu & Chen 2026): simulations, figure data, figures, validation.")
-    sub = ap.add_subparsers(dest="command", required=True)
+def _sub(sub, name, help, description, example):
+    import textwrap
 
-    sp = sub.add_parser("excitation", help="excitation ODE alone (MODEL.md §1-4); Fig. 2")
+    return sub.add_parser(name, help=help, description=f"{textwrap.fill(description, 79)}\n\nexample:\n  {example}",
+                          formatter_class=_Formatter)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="myofiber", formatter_class=_Formatter,
+                                 description="Energetics of a single muscle fibre (Xu & Chen 2026): "
+                                             "simulations, figure data, figures, validation.",
+                                 epilog="Bad input exits with status 2 and a one-line message; an "
+                                        "interrupt exits with 130. See docs/reliability.md.")
+    ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    sp = _sub(sub, "excitation", "excitation ODE alone (MODEL.md §1-4); Fig. 2",
+              "Integrate the excitation ODE (membrane, RyR, calcium, regulatory units) under a "
+              "stimulus train and write the states.",
+              "myofiber excitation --frequency 40 --duration-ms 500 --out e40.nc")
     _add_params(sp)
-    sp.add_argument("--frequency", type=float, required=True, help="stimulation frequency, Hz (<= 0: none)")
-    sp.add_argument("--duration-ms", type=float, required=True)
-    sp.add_argument("--sample-ms", type=float, default=0.1)
-    sp.add_argument("--t-off-ms", type=float, default=None, help="end of the train (default: the duration)")
-    sp.add_argument("--out", required=True)
+    sp.add_argument("--frequency", type=_finite, required=True,
+                    help="stimulation frequency, Hz (<= 0: none; at most 1000/(100 h_ap[ms]) Hz)")
+    sp.add_argument("--duration-ms", type=_finite, required=True, help="length of the run, ms")
+    sp.add_argument("--sample-ms", type=_finite, default=0.1, help="record interval, ms (<= the duration)")
+    sp.add_argument("--t-off-ms", type=_finite, default=None,
+                    help="end of the stimulus train, ms (default: the duration)")
+    sp.add_argument("--out", required=True, help="output NetCDF file")
     sp.set_defaults(func=cmd_excitation)
 
     def ensemble_args(sp):
         _add_params(sp)
-        sp.add_argument("--replicates", type=int, default=100)
-        sp.add_argument("--seed", type=int, default=0, help="base seed (replicate seeds derive from it)")
-        sp.add_argument("--jobs", type=int, default=1, help="worker processes for the replicates")
+        sp.add_argument("--replicates", type=int, default=100,
+                        help=f"independent stochastic replicates (1 to {MAX_REPLICATES})")
+        sp.add_argument("--seed", type=_nonneg_int, default=0, help="base seed (replicate seeds derive from it)")
+        sp.add_argument("--jobs", type=int, default=1,
+                        help="worker processes, 1 to min(replicate runs, CPUs)")
         sp.add_argument("--wildcards", default="", help=argparse.SUPPRESS)
         sp.add_argument("--condition", default="", help="condition name recorded in the file (pipeline)")
-        sp.add_argument("--out", required=True)
+        sp.add_argument("--out", required=True, help="output NetCDF file")
 
-    sp = sub.add_parser("isotonic", help="force-velocity ensemble at one frequency (MODEL.md §8)")
+    sp = _sub(sub, "isotonic", "force-velocity ensemble at one frequency (MODEL.md §8)",
+              "Isotonic (afterloaded) contractions at one stimulation frequency: per load and "
+              "replicate the velocity, powers, efficiency and the rest of MODEL.md §9.",
+              "myofiber isotonic --frequency 40 --load-pN 50 100 --replicates 20 --jobs 2 --out fv.nc")
     ensemble_args(sp)
-    sp.add_argument("--frequency", type=float, required=True)
-    sp.add_argument("--load-pN", type=float, nargs="+", required=True)
+    sp.add_argument("--frequency", type=_finite, required=True,
+                    help="stimulation frequency, Hz (> 0; at most 1000/(100 h_ap[ms]) Hz)")
+    sp.add_argument("--load-pN", type=_finite, nargs="+", required=True, help="load(s), pN (> 0, distinct)")
     sp.set_defaults(func=cmd_isotonic)
 
-    sp = sub.add_parser("isometric", help="isometric steady state (length clamp) at one frequency")
+    sp = _sub(sub, "isometric", "isometric steady state (length clamp) at one frequency",
+              "Length-clamped fibre at one stimulation frequency: force(t) and the steady isometric force.",
+              "myofiber isometric --frequency 40 --replicates 20 --out iso40.nc")
     ensemble_args(sp)
-    sp.add_argument("--frequency", type=float, required=True)
+    sp.add_argument("--frequency", type=_finite, required=True,
+                    help="stimulation frequency, Hz (> 0; at most 1000/(100 h_ap[ms]) Hz)")
     sp.set_defaults(func=cmd_isometric)
 
     for name, text in (("twitch", "single twitch (Fig. S1a)"), ("tetanus", "200 Hz tetanus (Fig. S1b)")):
-        sp = sub.add_parser(name, help=text)
+        sp = _sub(sub, name, text, f"Force(t) of a {text} under a length clamp, per replicate, with summaries.",
+                  f"myofiber {name} --replicates 20 --out {name}.nc")
         ensemble_args(sp)
         sp.set_defaults(func=cmd_series)
 
-    sp = sub.add_parser("aggregate", help="collect simulation files into one figure dataset")
-    sp.add_argument("figure", help="figure name, e.g. fig2")
-    sp.add_argument("inputs", nargs="+")
-    sp.add_argument("--window-ms", type=float, default=None)
-    sp.add_argument("--options", default="", help="JSON keyword options of the figure's data builder")
-    sp.add_argument("--out", required=True)
+    sp = _sub(sub, "aggregate", "collect simulation files into one figure dataset",
+              "Combine simulation files into one dataset: 'fv' joins per-load isotonic files; a "
+              "figure name builds that figure's data.",
+              "myofiber aggregate fv iso_T50.nc iso_T100.nc --out fv40.nc")
+    _add_common(sp)
+    sp.add_argument("figure", help="'fv' or a figure name, e.g. fig3")
+    sp.add_argument("inputs", nargs="+", help="input NetCDF files")
+    sp.add_argument("--window-ms", type=_finite, default=None, help="averaging window of the builder, ms")
+    sp.add_argument("--options", default="", help="JSON object of keyword options of the figure's data builder")
+    sp.add_argument("--out", required=True, help="output NetCDF file")
     sp.set_defaults(func=cmd_aggregate)
 
-    sp = sub.add_parser("figure", help="draw a figure from its dataset(s)")
-    sp.add_argument("figure", help="figure name, e.g. fig2")
-    sp.add_argument("inputs", nargs="+")
-    sp.add_argument("--style", default="", help="JSON style options (dpi, width_in, height_in, font_size, cmap)")
+    sp = _sub(sub, "figure", "draw a figure from its dataset(s)",
+              "Draw a figure from the dataset(s) 'aggregate' built for it.",
+              "myofiber figure fig3 fig3.nc --out fig3.png fig3.pdf")
+    sp.add_argument("figure", help="figure name, e.g. fig3")
+    sp.add_argument("inputs", nargs="+", help="figure dataset(s) (NetCDF)")
+    sp.add_argument("--style", default="", help="JSON style options (dpi, width_in, height_in [inches], "
+                                                "font_size [pt], cmap)")
     sp.add_argument("--out", nargs="+", required=True, help="output file(s); format from the suffix")
     sp.set_defaults(func=cmd_figure)
 
-    sp = sub.add_parser("validate", help="validation report against the paper (MODEL.md §12)")
+    sp = _sub(sub, "validate", "validation report against the paper (MODEL.md §12)",
+              "Score ensemble files against the paper's reported values (MODEL.md §12).",
+              "myofiber validate results/*.nc --out-md report.md --out-json report.json")
     sp.add_argument("inputs", nargs="+", help="ensemble files (twitch, tetanus, isometric, isotonic)")
-    sp.add_argument("--out-md", default=None)
-    sp.add_argument("--out-json", default=None)
-    sp.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    sp.add_argument("--out-md", default=None, help="Markdown report (default: print it)")
+    sp.add_argument("--out-json", default=None, help="JSON report")
+    sp.add_argument("--seed", type=_nonneg_int, default=0, help="bootstrap seed")
     sp.add_argument("--command-note", default=None, help="command to record in the report (default: this one)")
     sp.set_defaults(func=cmd_validate)
 
-    sp = sub.add_parser("bench", help="engine benchmark: one isotonic replicate")
-    sp.add_argument("rest", nargs=argparse.REMAINDER)
+    sp = _sub(sub, "bench", "engine benchmark: one isotonic replicate",
+              "Engine benchmark; every argument after 'bench' goes to the benchmark's own options "
+              "(myofiber bench --help).", "myofiber bench --repeat 1")
+    sp.add_argument("rest", nargs=argparse.REMAINDER, help="options of the benchmark")
     sp.set_defaults(func=cmd_bench)
 
-    sp = sub.add_parser("provenance", help="print a file's lineage")
-    sp.add_argument("file")
+    sp = _sub(sub, "provenance", "print a file's lineage",
+              "Print, as JSON, a file's provenance and that of the files it was made from.",
+              "myofiber provenance results/figures/fig3.nc")
+    sp.add_argument("file", help="a NetCDF file written by myofiber")
     sp.set_defaults(func=cmd_provenance)
     return ap
 
 
+def _one_line(text) -> str:
+    return " ".join(str(text).split()) or "(no message)"
+
+
+def _error(command, text) -> int:
+    print(f"myofiber {command}: error: {_one_line(text)}", file=sys.stderr)
+    return 2
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    from .io import InputError
+    from .yamlio import YAMLInputError
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    if argv[:1] == ["bench"]:
+        # argparse.REMAINDER refuses a leading option ('bench --repeat 1'):
+        # hand everything after the subcommand to the benchmark's own parser
+        args = parser.parse_args(["bench"])
+        args.rest = argv[1:]
+    else:
+        args = parser.parse_args(argv)
+    cmd = args.command
     try:
         return args.func(args)
-    except (ParameterError, UsageError, ValueError) as exc:
+    except KeyboardInterrupt:
+        print(f"myofiber {cmd}: interrupted; nothing written", file=sys.stderr)
+        return 130
+    except SystemError as exc:
+        # a SIGINT inside a compiled kernel surfaces as SystemError
+        # ("CPUDispatcher ... returned a result with an exception set")
+        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            print(f"myofiber {cmd}: interrupted; nothing written", file=sys.stderr)
+            return 130
+        raise
+    except (ParameterError, UsageError, InputError, YAMLInputError) as exc:
+        return _error(cmd, exc)
+    except OSError as exc:
+        name = exc.filename or ""
+        return _error(cmd, f"{name}: {exc.strerror or exc}" if name else exc)
+    except KeyError as exc:
+        return _error(cmd, f"missing entry {exc} in an input of {cmd} ({', '.join(map(str, _inputs(args)))})")
+    except (TypeError, ValueError, ArithmeticError) as exc:
         # ValueError: the library's own checks of its inputs (e.g. a load
         # that leaves no analysis window); the message names the culprit
-        print(f"myofiber {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(cmd, f"{type(exc).__name__ + ': ' if isinstance(exc, ArithmeticError) else ''}{exc}")
+
+
+def _inputs(args):
+    return getattr(args, "inputs", None) or [getattr(args, "file", None) or "-"]
 
 
 if __name__ == "__main__":
