@@ -500,6 +500,8 @@ def _error(command, text) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from concurrent.futures import BrokenExecutor
+
     from .io import InputError
     from .yamlio import YAMLInputError
 
@@ -521,12 +523,16 @@ def main(argv: list[str] | None = None) -> int:
     except SystemError as exc:
         # a SIGINT inside a compiled kernel surfaces as SystemError
         # ("CPUDispatcher ... returned a result with an exception set")
-        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+        if _interrupted(exc):
             print(f"myofiber {cmd}: interrupted; nothing written", file=sys.stderr)
             return 130
         raise
     except (ParameterError, UsageError, InputError, YAMLInputError) as exc:
         return _error(cmd, exc)
+    except BrokenExecutor:
+        print(f"myofiber {cmd}: error: a worker process died (killed or out of memory); nothing written",
+              file=sys.stderr)
+        return 1
     except OSError as exc:
         name = exc.filename or ""
         return _error(cmd, f"{name}: {exc.strerror or exc}" if name else exc)
@@ -536,6 +542,17 @@ def main(argv: list[str] | None = None) -> int:
         # ValueError: the library's own checks of its inputs (e.g. a load
         # that leaves no analysis window); the message names the culprit
         return _error(cmd, f"{type(exc).__name__ + ': ' if isinstance(exc, ArithmeticError) else ''}{exc}")
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Is a KeyboardInterrupt somewhere in the chain of causes?"""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def _inputs(args):

@@ -9,6 +9,7 @@ import hashlib
 import json
 import math
 import os
+import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -51,6 +52,12 @@ def _timed(fn, item):
     return row, time.perf_counter() - t0
 
 
+def _worker_init():
+    # a Ctrl-C reaches the whole process group: workers leave quietly (no
+    # traceback each) and the parent reports the interrupt once
+    signal.signal(signal.SIGINT, lambda *_: os._exit(130))
+
+
 def _map(fn, items, jobs: int, desc: str, progress=None):
     """Map in order (serial, or a process pool); results in input order.
     `progress(i, row, seconds)`, if given, is called as each result arrives
@@ -59,7 +66,7 @@ def _map(fn, items, jobs: int, desc: str, progress=None):
     out = []
     fn = partial(_timed, fn)
     if jobs > 1 and len(items) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init) as pool:
             results = pool.map(fn, items)
             for i, (r, dt) in enumerate(results):
                 out.append(r)

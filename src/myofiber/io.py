@@ -189,7 +189,7 @@ def read_checked(path: str | Path, kinds: str | tuple[str, ...] = (), variables=
         except (json.JSONDecodeError, AttributeError):
             raise InputError(f"{path}: attribute 'protocol' is not a JSON object") from None
         if kind not in kinds:
-            raise InputError(f"{path}: expected a {'/'.join(kinds)} file, got kind {kind or 'none'!r}")
+            raise InputError(f"{path}: expected a file of kind {'/'.join(kinds)}, got kind {kind or 'none'!r}")
     if figure is not None and ds.attrs.get("figure") != figure:
         got = ds.attrs.get("figure") or json.loads(ds.attrs.get("protocol", "{}") or "{}").get("kind", "?")
         raise InputError(f"{path}: expected the dataset of {figure}, got {got!r}")

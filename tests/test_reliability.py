@@ -1,0 +1,395 @@
+"""Bad input and faults at the CLI boundary (issue 12; docs/reliability.md).
+Each test feeds the input that used to misbehave at b1752cd and asserts the
+clear outcome: exit 2 (130 for an interrupt), one line naming the culprit,
+no traceback, nothing written."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from myofiber import cli, io
+from myofiber import params as P
+from myofiber import yamlio
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+
+def _fails(capsys, argv, needle, tmp_path=None, code=2):
+    """Run the CLI in-process: exit `code`, one stderr line containing
+    `needle`, no traceback, and (if given) nothing left in tmp_path but
+    what was there before."""
+    before = set(tmp_path.rglob("*")) if tmp_path is not None else set()
+    try:
+        rc = cli.main(argv)
+    except SystemExit as exc:  # argparse's own errors
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == code, err
+    lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith(("usage:", " "))]
+    assert len(lines) == 1, err
+    assert needle in lines[0], err
+    assert "Traceback" not in err
+    if tmp_path is not None:
+        assert set(tmp_path.rglob("*")) == before, "something was written"
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("inputs")
+    ex, iso = d / "ex.nc", d / "iso.nc"
+    assert cli.main(["excitation", "--frequency", "40", "--duration-ms", "5", "--sample-ms", "1",
+                     "--out", str(ex)]) == 0
+    assert cli.main(["isotonic", "--frequency", "40", "--load-pN", "150", "--replicates", "1",
+                     "--out", str(iso)]) == 0
+    return {"ex": ex, "iso": iso}
+
+
+EXC = ["excitation", "--frequency", "40", "--duration-ms", "5", "--sample-ms", "1"]
+ISO = ["isotonic", "--frequency", "40", "--load-pN", "150", "--replicates", "1"]
+
+
+# ---- finding 2: non-finite values --------------------------------------------
+@pytest.mark.parametrize("extra, needle", [
+    (["--param", "gamma=1e400"], "'gamma' must be finite"),
+    (["--param", "gamma=inf"], "'gamma' must be finite"),
+    (["--param", "gamma*=inf"], "scale factor 'inf' must be finite"),
+    (["--param", "ap_window=-inf"], "'ap_window' must be finite"),
+])
+def test_non_finite_parameters_exit_2(tmp_path, capsys, extra, needle):
+    _fails(capsys, ISO + extra + ["--out", str(tmp_path / "x.nc")], needle, tmp_path)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["isotonic", "--frequency", "40", "--load-pN", "inf", "--replicates", "1"], "argument --load-pN: must be a finite"),
+    (["isotonic", "--frequency", "nan", "--load-pN", "100"], "argument --frequency: must be a finite"),
+    (["excitation", "--frequency", "40", "--duration-ms", "5", "--sample-ms", "inf"], "argument --sample-ms"),
+])
+def test_non_finite_cli_values_exit_2(tmp_path, capsys, argv, needle):
+    _fails(capsys, argv + ["--out", str(tmp_path / "x.nc")], needle, tmp_path)
+
+
+def test_nan_observable_without_a_slip_is_an_error_not_a_result():
+    ds = xr.Dataset({"velocity": (("load", "replicate"), [[1.0, np.nan], [np.nan, 2.0]]),
+                     "slipped": (("load", "replicate"), np.array([[0, 1], [0, 0]], np.int8))},
+                    coords={"load": [100.0, 200.0]})
+    with pytest.raises(cli.UsageError, match=r"velocity is not finite at load 200.0, replicate 0 without a slip"):
+        cli._check_finite_results(ds, ["velocity"], "isotonic")
+    ds["velocity"][1, 0] = 3.0  # the only NaN is a slipped run: fine
+    cli._check_finite_results(ds, ["velocity"], "isotonic")
+
+
+# ---- finding 3: unbounded CLI values --------------------------------------------
+@pytest.mark.parametrize("argv, needle", [
+    (["excitation", "--frequency", "1e9", "--duration-ms", "5"], "above 1000 Hz"),
+    (["excitation", "--frequency", "40", "--duration-ms", "inf"], "argument --duration-ms"),
+    (["excitation", "--frequency", "40", "--duration-ms", "50", "--sample-ms", "80"], "--sample-ms 80 exceeds --duration-ms 50"),
+    (["excitation", "--frequency", "40", "--duration-ms", "1e9", "--sample-ms", "0.1"], "records, above"),
+    (ISO[:-1] + ["1000000000"], "--replicates must be in [1, 10000]"),
+    (["isotonic", "--frequency", "40", "--load-pN", "150", "--replicates", "2", "--jobs", "16"], "--jobs must be in [1, 2]"),
+    (ISO + ["--jobs", "0"], "--jobs must be in [1, 1]"),
+    (ISO + ["--param", "h_max=10", "--param", "h_ap=10"], "h_max * ap_decay_rate <= 1 fails"),
+    (["isotonic", "--frequency", "40", "--load-pN", "100", "100.0"], "lists a load twice"),
+    (ISO + ["--seed", "-1"], "argument --seed: must be >= 0"),
+])
+def test_out_of_range_cli_values_exit_2(tmp_path, capsys, argv, needle):
+    _fails(capsys, argv + ["--out", str(tmp_path / "x.nc")], needle, tmp_path)
+
+
+def test_frequency_bound_follows_h_ap(tmp_path, capsys):
+    # the bound is derived from the parameters, not a constant: a finer h_ap allows more
+    _fails(capsys, EXC[:2] + ["1500"] + EXC[3:] + ["--out", str(tmp_path / "x.nc")], "above 1000 Hz", tmp_path)
+    assert cli.main(EXC[:2] + ["1500"] + EXC[3:] + ["--param", "h_ap=0.005", "--out", str(tmp_path / "x.nc")]) == 0
+
+
+# ---- finding 4: files from the wrong step -----------------------------------------
+def test_aggregate_fv_refuses_a_file_without_velocity(tmp_path, capsys, files):
+    bad = tmp_path / "novel.nc"
+    io.write_netcdf(io.read_netcdf(files["iso"]).drop_vars(["velocity", "velocity_mean"]), bad)
+    _fails(capsys, ["aggregate", "fv", str(bad), "--out", str(tmp_path / "fv.nc")],
+           f"{bad}: lacks variable(s) velocity, velocity_mean", tmp_path)
+
+
+def test_aggregate_fv_refuses_another_kind(tmp_path, capsys, files):
+    _fails(capsys, ["aggregate", "fv", str(files["ex"]), "--out", str(tmp_path / "fv.nc")],
+           f"{files['ex']}: expected a file of kind isotonic, got kind 'excitation'", tmp_path)
+
+
+def test_figure_refuses_a_simulation_file(tmp_path, capsys, files):
+    _fails(capsys, ["figure", "fig3", str(files["iso"]), "--out", str(tmp_path / "f.png")],
+           f"{files['iso']}: expected the dataset of fig3, got 'isotonic'", tmp_path)
+
+
+@pytest.mark.parametrize("content", [b"", b"\x89HDF\r\n\x1a\ngarbage", None])
+def test_empty_truncated_or_missing_inputs(tmp_path, capsys, files, content):
+    p = tmp_path / "in.nc"
+    if content is not None:
+        p.write_bytes(content)
+    needle = f"{p}: not a readable NetCDF" if content is not None else f"{p}: no such file"
+    _fails(capsys, ["aggregate", "fv", str(p), "--out", str(tmp_path / "fv.nc")], needle, tmp_path)
+    _fails(capsys, ["aggregate", "fig2", str(p), "--out", str(tmp_path / "f2.nc")], needle, tmp_path)
+    _fails(capsys, ["provenance", str(p)], needle, tmp_path)
+
+
+def test_truncated_real_file(tmp_path, capsys, files):
+    p = tmp_path / "trunc.nc"
+    p.write_bytes(files["iso"].read_bytes()[:4000])
+    _fails(capsys, ["aggregate", "fv", str(p), "--out", str(tmp_path / "fv.nc")], f"{p}: not a readable NetCDF",
+           tmp_path)
+
+
+def test_provenance_of_a_file_listing_itself_reports_a_cycle(tmp_path, capsys):
+    a, b = tmp_path / "a.nc", tmp_path / "b.nc"
+    io.write_netcdf(xr.Dataset(attrs={"inputs": json.dumps([str(a)])}), a)
+    assert cli.main(["provenance", str(a)]) == 0
+    lin = json.loads(capsys.readouterr().out)
+    assert lin["inputs"] == [{"file": str(a), "cycle": True}]
+    # a longer cycle a -> b -> a
+    io.write_netcdf(xr.Dataset(attrs={"inputs": json.dumps(["b.nc"]), "inputs_relative_to": "file"}), a)
+    io.write_netcdf(xr.Dataset(attrs={"inputs": json.dumps(["a.nc"]), "inputs_relative_to": "file"}), b)
+    lin = io.lineage(a)
+    assert lin["inputs"][0]["inputs"][0]["cycle"] is True
+
+
+# ---- finding 6: output errors before the computation -------------------------------
+def test_out_that_is_a_directory_fails_before_computing(tmp_path, capsys):
+    (tmp_path / "d").mkdir()
+    t0 = time.perf_counter()
+    _fails(capsys, ["isotonic", "--frequency", "40", "--load-pN", "150", "--replicates", "50",
+                    "--out", str(tmp_path / "d")], f"--out {tmp_path / 'd'}: is a directory", tmp_path)
+    # 50 replicates take seconds: nothing ran before the check
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_out_in_an_unwritable_place(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("")
+    _fails(capsys, EXC + ["--out", str(f / "x.nc")], f"{f} is not a directory", tmp_path)
+    ro = Path("/proc/self")  # read-only even for root
+    _fails(capsys, EXC + ["--out", str(ro / "x.nc")], "--out /proc/self/x.nc: cannot write in /proc/self")
+
+
+def test_figure_outputs_checked_before_drawing(tmp_path, capsys, files):
+    # no suffix, and a good file before a bad one: nothing is drawn
+    _fails(capsys, ["figure", "fig2", str(files["ex"]), "--out", str(tmp_path / "name")],
+           "unknown figure format '(no suffix)'", tmp_path)
+    _fails(capsys, ["figure", "fig2", str(files["ex"]), "--out", str(tmp_path / "a.png"), str(tmp_path / "b.xyz")],
+           "--out " + str(tmp_path / "b.xyz") + ": unknown figure format 'xyz'", tmp_path)
+
+
+# ---- CLI boundary: OSError / KeyError / TypeError / ValueError, SIGINT --------------
+def test_library_errors_are_one_line_exit_2(tmp_path, capsys, files, monkeypatch):
+    from myofiber import ensemble
+
+    for exc, needle in ((KeyError("TB"), "missing entry 'TB' in an input of aggregate"),
+                        (TypeError("bad type"), "bad type"),
+                        (PermissionError(13, "Permission denied", "/x/y.nc"), "/x/y.nc: Permission denied"),
+                        (ZeroDivisionError("float division by zero"), "ZeroDivisionError: float division")):
+        def boom(*a, _e=exc, **k):
+            raise _e
+        monkeypatch.setattr(ensemble, "concat_loads", boom)
+        _fails(capsys, ["aggregate", "fv", str(files["iso"]), "--out", str(tmp_path / "fv.nc")], needle, tmp_path)
+
+
+def test_sigint_exits_130_with_one_line(tmp_path):
+    out = tmp_path / "x.nc"
+    env = dict(os.environ, PYTHONPATH=SRC)
+    proc = subprocess.Popen([sys.executable, "-m", "myofiber.cli", "isotonic", "--frequency", "40",
+                             "--load-pN", "150", "--replicates", "500", "--out", str(out)],
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    # wait until replicates are running (one log line each), then interrupt
+    first = proc.stderr.readline()
+    assert "replicate 1/500" in first, first
+    proc.send_signal(signal.SIGINT)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 130
+    assert "Traceback" not in err and "SystemError" not in err
+    assert err.strip().splitlines()[-1] == "myofiber isotonic: interrupted; nothing written"
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def _start(tmp_path, *extra):
+    env = dict(os.environ, PYTHONPATH=SRC)
+    proc = subprocess.Popen([sys.executable, "-m", "myofiber.cli", "isotonic", "--frequency", "40",
+                             "--load-pN", "150", "--replicates", "200", "--jobs", "2", *extra,
+                             "--out", str(tmp_path / "x.nc")],
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path, start_new_session=True)
+    assert "replicate 1/200" in proc.stderr.readline()
+    return proc
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 CPUs for --jobs 2")
+def test_sigint_to_the_process_group_with_workers(tmp_path):
+    # as a terminal's Ctrl-C: parent and workers all get SIGINT; one line, no worker tracebacks
+    proc = _start(tmp_path)
+    os.killpg(proc.pid, signal.SIGINT)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 130
+    assert "Traceback" not in err, err
+    assert err.strip().splitlines()[-1] == "myofiber isotonic: interrupted; nothing written"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 CPUs for --jobs 2")
+def test_a_killed_worker_is_one_line_and_nothing_written(tmp_path):
+    proc = _start(tmp_path)
+    kids = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    os.kill(int(kids[-1]), signal.SIGKILL)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 1
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("myofiber isotonic: error: a worker process died")
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---- finding 9 (small ones) and issue 11's CLI section ------------------------------
+def test_bench_passes_options_through(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["bench", "--repeat", "1", "--help"])
+    assert exc.value.code == 0
+    assert "--repeat" in capsys.readouterr().out
+
+
+def test_version_and_help_show_defaults_and_units(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"myofiber {cli.__version__}"
+    with pytest.raises(SystemExit):
+        cli.main(["isotonic", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "(default: 100)" in text and "frequency, Hz" in text and "load(s), pN" in text
+    assert "example: myofiber isotonic" in text
+    for sub in ("excitation", "isometric", "twitch", "tetanus", "aggregate", "figure", "validate",
+                "provenance"):
+        with pytest.raises(SystemExit):
+            cli.main([sub, "--help"])
+        assert "example:" in capsys.readouterr().out, sub
+
+
+@pytest.mark.parametrize("name", ["pi20", "papr"])
+def test_set_accepts_only_the_two_sets(tmp_path, capsys, name):
+    _fails(capsys, EXC + ["--set", name, "--out", str(tmp_path / "x.nc")],
+           f"argument --set: invalid choice: '{name}'", tmp_path)
+
+
+def test_progress_lines_go_to_the_log(tmp_path, capsys):
+    # stderr is not a terminal under pytest: one line per replicate and a summary
+    out = tmp_path / "x.nc"
+    assert cli.main(["isotonic", "--frequency", "40", "--load-pN", "150", "200", "--replicates", "2",
+                     "--seed", "7", "--out", str(out)]) == 0
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 5
+    assert lines[0].startswith("isotonic 40 Hz load 150 pN replicate 1/2 (seed 7/0): ")
+    assert lines[3].startswith("isotonic 40 Hz load 200 pN replicate 2/2 (seed 7/1): ")
+    assert all(ln.endswith(("slipped no", "slipped yes")) for ln in lines[:4])
+    n_slipped = int(xr.open_dataset(out)["n_slipped"].sum())
+    assert f"4 run(s), {n_slipped} slipped" in lines[4] and str(out) in lines[4]
+
+
+def test_config_dir_option_replaces_the_environment_variable(tmp_path, capsys):
+    import shutil
+
+    cfg = tmp_path / "cfg"
+    shutil.copytree(P.config_dir() / "params", cfg / "params")
+    (cfg / "params" / "overlays" / "mine.yaml").write_text("set: {V0: -70.0}\n")
+    out = tmp_path / "x.nc"
+    assert cli.main(EXC[:1] + ["--config-dir", str(cfg), "--overlay", "mine"] + EXC[1:] + ["--out", str(out)]) == 0
+    assert json.loads(xr.open_dataset(out).attrs["parameters"])["V0"] == -70.0
+    _fails(capsys, EXC + ["--overlay", "mine", "--out", str(tmp_path / "y.nc")], "unknown overlay 'mine'")
+    _fails(capsys, EXC + ["--config-dir", str(tmp_path / "nope"), "--out", str(tmp_path / "y.nc")],
+           f"--config-dir {tmp_path / 'nope'}: no params/paper.yaml there")
+    (cfg / "params" / "overlays" / "dup.yaml").write_text("set:\n  V0: -70.0\n  V0: -60.0\n")
+    _fails(capsys, EXC[:1] + ["--config-dir", str(cfg), "--overlay", "dup"] + EXC[1:] + ["--out", str(out) + "2"],
+           "duplicate key 'V0'")
+
+
+# ---- finding 5 (parameter part): the strict YAML loader ----------------------------
+def test_strict_yaml_loader(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text("a: 1\nb:\n  x: 1\n  x: 2\n")
+    with pytest.raises(yamlio.YAMLInputError, match=r"c\.yaml: line 4, column 3: found duplicate key 'x' \(first on line 3\)"):
+        yamlio.load_strict(p)
+    p.write_text("base: &b {x: 1}\nderived:\n  <<: *b\n  y: 2\nl: [1, 1]\n")
+    assert yamlio.load_strict(p) == {"base": {"x": 1}, "derived": {"x": 1, "y": 2}, "l": [1, 1]}
+    with pytest.raises(yamlio.YAMLInputError, match="YAML file not found"):
+        yamlio.load_strict(tmp_path / "none.yaml")
+    with pytest.raises(yamlio.YAMLInputError, match="python/object"):
+        yamlio.loads_strict("a: !!python/object:os.system x")
+
+
+# ---- finding 8: provenance ----------------------------------------------------------
+def test_provenance_records_the_given_workdir_and_the_installed_version(tmp_path):
+    repo = tmp_path / "wd"
+    repo.mkdir()
+    git = ["git", "-C", str(repo), "-c", "user.email=t@t", "-c", "user.name=t"]
+    subprocess.run(git + ["init", "-q"], check=True)
+    (repo / "f").write_text("x")
+    subprocess.run(git + ["add", "f"], check=True)
+    subprocess.run(git + ["commit", "-qm", "c"], check=True)
+    head = subprocess.run(git + ["rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    out = tmp_path / "x.nc"
+    assert cli.main(EXC + ["--workdir-git", str(repo), "--out", str(out)]) == 0
+    attrs = xr.open_dataset(out).attrs
+    assert attrs["git_commit"] == head and attrs["git_dirty"] == "false"
+    assert attrs["git_workdir"] == str(repo.resolve())
+    sv = json.loads(attrs["software_versions"])
+    assert "myofiber_installed" in sv and sv["myofiber"] == cli.__version__
+    assert attrs["myofiber_location"] == str(Path(cli.__file__).resolve().parent)
+    # outside any repository: unknown, not some other repository's state
+    (tmp_path / "plain").mkdir()
+    assert io.git_state(tmp_path / "plain") == {"git_commit": "unknown", "git_dirty": "unknown"}
+
+
+def test_lineage_resolves_inputs_relative_to_the_listing_file(tmp_path, files, monkeypatch, capsys):
+    work = tmp_path / "work"
+    (work / "res").mkdir(parents=True)
+    iso = work / "res" / "iso.nc"
+    iso.write_bytes(files["iso"].read_bytes())
+    monkeypatch.chdir(work)
+    assert cli.main(["aggregate", "fv", "res/iso.nc", "--out", "agg/fv.nc"]) == 0
+    attrs = xr.open_dataset(work / "agg" / "fv.nc").attrs
+    assert json.loads(attrs["inputs"]) == ["../res/iso.nc"] and attrs["inputs_relative_to"] == "file"
+    monkeypatch.chdir(tmp_path)  # from another directory, the input is still found
+    capsys.readouterr()
+    assert cli.main(["provenance", "work/agg/fv.nc"]) == 0
+    lin = json.loads(capsys.readouterr().out)
+    assert lin["inputs"][0]["file"] == "work/agg/../res/iso.nc" and "missing" not in lin["inputs"][0]
+    assert lin["inputs"][0]["protocol"]
+
+
+def test_temp_names_carry_host_and_pid_and_stale_ones_are_removed(tmp_path):
+    target = tmp_path / "fig.png"
+    tmp = io.temp_path(target)
+    assert tmp.parent == tmp_path and tmp.suffix == ".png" and f"-{os.getpid()}.tmp" in tmp.name
+    # a temp of a dead process of this host (as a SIGKILL leaves it), one of a live one, one of another host
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp.with_name(tmp.name.replace(f"-{os.getpid()}.", f"-{dead.pid}."))
+    live = tmp.with_name(tmp.name.replace(f"-{os.getpid()}.", f"-{os.getppid()}."))
+    other = tmp_path / f".fig.png.otherhost-{dead.pid}.tmp.png"
+    for p in (stale, live, other):
+        p.write_text("partial")
+    io.temp_path(target)
+    assert not stale.exists() and live.exists() and other.exists()
+
+
+def test_netcdf_write_uses_the_pid_temp(tmp_path, monkeypatch):
+    seen = []
+    orig = xr.Dataset.to_netcdf
+
+    def spy(self, path, *a, **k):
+        seen.append(Path(path).name)
+        return orig(self, path, *a, **k)
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", spy)
+    io.write_netcdf(xr.Dataset({"x": ("t", [1.0])}), tmp_path / "a.nc")
+    assert seen and f"-{os.getpid()}.tmp.nc" in seen[0]
+    assert [p.name for p in tmp_path.iterdir()] == ["a.nc"]
