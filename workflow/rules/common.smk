@@ -7,9 +7,9 @@ import os
 import shlex
 from pathlib import Path
 
-# the CLI jobs and the DAG read the parameter files of this workflow's config/;
-# one thread per job: Snakemake runs the jobs side by side
-os.environ["MYOFIBER_CONFIG"] = str(Path(workflow.basedir) / "config")
+# the CLI jobs (--config-dir) and the DAG read the parameter files of this
+# workflow's config/; one thread per job: Snakemake runs the jobs side by side
+CONFIG_DIR = Path(workflow.basedir) / "config"
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
@@ -63,7 +63,8 @@ def resolved(name, overrides=None):
     key = (name, ov)
     if key not in _RESOLVED:
         try:
-            _RESOLVED[key] = resolve(c.get("set", "paper"), c.get("overlays", []), ov)
+            _RESOLVED[key] = resolve(c.get("set", "paper"), c.get("overlays", []), ov,
+                                     base_dir=CONFIG_DIR / "params")
         except ParameterError as exc:
             raise ValueError(f"condition {name!r}: {exc}") from None
     return _RESOLVED[key]
@@ -89,7 +90,7 @@ def relevant_overrides(name, groups):
 
 def param_args(name, groups=None):
     c = condition(name)
-    args = ["--set", c.get("set", "paper")]
+    args = ["--config-dir", os.path.relpath(CONFIG_DIR), "--set", c.get("set", "paper")]
     for ov in c.get("overlays", []):
         args += ["--overlay", ov]
     for o in relevant_overrides(name, groups):

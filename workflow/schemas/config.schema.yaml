@@ -6,7 +6,7 @@ required: [conditions, seed, replicates, loads_TB, studies, motor_units, excitat
 $defs:
   override: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*\\*?=.+$"}
   # must list config/params/overlays/*.yaml (tests/test_workflow.py checks)
-  overlay: {enum: [ca_precipitation, no_ru_feedback, no_thick_feedback, paper_literal_kb, pi20, reference, ryr_shorten2007]}
+  overlay: {enum: [ca_precipitation, no_ru_feedback, no_thick_feedback, paper_literal_kb, pi20, ref_ap, ref_beta, ref_full_stroke, ref_k10, ref_madppi_srx, ref_pi_release, ref_retry, ref_start, ref_stiffness, ref_volumes, reference, ryr_shorten2007]}
   condition_name: {type: string, pattern: "^[A-Za-z0-9_.]+$"}
   condition:
     type: object
