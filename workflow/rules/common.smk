@@ -4,6 +4,7 @@
 # The Python layer (the `myofiber` CLI) receives roles through options.
 
 import json
+import os
 import shlex
 from pathlib import Path
 
@@ -188,7 +189,7 @@ def relevant_overrides(name, groups):
 
 def param_args(name, groups=None):
     c = condition(name)
-    pairs = [("--config-dir", CONFIG_DIR), ("--set", c["set"])]
+    pairs = [("--config-dir", os.path.relpath(CONFIG_DIR)), ("--set", c["set"])]
     pairs += [("--overlay", ov) for ov in c["overlays"]]
     pairs += [("--param", o) for o in relevant_overrides(name, groups)]
     return cli_args(*pairs)
@@ -450,7 +451,7 @@ def attribution_factors():
 ENV = "../envs/myofiber.yaml"
 # provenance: the git state of the workflow's own directory, not of wherever
 # the package happens to be installed
-PROVENANCE_ARGS = cli_args(("--git-dir", workflow.basedir))
+PROVENANCE_ARGS = cli_args(("--workdir-git", os.path.relpath(workflow.basedir)))
 SERIES_COMMANDS = {
     "twitch": "twitch",
     "tetanus": "tetanus",
