@@ -34,12 +34,12 @@ def _positive(name: str, value: float) -> float:
 
 
 def cmd_excitation(args) -> int:
-    from . import excitation, io
+    from . import io
 
     ps = _params(args)
     _positive("--duration-ms", args.duration_ms)
     _positive("--sample-ms", args.sample_ms)
-    ds = excitation.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
+    ds = io.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
     ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"]))
     io.write_netcdf(ds, args.out)
     return 0
@@ -98,7 +98,8 @@ def cmd_series(args) -> int:
 
     ps = _params(args)
     _replicates(args.replicates)
-    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs)
+    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs,
+                                  stimulate=not args.no_stimulus)
     return _write_ensemble(ds, ps, args)
 
 
@@ -214,6 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, text in (("twitch", "single twitch (Fig. S1a)"), ("tetanus", "200 Hz tetanus (Fig. S1b)")):
         sp = sub.add_parser(name, help=text)
         ensemble_args(sp)
+        sp.add_argument("--no-stimulus", action="store_true",
+                        help="paired control: same pre-stimulation phase, record and seeds, no spike")
         sp.set_defaults(func=cmd_series)
 
     sp = sub.add_parser("aggregate", help="collect simulation files into one figure dataset")

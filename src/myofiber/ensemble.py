@@ -87,20 +87,54 @@ def _series_one(seed, ps, stim):
 
 
 # ---- dataset helpers ------------------------------------------------------------
+STATS = ("mean", "sd", "sem", "n")
+
+
+def summary_attrs(name: str, stat: str, units: str, long_name: str | None = None) -> dict:
+    """CF attributes of a summary over `replicate` (CF `realization`): the
+    mean and sd carry cell_methods, the sem says what it is in its long_name
+    (CF has no cell method for it), the mean points at its spread."""
+    what = long_name or name
+    if stat == "mean":
+        return {"units": units, "long_name": f"mean over replicates of the {what} (slipped runs excluded)",
+                "cell_methods": "realization: mean",
+                "ancillary_variables": f"{name}_sd {name}_sem {name}_n"}
+    if stat == "sd":
+        return {"units": units, "long_name": f"standard deviation over replicates of the {what}",
+                "cell_methods": "realization: standard_deviation"}
+    if stat == "sem":
+        return {"units": units, "long_name": f"standard error of the mean over replicates of the {what} "
+                                             "(sd / sqrt(n))"}
+    if stat == "n":
+        return {"units": "1", "long_name": f"number of replicates with a finite {what}"}
+    raise ValueError(f"unknown summary statistic {stat!r}")
+
+
 def summarize(ds: xr.Dataset, names) -> xr.Dataset:
     """Add mean/sd/sem/n over `replicate` (slipped runs are NaN: excluded)."""
     for name in names:
         da = ds[name]
-        n = da.notnull().sum("replicate")
+        n = da.notnull().sum("replicate").astype(np.int32)
         units = da.attrs.get("units", "1")
+        ln = da.attrs.get("long_name", name)
         sd = da.std("replicate", ddof=1, skipna=True).where(n > 1)
-        ds[f"{name}_mean"] = da.mean("replicate", skipna=True).assign_attrs(
-            units=units, cell_methods="realization: mean (slipped runs excluded)")
-        ds[f"{name}_sd"] = sd.assign_attrs(units=units, cell_methods="realization: standard_deviation")
-        ds[f"{name}_sem"] = (sd / np.sqrt(n)).assign_attrs(
-            units=units, cell_methods="realization: standard_error_of_mean")
-        ds[f"{name}_n"] = n.assign_attrs(units="1", long_name=f"replicates with a finite {name}")
+        ds[f"{name}_mean"] = da.mean("replicate", skipna=True).assign_attrs(summary_attrs(name, "mean", units, ln))
+        ds[f"{name}_sd"] = sd.assign_attrs(summary_attrs(name, "sd", units, ln))
+        ds[f"{name}_sem"] = (sd / np.sqrt(n)).assign_attrs(summary_attrs(name, "sem", units, ln))
+        ds[f"{name}_n"] = n.assign_attrs(summary_attrs(name, "n", units, ln))
     return ds
+
+
+def _var(dims, values, name, **attrs):
+    """A data variable with the units and long name of observables.py."""
+    a = {"units": obs.UNITS.get(name, "1"), "long_name": obs.LONG_NAMES.get(name, name)}
+    a.update(attrs)
+    return (dims, values, a)
+
+
+def _frequency_coord(ds, frequency_hz):
+    # a scalar coordinate: per-frequency files combine with expand_dims / combine_by_coords
+    return ds.assign_coords(frequency=((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"}))
 
 
 def _replicate_coord(n):
@@ -133,17 +167,29 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
     labels = [f"isotonic/f={frequency_hz:g}/T={x:g}" for x in loads]
     items = [(x, replicate_seed(base_seed, lab, r)) for x, lab in zip(loads, labels) for r in range(replicates)]
     rows = _map(partial(_isotonic_one, ps=ps, act=act), items, jobs, f"isotonic {frequency_hz:g} Hz")
-    names = list(obs.ISOTONIC) + ["t_slip", "n_events", "d2_clamps", "retries"]
+    names = [n for n in obs.ISOTONIC if n != "TB"] + ["t_slip", "n_events", "d2_clamps", "retries"]
+    counts = ("n_events", "d2_clamps", "retries")
+    extra_attrs = {"t_slip": {"units": "s", "long_name": "time of the slip in the loading phase (NaN: none)"},
+                   "n_events": {"long_name": "stochastic motor events"},
+                   "d2_clamps": {"long_name": "D2 clamps of the regulatory-unit update"},
+                   "retries": {"long_name": "early-slip retries (MODEL.md §7)"}}
     data = {}
     for name in names:
         arr = np.array([r[name] for r in rows], float).reshape(len(loads), replicates)
-        data[name] = (("load", "replicate"), arr, {"units": obs.UNITS.get(name, "1" if name != "t_slip" else "s")})
+        if name in counts:
+            arr = arr.astype(np.int64)
+        data[name] = _var(("load", "replicate"), arr, name, **extra_attrs.get(name, {}))
     slipped = np.array([r["slipped"] for r in rows], np.int8).reshape(len(loads), replicates)
     data["slipped"] = (("load", "replicate"), slipped, {"units": "1", "long_name": "run slipped (1) or not"})
-    ds = xr.Dataset(data, coords={"load": ("load", loads, {"units": "pN"}), "replicate": _replicate_coord(replicates)})
-    ds["n_slipped"] = ds["slipped"].sum("replicate").assign_attrs(units="1")
-    summarize(ds, obs.ISOTONIC)
-    ds["frequency"] = ((), float(frequency_hz), {"units": "Hz"})
+    T0 = float(ps["T0_ref"])
+    ds = xr.Dataset(data, coords={"load": ("load", loads, {"units": "pN", "long_name": "filament load"}),
+                                  "TB": ("load", [x / T0 for x in loads], {"units": "1", "long_name": obs.LONG_NAMES["TB"],
+                                                                          "T0_pN": T0}),
+                                  "replicate": _replicate_coord(replicates)})
+    ds["n_slipped"] = ds["slipped"].sum("replicate").astype(np.int32).assign_attrs(
+        units="1", long_name="replicates that slipped")
+    summarize(ds, [n for n in obs.ISOTONIC if n != "TB"])
+    ds = _frequency_coord(ds, frequency_hz)
     ds.attrs.update(_attrs("isotonic", base_seed, labels,
                            {"frequency_hz": frequency_hz, "loads_pN": loads, "replicates": replicates}))
     return ds
@@ -159,25 +205,34 @@ def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int 
     t = rows[0]["t"] * 1e3
     ds = xr.Dataset(
         {
-            "force": (("replicate", "time"), np.stack([r["force"] for r in rows]), {"units": "pN"}),
-            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]), {"units": "1"}),
-            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]), {"units": "1"}),
-            "isometric_force": (("replicate",), [r["isometric_force"] for r in rows], {"units": "pN"}),
-            "n_events": (("replicate",), [r["n_events"] for r in rows], {"units": "1"}),
-            "d2_clamps": (("replicate",), [r["d2_clamps"] for r in rows], {"units": "1"}),
+            "force": (("replicate", "time"), np.stack([r["force"] for r in rows]),
+                      {"units": "pN", "long_name": "thin-filament force (length clamp reaction)"}),
+            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]),
+                         {"units": "1", "long_name": "fraction of active regulatory units"}),
+            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]),
+                           {"units": "1", "long_name": "number of attached motors"}),
+            "isometric_force": _var(("replicate",), [r["isometric_force"] for r in rows], "isometric_force"),
+            "n_events": (("replicate",), np.array([r["n_events"] for r in rows], np.int64),
+                         {"units": "1", "long_name": "stochastic motor events"}),
+            "d2_clamps": (("replicate",), np.array([r["d2_clamps"] for r in rows], np.int64),
+                          {"units": "1", "long_name": "D2 clamps of the regulatory-unit update"}),
         },
         coords={"time": ("time", t, {"units": "ms", "long_name": "time from the start of the length clamp"}),
                 "replicate": _replicate_coord(replicates)})
     summarize(ds, ["isometric_force"])
-    ds["frequency"] = ((), float(frequency_hz), {"units": "Hz"})
+    ds = _frequency_coord(ds, frequency_hz)
     ds.attrs.update(_attrs("isometric", base_seed, [label],
                            {"frequency_hz": frequency_hz, "replicates": replicates}))
     return ds
 
 
-def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1) -> xr.Dataset:
+def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1,
+                    stimulate: bool = True) -> xr.Dataset:
     """Twitch or tetanus: force(t) per replicate on the record grid, time in
-    ms from the stimulus onset (negative during the pre-stimulation phase)."""
+    ms from the stimulus onset (negative during the pre-stimulation phase).
+    stimulate=False: the paired control, the same pre-stimulation phase,
+    record length and seeds with no spike, so that replicate r of the two
+    files can be subtracted (issue 9)."""
     _check_replicates(replicates)
     if kind == "twitch":
         stim = protocols.twitch_stimulus(ps)
@@ -185,7 +240,9 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
         stim = protocols.tetanus_stimulus(ps)
     else:
         raise ValueError(f"unknown series protocol {kind!r}")
-    label = kind
+    if not stimulate:
+        stim = protocols.without_spikes(stim)
+    label = kind  # the same label (hence seeds) with or without the stimulus
     seeds = [replicate_seed(base_seed, label, r) for r in range(replicates)]
     rows = _map(partial(_series_one, ps=ps, stim=stim), seeds, jobs, kind)
     t = rows[0]["t_ms"]
@@ -193,17 +250,21 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
         {
             "force": (("replicate", "time"), np.stack([r["force"] for r in rows]),
                       {"units": "pN", "long_name": "thin-filament force (length clamp reaction)"}),
-            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]), {"units": "1"}),
-            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]), {"units": "1"}),
+            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]),
+                         {"units": "1", "long_name": "fraction of active regulatory units"}),
+            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]),
+                           {"units": "1", "long_name": "number of attached motors"}),
             "n_active": (("replicate", "time"), np.stack([r["n_active"] for r in rows]),
                          {"units": "1", "long_name": "motors out of SRX"}),
-            "n_events": (("replicate",), [r["n_events"] for r in rows], {"units": "1"}),
-            "d2_clamps": (("replicate",), [r["d2_clamps"] for r in rows], {"units": "1"}),
+            "n_events": (("replicate",), np.array([r["n_events"] for r in rows], np.int64),
+                         {"units": "1", "long_name": "stochastic motor events"}),
+            "d2_clamps": (("replicate",), np.array([r["d2_clamps"] for r in rows], np.int64),
+                          {"units": "1", "long_name": "D2 clamps of the regulatory-unit update"}),
         },
         coords={"time": ("time", t, {"units": "ms", "long_name": "time from the stimulus onset"}),
                 "replicate": _replicate_coord(replicates)})
     summarize(ds, ["force", "R_active", "n_attached"])
-    protocol = {"replicates": replicates, "t_pre_s": ps["t_pre"],
+    protocol = {"replicates": replicates, "t_pre_s": ps["t_pre"], "stimulated": bool(stimulate),
                 "stimulus_spikes_ms": stim.spikes_ms.tolist(),
                 "t_off_ms": stim.t_off_ms if math.isfinite(stim.t_off_ms) else "inf",
                 "after_ms": stim.after_ms}
@@ -232,9 +293,10 @@ def concat_loads(datasets) -> xr.Dataset:
     loads = [float(v) for d in datasets for v in d["load"].values]
     if len(set(loads)) != len(loads):
         raise ValueError(f"duplicate loads: {loads}")
-    per_load = [d.drop_vars("frequency") for d in datasets]
+    # scalar coordinates are set again on the result, not left to concat
+    per_load = [d.drop_vars(["frequency", "condition"], errors="ignore") for d in datasets]
     ds = xr.concat(per_load, dim="load", combine_attrs="drop_conflicts")
-    ds["frequency"] = first["frequency"]
+    ds = _frequency_coord(ds, float(first["frequency"]))
     proto = json.loads(first.attrs["protocol"])
     proto["loads_pN"] = loads
     ds.attrs.update({k: first.attrs[k] for k in first.attrs if k not in ds.attrs})

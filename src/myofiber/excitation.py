@@ -17,7 +17,6 @@ separately.
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -722,25 +721,3 @@ def simulate(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
         states[1:] = integrate(y, 0.0, times[1:], rec, spikes, t_off)
     V = potential_trace(times, rec, spikes, t_off)
     return times, states, V
-
-
-def to_dataset(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
-               t_off_ms: float | None = None):
-    """Excitation run as an xarray Dataset (time in ms from stimulation onset)."""
-    import xarray as xr
-
-    times, states, V = simulate(ps, frequency_hz, duration_ms, sample_ms, t_off_ms)
-    der = derived_outputs(states, ps)
-    data = {
-        "V": (("time",), V, {"units": "mV", "long_name": "T-tubule membrane potential"}),
-        "r_open": (("time",), der["r_open"], {"units": "1", "long_name": "RyR open fraction"}),
-        "Ca_MP": (("time",), der["Ca_MP"], {"units": "uM", "long_name": "volume-weighted myoplasmic [Ca2+]"}),
-        "R_active": (("time",), der["R_active"], {"units": "1", "long_name": "fraction of active regulatory units (D2 + A)/Tn_tot"}),
-    }
-    for i, (name, unit) in enumerate(zip(STATE_NAMES, STATE_UNITS)):
-        data[name] = (("time",), states[:, i], {"units": unit, "long_name": f"state {name}"})
-    ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "ms", "long_name": "time from stimulation onset"})})
-    t_off = duration_ms if t_off_ms is None else t_off_ms
-    ds.attrs["protocol"] = json.dumps({"kind": "excitation", "frequency_hz": frequency_hz,
-                                       "duration_ms": duration_ms, "sample_ms": sample_ms, "t_off_ms": t_off})
-    return ds

@@ -10,6 +10,7 @@ import hashlib
 import json
 import os
 import platform
+import shlex
 import subprocess
 import sys
 from importlib import metadata
@@ -76,13 +77,82 @@ def provenance(ps=None, command: list[str] | str | None = None, **extra) -> dict
     return attrs
 
 
-def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
-    """Atomic write: temp file in the same directory, then rename."""
+REFERENCES = ("Xu & Chen, Effects of stimulation frequencies on energy efficiency of a muscle fiber "
+              "during contraction, Biophysical Journal (2026)")
+COMPRESSION = {"zlib": True, "complevel": 4}
+
+
+def _title(ds: xr.Dataset) -> str:
+    """A one-line CF title from what the file says about itself."""
+    try:
+        proto = json.loads(ds.attrs.get("protocol", "{}"))
+    except (TypeError, json.JSONDecodeError):
+        proto = {}
+    kind = proto.get("kind") if isinstance(proto, dict) else None
+    figure = ds.attrs.get("figure")
+    cond = ds.attrs.get("condition")
+    what = {"excitation": "excitation alone (MODEL.md §1-4)",
+            "isotonic": "isotonic (force-velocity) ensemble (MODEL.md §8-9)",
+            "isometric": "isometric length-clamp ensemble (MODEL.md §8)",
+            "twitch": "twitch ensemble (MODEL.md §8)", "tetanus": "tetanus ensemble (MODEL.md §8)"}.get(kind)
+    if figure:
+        what = f"data of figure {figure}"
+    elif what is None:
+        what = "output"
+    if kind == "twitch" or kind == "tetanus":
+        if proto.get("stimulated") is False:
+            what += ", no-stimulus control"
+    if "frequency_hz" in proto and not figure:
+        what += f", {float(proto['frequency_hz']):g} Hz"
+    return f"myofiber {what}" + (f", condition {cond}" if cond else "")
+
+
+def cf_globals(ds: xr.Dataset, command: list[str] | None = None) -> dict[str, str]:
+    """CF 1.10 global attributes beside the provenance ones: title, history
+    (creation time and the shell-quoted command line), references,
+    date_created.  Attributes already present are kept."""
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    argv = command if command is not None else [Path(sys.argv[0]).name or "myofiber"] + sys.argv[1:]
+    out = {"Conventions": "CF-1.10", "title": _title(ds), "references": REFERENCES,
+           "date_created": ds.attrs.get("created", now),
+           "history": f"{now}: {shlex.join(str(a) for a in argv)}"}
+    out.update({k: ds.attrs[k] for k in ("title", "references", "date_created", "history") if k in ds.attrs})
+    return out
+
+
+def _cf_ready(ds: xr.Dataset, command=None) -> xr.Dataset:
+    """A shallow copy with the condition as a scalar coordinate and the CF
+    global attributes (the caller's dataset is left as it is)."""
+    out = ds.copy(deep=False)
+    cond = out.attrs.get("condition")
+    if cond and "condition" not in out.variables:
+        out = out.assign_coords(condition=((), str(cond), {"long_name": "pipeline condition (parameter set) name"}))
+    out.attrs.update(cf_globals(out, command))
+    return out
+
+
+def _encoding(ds: xr.Dataset) -> dict:
+    """zlib level 4 on every numeric variable (coordinates included); strings
+    as CF character arrays (netCDF4 1.7.5 crashes reading a scalar
+    variable-length string while another handle of the file is open)."""
+    enc = {}
+    for name, v in ds.variables.items():
+        if v.dtype.kind in "biufc" and v.ndim > 0:
+            enc[name] = dict(COMPRESSION)
+        elif v.dtype.kind in "USO":
+            enc[name] = {"dtype": "S1"}
+    return enc
+
+
+def write_netcdf(ds: xr.Dataset, path: str | Path, command: list[str] | None = None) -> Path:
+    """Atomic write: temp file in the same directory, then rename.  Adds the
+    CF global attributes (`cf_globals`) and compresses the variables."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        ds = _cf_ready(ds, command)
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -105,3 +175,36 @@ def lineage(path: str | Path) -> dict:
     inputs = json.loads(ds.attrs.get("inputs", "[]"))
     node["inputs"] = [lineage(p) if Path(p).exists() else {"file": p, "missing": True} for p in inputs]
     return node
+
+
+# ---- the excitation run as a dataset (moved from excitation.py) ----------------
+def to_dataset(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
+               t_off_ms: float | None = None) -> xr.Dataset:
+    """Excitation run as an xarray Dataset (time in ms from stimulation onset)."""
+    from . import excitation
+
+    times, states, V = excitation.simulate(ps, frequency_hz, duration_ms, sample_ms, t_off_ms)
+    der = excitation.derived_outputs(states, ps)
+    data = {
+        "V": (("time",), V, {"units": "mV", "long_name": "T-tubule membrane potential"}),
+        "r_open": (("time",), der["r_open"], {"units": "1", "long_name": "RyR open fraction"}),
+        "Ca_MP": (("time",), der["Ca_MP"], {"units": "umol/L", "long_name": "volume-weighted myoplasmic [Ca2+]"}),
+        "R_active": (("time",), der["R_active"],
+                     {"units": "1", "long_name": "fraction of active regulatory units (D2 + A)/Tn_tot"}),
+    }
+    for i, (name, unit) in enumerate(zip(excitation.STATE_NAMES, excitation.STATE_UNITS)):
+        data[name] = (("time",), states[:, i], {"units": udunits(unit), "long_name": f"excitation state {name}"})
+    ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "ms", "long_name": "time from stimulation onset"})})
+    ds = ds.assign_coords(frequency=((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"}))
+    t_off = duration_ms if t_off_ms is None else t_off_ms
+    ds.attrs["protocol"] = json.dumps({"kind": "excitation", "frequency_hz": frequency_hz,
+                                       "duration_ms": duration_ms, "sample_ms": sample_ms, "t_off_ms": t_off})
+    return ds
+
+
+# the model's concentration units (params, MODEL.md) in UDUNITS spelling
+_UDUNITS = {"uM": "umol/L", "mM": "mmol/L", "nM": "nmol/L", "M": "mol/L"}
+
+
+def udunits(unit: str) -> str:
+    return _UDUNITS.get(unit, unit)

@@ -13,13 +13,30 @@ import math
 import numpy as np
 
 ISOTONIC = ("velocity", "VB", "TB", "P_out", "P_in", "efficiency", "R_f", "d_mean", "f_mean",
-            "R_active_mean", "n_attached_mean", "atp_rate", "n_cycles")
+            "R_active_mean", "n_attached_mean", "atp_rate", "n_cycles",
+            "velocity_first_half", "velocity_second_half", "overlap_end")
 UNITS = {
     "velocity": "nm/s", "VB": "1", "TB": "1", "P_out": "aW", "P_in": "aW", "efficiency": "1",
     "R_f": "1", "d_mean": "nm", "f_mean": "pN", "R_active_mean": "1", "n_attached_mean": "1",
     "atp_rate": "1/s", "n_cycles": "1", "load": "pN", "isometric_force": "pN",
     "time_to_peak": "ms", "t50": "ms", "return_time": "ms", "baseline": "pN", "peak_amplitude": "pN",
     "relaxation_half_time": "ms",
+    "velocity_first_half": "nm/s", "velocity_second_half": "nm/s", "overlap_end": "nm",
+}
+# CF long names, one per observable (MODEL.md §9); ensembles and figure data use them
+LONG_NAMES = {
+    "velocity": "shortening velocity of the loaded node over the analysis window",
+    "VB": "VB = shortening velocity / V_ref", "TB": "TB = load / T0",
+    "P_out": "output power", "P_in": "power consumption (p0 x ATP hydrolyses / window)",
+    "efficiency": "efficiency P_out / P_in", "R_f": "fraction of ATP cycles with a full swing (Ls)",
+    "d_mean": "mean total swing per ATP cycle", "f_mean": "time-averaged mean force of attached motors",
+    "R_active_mean": "time-averaged fraction of active regulatory units",
+    "n_attached_mean": "time-averaged number of attached motors", "atp_rate": "ATP hydrolysis rate",
+    "n_cycles": "ATP cycles completed in the analysis window",
+    "velocity_first_half": "shortening velocity over the first half of the analysis window",
+    "velocity_second_half": "shortening velocity over the second half of the analysis window",
+    "overlap_end": "thin-filament length over the motor-bearing thick filament at the end of the window",
+    "isometric_force": "length-clamp force (mean over the last isometric_average)",
 }
 AW = 1000.0  # 1 aW = 1e-18 W = 1000 pN nm / s
 
@@ -86,6 +103,28 @@ def grid_mean(t, values, t0, t1) -> float:
     return float(np.mean(values[m])) if m.any() else math.nan
 
 
+def filament_overlap(x_load_nm: float, ps) -> float:
+    """Length (nm) of thin filament still over the motor-bearing part of the
+    thick filament, the thin filament translated rigidly by the loaded node's
+    displacement (its stretch, load / (EA/L) ~ a few nm, is neglected).  Thin
+    nodes at j la + x, j = 0..N_sites-1; motors on the thick nodes of
+    `mechanics.geometry` at m lm (MODEL.md §5, §11)."""
+    from .mechanics import geometry
+
+    _, motor_node = geometry(ps)
+    y0, y1 = float(motor_node.min()) * ps["lm"], float(motor_node.max()) * ps["lm"]
+    x0 = float(x_load_nm)
+    x1 = x0 + (int(round(ps["N_sites"])) - 1) * ps["la"]
+    return max(0.0, min(x1, y1) - max(x0, y0))
+
+
+def half_window_velocities(t, x_load, t0, t1) -> tuple[float, float]:
+    """Velocity (as `shortening_velocity`) over each half of [t0, t1]: a
+    decelerating slide at light loads (issue 9 §4) shows as unequal halves."""
+    tm = 0.5 * (t0 + t1)
+    return shortening_velocity(t, x_load, t0, tm), shortening_velocity(t, x_load, tm, t1)
+
+
 def isotonic(res, load_pN: float, ps) -> dict[str, float]:
     """Every §9 observable of one isotonic run (NaN if it slipped)."""
     if res.slipped:
@@ -98,6 +137,8 @@ def isotonic(res, load_pN: float, ps) -> dict[str, float]:
     p_out = load_pN * v
     p_in = power_input(n_hyd, t0, t1, ps["p0"])
     r_f, d_mean, n_cyc = cycle_statistics(res.cycle_t_end, res.cycle_swing, t0, t1, ps["Ls"])
+    v1, v2 = half_window_velocities(res.t, res.x_load, t0, t1)
+    i1 = int(np.searchsorted(res.t, t1 + 1e-12)) - 1
     return {
         "velocity": v,
         "VB": v / ps["V_ref"],
@@ -112,6 +153,9 @@ def isotonic(res, load_pN: float, ps) -> dict[str, float]:
         "n_attached_mean": grid_mean(res.t, res.n_attached, t0, t1),
         "atp_rate": n_hyd / (t1 - t0),
         "n_cycles": float(n_cyc),
+        "velocity_first_half": v1,
+        "velocity_second_half": v2,
+        "overlap_end": filament_overlap(res.x_load[i1], ps),
     }
 
 

@@ -85,6 +85,11 @@ def tetanus_stimulus(ps) -> Stimulus:
                     dur + ps["tetanus_after"] * 1e3)
 
 
+def without_spikes(stim: Stimulus) -> Stimulus:
+    """The paired no-stimulus control of `stim`: the same record, no spike."""
+    return Stimulus(np.empty(0), stim.t_off_ms, stim.after_ms)
+
+
 def prestimulated(ps, stim: Stimulus, seed):
     """Pre-stimulation phase (length control, V = V0, motors started as in
     §6, for t_pre) followed by the stimulus, as one mechanical phase.
