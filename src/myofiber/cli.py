@@ -41,7 +41,7 @@ def cmd_excitation(args) -> int:
     _positive("--sample-ms", args.sample_ms)
     ds = io.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
     ds.attrs.update(io.provenance(ps, ["myofiber"] + sys.argv[1:], protocol=ds.attrs["protocol"]))
-    io.write_netcdf(ds, args.out)
+    io.write_netcdf(ds, args.out, command=args.argv)
     return 0
 
 
@@ -66,7 +66,7 @@ def _write_ensemble(ds, ps, args):
         ds.attrs["wildcards"] = args.wildcards
     if args.condition:
         ds.attrs["condition"] = args.condition
-    io.write_netcdf(ds, args.out)
+    io.write_netcdf(ds, args.out, command=args.argv)
     return 0
 
 
@@ -129,7 +129,7 @@ def cmd_aggregate(args) -> int:
             kwargs["window_ms"] = args.window_ms
         ds = builder(args.inputs, **kwargs)
     ds.attrs["command"] = " ".join(["myofiber"] + sys.argv[1:])
-    io.write_netcdf(ds, args.out)
+    io.write_netcdf(ds, args.out, command=args.argv)
     return 0
 
 
@@ -253,7 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.argv = ["myofiber", *argv]  # the real command line, for the files' history
     try:
         return args.func(args)
     except (ParameterError, UsageError, ValueError) as exc:

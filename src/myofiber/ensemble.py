@@ -138,7 +138,7 @@ def _frequency_coord(ds, frequency_hz):
 
 
 def _replicate_coord(n):
-    return ("replicate", np.arange(n), {"standard_name": "realization", "long_name": "replicate index"})
+    return ("replicate", np.arange(n), {"standard_name": "realization", "long_name": "replicate index", "units": "1"})
 
 
 def _attrs(kind, base_seed, labels, protocol):

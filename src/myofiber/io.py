@@ -110,14 +110,13 @@ def _title(ds: xr.Dataset) -> str:
 def cf_globals(ds: xr.Dataset, command: list[str] | None = None) -> dict[str, str]:
     """CF 1.10 global attributes beside the provenance ones: title, history
     (creation time and the shell-quoted command line), references,
-    date_created.  Attributes already present are kept."""
+    date_created (= the provenance `created`).  Rewritten on every write:
+    a file made from others (an aggregate) must not carry their history."""
     now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     argv = command if command is not None else [Path(sys.argv[0]).name or "myofiber"] + sys.argv[1:]
-    out = {"Conventions": "CF-1.10", "title": _title(ds), "references": REFERENCES,
-           "date_created": ds.attrs.get("created", now),
-           "history": f"{now}: {shlex.join(str(a) for a in argv)}"}
-    out.update({k: ds.attrs[k] for k in ("title", "references", "date_created", "history") if k in ds.attrs})
-    return out
+    return {"Conventions": "CF-1.10", "title": _title(ds), "references": REFERENCES,
+            "date_created": ds.attrs.get("created", now),
+            "history": f"{now}: {shlex.join(str(a) for a in argv)}"}
 
 
 def _cf_ready(ds: xr.Dataset, command=None) -> xr.Dataset:
