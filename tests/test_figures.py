@@ -18,6 +18,14 @@ BASE_PARAMS = {"T0_ref": 250.0, "V_ref": 1000.0, "Ls": 6.0, "gamma": 0.175, "kmR
 OBS = ("velocity", "VB", "TB", "P_out", "P_in", "efficiency", "R_f", "d_mean", "f_mean")
 UNITS = {"velocity": "nm/s", "P_out": "aW", "P_in": "aW", "d_mean": "nm", "f_mean": "pN"}
 TINY = {"dpi": 40, "width_in": 6.0, "height_in": 4.5, "font_size": 6}
+# the options the workflow passes: the builders know no condition, frequency or parameter
+F3 = {"condition": "baseline"}
+F4 = {"condition": "baseline", "frequencies": [40, 100], "sizes": [50, 100, 200, 400], "reference_frequency": 100}
+F6 = {"condition": "pi20", "reference_condition": "baseline", "frequencies": [40, 100],
+      "sizes": [50, 100, 200, 400], "reference_frequency": 100}
+FS2 = {"condition": "baseline", "frequencies": [40, 100]}
+FS6 = {"frequency": 100, "parameter": "c_avail"}
+FA = {"conditions": ["baseline", "reference"], "frequencies": [40, 100]}
 
 
 def _attrs(kind, condition, recipe, parameters, **protocol):
@@ -32,9 +40,11 @@ def _recipe(set_="paper", overlays=(), overrides=()):
 
 
 def write_fv(path, frequency, loads, velocity, condition="baseline", recipe=None, parameters=None,
-             replicates=3, p_in=None, slipped_at=()):
+             replicates=3, p_in=None, slipped_at=(), decel=None):
     """An F-V file: per-replicate observables = the given mean curve +
-    symmetric noise (so the mean is exact), with the ensemble summaries."""
+    symmetric noise (so the mean is exact), with the ensemble summaries.
+    decel (per load, fraction): the second half-window velocity is
+    (1 - decel) x the first, their mean the window's velocity."""
     loads = np.asarray(loads, float)
     v = np.asarray(velocity, float)
     p_in = np.full_like(v, 150.0) if p_in is None else np.asarray(p_in, float)
@@ -43,12 +53,16 @@ def write_fv(path, frequency, loads, velocity, condition="baseline", recipe=None
     base = {"velocity": v, "VB": v / ps["V_ref"], "TB": loads / ps["T0_ref"], "P_out": loads * v / 1000.0,
             "P_in": p_in, "R_f": np.clip(v / 1000.0, 0, 1), "d_mean": 4.0 + v / 1000.0, "f_mean": 6.0 - v / 500.0}
     base["efficiency"] = base["P_out"] / base["P_in"]
+    dec = np.zeros_like(v) if decel is None else np.asarray(decel, float)
+    base["velocity_first_half"] = v / (1 - dec / 2)
+    base["velocity_second_half"] = base["velocity_first_half"] * (1 - dec)
+    base["overlap_end"] = np.full_like(v, 900.0)
     data = {}
-    for name in OBS:
+    for name in OBS + ("velocity_first_half", "velocity_second_half", "overlap_end"):
         arr = base[name][:, None] * (1.0 + 0.01 * noise[None, :])
         for i in slipped_at:
             arr[i, :] = np.nan
-        u = UNITS.get(name, "1")
+        u = UNITS.get(name, "nm/s" if name.startswith("velocity") else "nm" if name == "overlap_end" else "1")
         data[name] = (("load", "replicate"), arr, {"units": u})
         n = np.isfinite(arr).sum(1)
         with warnings.catch_warnings():  # an all-slipped load: NaN summaries, as in the real files
@@ -63,8 +77,8 @@ def write_fv(path, frequency, loads, velocity, condition="baseline", recipe=None
         slipped[i] = 1
     data["slipped"] = (("load", "replicate"), slipped)
     data["n_slipped"] = (("load",), slipped.sum(1))
-    data["frequency"] = ((), float(frequency), {"units": "Hz"})
-    ds = xr.Dataset(data, coords={"load": ("load", loads, {"units": "pN"}), "replicate": np.arange(replicates)})
+    ds = xr.Dataset(data, coords={"load": ("load", loads, {"units": "pN"}), "replicate": np.arange(replicates),
+                                  "frequency": ((), float(frequency), {"units": "Hz"})})
     ds.attrs.update(_attrs("isotonic", condition, recipe or _recipe(), ps, frequency_hz=float(frequency),
                            loads_pN=loads.tolist(), replicates=replicates))
     io.write_netcdf(ds, path)
@@ -114,7 +128,7 @@ def baseline_fv(tmp_path):
 
 # ---- builders: the numbers ----------------------------------------------------------
 def test_fig3_numbers_and_peak(baseline_fv):
-    ds = figures.fig3_data([baseline_fv[100], baseline_fv[20], baseline_fv[40]])
+    ds = figures.fig3_data([baseline_fv[100], baseline_fv[20], baseline_fv[40]], **F3)
     assert ds["frequency"].values.tolist() == [20.0, 40.0, 100.0]
     np.testing.assert_allclose(ds["TB"].values, np.array(LOADS) / 250.0)
     src = xr.open_dataset(baseline_fv[40])
@@ -134,25 +148,26 @@ def test_fig3_rejects_mixed_inputs(tmp_path, baseline_fv):
     pi = write_fv(tmp_path / "pi.nc", 60, LOADS, linear_fv(200), condition="pi20",
                   recipe=_recipe(overlays=["pi20"]), parameters={"Pi": 20.0})
     with pytest.raises(ValueError, match="pi.nc"):
-        figures.fig3_data([baseline_fv[40], pi])
-    with pytest.raises(ValueError, match="one condition") as e:  # no condition asked for: still one only
-        figures.fig3_data([baseline_fv[40], pi], condition=None)
-    assert "fv_b40.nc" in str(e.value) and "pi.nc" in str(e.value)
+        figures.fig3_data([baseline_fv[40], pi], **F3)
+    with pytest.raises(ValueError, match="missing option.*condition"):  # the workflow must say which
+        figures.fig3_data([baseline_fv[40]])
+    with pytest.raises(ValueError, match="unknown option.*colour"):
+        figures.fig3_data([baseline_fv[40]], colour="red", **F3)
     other = write_fv(tmp_path / "other.nc", 60, LOADS, linear_fv(200), parameters={"gamma": 0.2})
     with pytest.raises(ValueError, match="other.nc"):
-        figures.fig3_data([baseline_fv[40], other])
+        figures.fig3_data([baseline_fv[40], other], **F3)
     dup = write_fv(tmp_path / "dup.nc", 40, LOADS, linear_fv(250))
     with pytest.raises(ValueError, match="dup.nc"):
-        figures.fig3_data([baseline_fv[40], dup])
+        figures.fig3_data([baseline_fv[40], dup], **F3)
     with pytest.raises(ValueError, match="60 Hz"):
-        figures.fig3_data([baseline_fv[40], baseline_fv[100]], frequencies=[40, 60, 100])
+        figures.fig3_data([baseline_fv[40], baseline_fv[100]], frequencies=[40, 60, 100], **F3)
     tw = write_series(tmp_path / "tw.nc", "twitch")
     with pytest.raises(ValueError, match="tw.nc"):
-        figures.fig3_data([baseline_fv[40], tw])
+        figures.fig3_data([baseline_fv[40], tw], **F3)
 
 
 def test_fig4_T1_and_motor_unit_loads(baseline_fv):
-    ds = figures.fig4_data([baseline_fv[40], baseline_fv[100]], sizes=[50, 100])
+    ds = figures.fig4_data([baseline_fv[40], baseline_fv[100]], **dict(F4, sizes=[50, 100]))
     # 100 Hz: v(200) = 333, v(400) = -333 -> zero at 300 pN; T1 = 100 x 300
     assert float(ds["T1"]) == pytest.approx(30000.0)
     np.testing.assert_allclose(ds["fibre_zero_velocity_load"].values, [250.0, 300.0])
@@ -171,20 +186,20 @@ def test_fig4_T1_and_motor_unit_loads(baseline_fv):
 
 def test_fig4_needs_its_T1_file_and_one_condition(tmp_path, baseline_fv):
     with pytest.raises(ValueError, match="T1"):
-        figures.fig4_data([baseline_fv[40]], frequencies=[40])
+        figures.fig4_data([baseline_fv[40]], **dict(F4, frequencies=[40]))
     pi = write_fv(tmp_path / "pi40.nc", 40, LOADS, linear_fv(150), condition="pi20",
                   recipe=_recipe(overlays=["pi20"]), parameters={"Pi": 20.0})
     with pytest.raises(ValueError, match="pi40.nc"):
-        figures.fig4_data([baseline_fv[40], baseline_fv[100], pi])
+        figures.fig4_data([baseline_fv[40], baseline_fv[100], pi], **F4)
     with pytest.raises(ValueError, match="sizes"):
-        figures.fig4_data([baseline_fv[40], baseline_fv[100]], sizes=[50, 50])
+        figures.fig4_data([baseline_fv[40], baseline_fv[100]], **dict(F4, sizes=[50, 50]))
 
 
 def test_fig6_uses_the_baseline_T1(tmp_path, baseline_fv):
     kw = dict(condition="pi20", recipe=_recipe(overlays=["pi20"]), parameters={"Pi": 20.0})
     p40 = write_fv(tmp_path / "pi40.nc", 40, LOADS, linear_fv(150), **kw)
     p100 = write_fv(tmp_path / "pi100.nc", 100, LOADS, linear_fv(220), **kw)
-    ds = figures.fig6_data([p40, p100, baseline_fv[100]])
+    ds = figures.fig6_data([p40, p100, baseline_fv[100]], **F6)
     assert float(ds["T1"]) == pytest.approx(30000.0)  # from the baseline, not pi20's 220 pN
     np.testing.assert_allclose(ds["fibre_zero_velocity_load"].values, [150.0, 220.0])
     assert ds.attrs["condition"] == "pi20"
@@ -193,16 +208,16 @@ def test_fig6_uses_the_baseline_T1(tmp_path, baseline_fv):
 
 
 def test_fig5_and_S2_numbers(baseline_fv):
-    ds = figures.fig5_data(list(baseline_fv.values()))
+    ds = figures.fig5_data(list(baseline_fv.values()), **F3)
     src = xr.open_dataset(baseline_fv[100])
     for v in ("R_f", "d_mean", "f_mean", "velocity"):
         np.testing.assert_allclose(ds[f"{v}_mean"].sel(frequency=100).values, src[f"{v}_mean"].values)
     assert ds["d_mean_mean"].attrs["units"] == "nm"
-    s2 = figures.figS2_data([baseline_fv[40], baseline_fv[100]])
+    s2 = figures.figS2_data([baseline_fv[40], baseline_fv[100]], **FS2)
     np.testing.assert_allclose(s2["VB_sd"].sel(frequency=100).values, src["VB_sd"].values)
     assert s2["efficiency_n"].sel(frequency=100).values.tolist() == [3, 3, 3, 3]
     with pytest.raises(ValueError, match="20 Hz|not asked"):
-        figures.figS2_data(list(baseline_fv.values()))
+        figures.figS2_data(list(baseline_fv.values()), **FS2)
 
 
 def test_recipe_scale():
@@ -223,7 +238,7 @@ def test_sensitivity_recovers_scales_from_recipes(tmp_path, baseline_fv):
             paths.append(write_fv(tmp_path / f"run_{len(paths)}.nc", f, LOADS, linear_fv(250 * sc),
                                   condition=f"c{len(paths)}", recipe=_recipe(overrides=[f"gamma*={sc}"]),
                                   parameters={"gamma": 0.175 * sc}))
-    ds = figures.figS3_data(paths)
+    ds = figures.figS3_data(paths, parameter="gamma", frequencies=[40, 100])
     assert ds["scale"].values.tolist() == pytest.approx([0.8, 1.0, 1.2])
     np.testing.assert_allclose(ds["gamma_value"].values, 0.175 * np.array([0.8, 1.0, 1.2]))
     src = xr.open_dataset(paths[2])  # 0.8 at 40 Hz
@@ -231,15 +246,15 @@ def test_sensitivity_recovers_scales_from_recipes(tmp_path, baseline_fv):
     assert ds.attrs["parameter"] == "gamma" and ds.attrs["figure"] == "figS3"
     # kmR and ka figures read the same files as 'unscaled in kmR' -> every file at scale 1: duplicates
     with pytest.raises(ValueError, match="differ in more than kmR"):
-        figures.figS4_data(paths)
+        figures.figS4_data(paths, parameter="kmR", frequencies=[40, 100])
     extra = write_fv(tmp_path / "extra.nc", 40, LOADS, linear_fv(250), condition="x",
                      recipe=_recipe(overrides=["gamma*=0.9", "ka*=1.1"]))
     with pytest.raises(ValueError, match="extra.nc"):
-        figures.figS3_data(paths + [extra])
+        figures.figS3_data(paths + [extra], parameter="gamma", frequencies=[40, 100])
     dup = write_fv(tmp_path / "dup.nc", 40, LOADS, linear_fv(250), condition="y",
                    recipe=_recipe(overrides=["gamma*=0.8"]), parameters={"gamma": 0.175 * 0.8})
     with pytest.raises(ValueError, match="dup.nc"):
-        figures.figS3_data(paths + [dup])
+        figures.figS3_data(paths + [dup], parameter="gamma", frequencies=[40, 100])
 
 
 def test_figS1_crops_and_times(tmp_path):
@@ -269,15 +284,15 @@ def _s6_inputs(tmp_path):
 
 def test_figS6_pairs_by_c_avail(tmp_path):
     paths = _s6_inputs(tmp_path)
-    ds = figures.figS6_data(paths[::-1])
+    ds = figures.figS6_data(paths[::-1], **FS6)
     assert ds["c_avail"].values.tolist() == [1.0, 0.71]
     assert float(ds["R_active"].sel(c_avail=0.71).values[-1]) == pytest.approx(0.6, rel=1e-3)
     assert ds["condition"].values.tolist() == ["pi20", "pi20_cavail"]
     wrong = write_fv(tmp_path / "c40.nc", 40, LOADS, linear_fv(280), condition="pi20", parameters={"Pi": 20.0})
     with pytest.raises(ValueError, match="c40.nc"):
-        figures.figS6_data(paths + [wrong])
+        figures.figS6_data(paths + [wrong], **FS6)
     with pytest.raises(ValueError, match="excitation"):
-        figures.figS6_data(paths[:3])
+        figures.figS6_data(paths[:3], **FS6)
 
 
 def _audit_inputs(tmp_path, baseline_fv):
@@ -290,12 +305,12 @@ def _audit_inputs(tmp_path, baseline_fv):
 
 
 def test_audit_numbers(tmp_path, baseline_fv):
-    ds = figures.audit_data(_audit_inputs(tmp_path, baseline_fv))
+    ds = figures.audit_data(_audit_inputs(tmp_path, baseline_fv), **FA)
     assert ds["condition"].values.tolist() == ["baseline", "reference"]
     np.testing.assert_allclose(ds["zero_velocity_load"].sel(condition="reference").values, [230.0, 260.0])
     assert ds["zero_velocity_load_bracketed"].values.all()
     with pytest.raises(ValueError, match="twitch"):
-        figures.audit_data(_audit_inputs(tmp_path, baseline_fv)[:-1])
+        figures.audit_data(_audit_inputs(tmp_path, baseline_fv)[:-1], **FA)
 
 
 # ---- plotters ---------------------------------------------------------------------
@@ -308,16 +323,16 @@ def _datasets(tmp_path, baseline_fv):
                  recipe=_recipe(overrides=[f"kmR*={sc}"]), parameters={"kmR": 900.0 * sc})
         for sc in (0.8, 1.2) for f in (40, 100)]
     return {
-        "fig3": figures.fig3_data(list(baseline_fv.values())),
-        "fig4": figures.fig4_data([baseline_fv[40], baseline_fv[100]]),
-        "fig5": figures.fig5_data(list(baseline_fv.values())),
-        "fig6": figures.fig6_data([p40, p100, baseline_fv[100]]),
+        "fig3": figures.fig3_data(list(baseline_fv.values()), **F3),
+        "fig4": figures.fig4_data([baseline_fv[40], baseline_fv[100]], **F4),
+        "fig5": figures.fig5_data(list(baseline_fv.values()), **F3),
+        "fig6": figures.fig6_data([p40, p100, baseline_fv[100]], **F6),
         "figS1": figures.figS1_data([write_series(tmp_path / "tw.nc", "twitch"),
                                      write_series(tmp_path / "te.nc", "tetanus", t_off=150.0)]),
-        "figS2": figures.figS2_data([baseline_fv[40], baseline_fv[100]]),
-        "figS4": figures.figS4_data(sens),
-        "figS6": figures.figS6_data(_s6_inputs(tmp_path)),
-        "audit": figures.audit_data(_audit_inputs(tmp_path, baseline_fv)),
+        "figS2": figures.figS2_data([baseline_fv[40], baseline_fv[100]], **FS2),
+        "figS4": figures.figS4_data(sens, parameter="kmR", frequencies=[40, 100]),
+        "figS6": figures.figS6_data(_s6_inputs(tmp_path), **FS6),
+        "audit": figures.audit_data(_audit_inputs(tmp_path, baseline_fv), **FA),
     }
 
 
@@ -339,7 +354,7 @@ def test_registry_names():
 def test_cli_aggregate_options_and_figure(tmp_path, baseline_fv):
     out = tmp_path / "fig4.nc"
     rc = cli.main(["aggregate", "fig4", baseline_fv[40], baseline_fv[100], "--options",
-                   json.dumps({"sizes": [50, 200]}), "--out", str(out)])
+                   json.dumps(dict(F4, sizes=[50, 200])), "--out", str(out)])
     assert rc == 0
     ds = io.read_netcdf(out)
     assert ds["size"].values.tolist() == [50, 200]
@@ -347,5 +362,60 @@ def test_cli_aggregate_options_and_figure(tmp_path, baseline_fv):
     assert cli.main(["figure", "fig4", str(out), "--style", json.dumps(TINY), "--out", str(png)]) == 0
     assert png.stat().st_size > 1000
     # a bad input is exit status 2 (the builder's ValueError)
-    assert cli.main(["aggregate", "fig4", baseline_fv[40], "--options", '{"frequencies": [40]}',
+    assert cli.main(["aggregate", "fig4", baseline_fv[40], "--options", json.dumps(dict(F4, frequencies=[40])),
                      "--out", str(tmp_path / "x.nc")]) == 2
+
+
+# ---- light-load diagnostic, options, metadata, marks --------------------------------
+def test_unsteady_points_flagged_from_the_half_window_velocities(tmp_path):
+    # halves differ by 30%, 5%, 0%, 12% of the window's velocity -> flagged 1, 0, 0, 1
+    p = write_fv(tmp_path / "d40.nc", 40, LOADS, linear_fv(250), decel=[0.3, 0.05, 0.0, 0.12])
+    ds = figures.fig3_data([p], **F3)
+    assert ds["unsteady"].sel(frequency=40).values.tolist() == [1, 0, 0, 1]
+    src = xr.open_dataset(p)
+    np.testing.assert_allclose(ds["velocity_first_half_mean"].sel(frequency=40).values,
+                               src["velocity_first_half_mean"].values)
+    assert ds["unsteady"].attrs["threshold"] == figures.UNSTEADY_FRACTION
+
+
+def test_missing_option_is_a_clear_cli_error(tmp_path, baseline_fv, capsys):
+    out = tmp_path / "f.nc"
+    assert cli.main(["aggregate", "fig6", baseline_fv[40], baseline_fv[100], "--options",
+                     json.dumps({"condition": "pi20"}), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "missing option" in err and "reference_condition" in err and "Traceback" not in err
+    assert not out.exists()
+    for name, (builder, _) in figures.FIGURES.items():
+        if name in ("fig2", "figS1"):  # no condition, frequency or parameter to choose
+            continue
+        assert builder.required_options, name  # every builder of roles has required options
+
+
+def test_figure_files_carry_hashes_and_commit_not_in_the_title(tmp_path, baseline_fv):
+    from PIL import Image
+
+    ds = figures.fig3_data(list(baseline_fv.values()), **F3)
+    ds.attrs.update(git_commit="0123456789abcdef0123", git_dirty="false")
+    png, pdf = tmp_path / "f.png", tmp_path / "f.pdf"
+    figures.fig3(ds, [png, pdf], style=TINY)
+    text = Image.open(png).text
+    h = ds.attrs["parameters_hash"]
+    assert text["parameters_hash"] == h and text["git_commit"] == "0123456789abcdef0123"
+    assert h not in text["Title"] and "n = 3 replicates" in text["Title"]
+    assert h.encode() in pdf.read_bytes() and b"0123456789abcdef0123" in pdf.read_bytes()
+
+
+def test_lost_points_are_marked_and_nan_is_a_dash():
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    figures._eb(ax, [1.0, 2.0, 3.0], [1.0, np.nan, 2.0], [0.1, 0.1, 0.1], color="k", marker="o")
+    crosses = [ln for ln in ax.lines if ln.get_marker() == "x"]
+    assert len(crosses) == 1 and crosses[0].get_xdata().tolist() == [2.0]
+    plt.close(fig)
+    assert figures._num(float("nan"), ".1f") == "—" and figures._num(1.25, ".1f") == "1.2"
+
+
+def test_palette_gives_distinct_colours():
+    cols = figures._palette(6, figures._style(None))
+    assert len({tuple(c) for c in cols}) == 6

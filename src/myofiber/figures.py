@@ -18,7 +18,11 @@ import xarray as xr  # noqa: E402
 
 from . import io  # noqa: E402
 
-DEFAULT_STYLE = {"dpi": 150, "width_in": 10.0, "height_in": 7.5, "font_size": 9, "cmap": "viridis"}
+DEFAULT_STYLE = {"dpi": 150, "width_in": 10.0, "height_in": 7.5, "font_size": 9, "cmap": "viridis",
+                 "palette": "tab10"}
+# curves whose two half-window velocities differ by more than this fraction of
+# the window's velocity are drawn hollow: a decelerating slide (issue 9 §4)
+UNSTEADY_FRACTION = 0.10
 
 
 def _style(style: dict | None) -> dict:
@@ -28,21 +32,89 @@ def _style(style: dict | None) -> dict:
 
 
 def _colors(n: int, cmap: str):
+    """n colours of an ordered quantity (a sequential colormap)."""
     cm = plt.get_cmap(cmap)
     return [cm(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
 
 
-def _save(fig, outs) -> list[Path]:
-    """Save to every path in `outs` (format from the suffix), atomically."""
+def _palette(n: int, s: dict):
+    """n distinct colours of a categorical quantity (frequencies, conditions):
+    a qualitative palette, cycled only beyond its size."""
+    cm = plt.get_cmap(s["palette"])
+    cols = list(getattr(cm, "colors", []))
+    if not cols or len(cols) > 20:  # not a qualitative (listed) palette: sample it
+        return _colors(n, s["palette"])
+    return [cols[i % len(cols)] for i in range(max(n, 1))]
+
+
+def _stamp(ds) -> tuple[str, str]:
+    """(parameter hashes, code commit) of a figure dataset."""
+    hashes = ds.attrs.get("parameters_hash", "?") if ds is not None else "?"
+    t1 = ds.attrs.get("T1_reference_hash") if ds is not None else None
+    if t1 and t1 != hashes:
+        hashes = f"{hashes}; T1 from {t1}"
+    commit = ds.attrs.get("git_commit", "unknown") if ds is not None else "unknown"
+    if ds is not None and ds.attrs.get("git_dirty") == "true":
+        commit += " (dirty)"
+    return str(hashes), str(commit)
+
+
+def _metadata(fig, ds, fmt: str) -> dict:
+    title = fig._suptitle.get_text().split("\n")[0] if fig._suptitle is not None else "myofiber figure"
+    hashes, commit = _stamp(ds)
+    what = f"parameters {hashes}; code {commit}"
+    if fmt == "pdf":  # PDF info dictionary: only its standard keys
+        return {"Title": title, "Subject": what, "Creator": f"myofiber {_version()}",
+                "Keywords": f"parameters_hash={hashes} git_commit={commit}"}
+    return {"Title": title, "Software": f"myofiber {_version()}", "Description": what,
+            "parameters_hash": hashes, "git_commit": commit}
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def _footer(fig, ds, s):
+    hashes, commit = _stamp(ds)
+    fig.text(0.995, 0.002, f"parameters {hashes} · code {commit[:12]}", ha="right", va="bottom",
+             fontsize=max(s["font_size"] - 3, 5), color="0.55")
+
+
+def _save(fig, outs, ds=None) -> list[Path]:
+    """Save to every path in `outs` (format from the suffix), atomically,
+    with the parameter hashes and the commit in the file's metadata."""
     written = []
     for path in map(Path, [outs] if isinstance(outs, (str, Path)) else outs):
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-        fig.savefig(tmp, dpi=fig.dpi, bbox_inches="tight")
+        fmt = path.suffix.lstrip(".").lower()
+        meta = _metadata(fig, ds, fmt) if fmt in ("png", "pdf") else None
+        fig.savefig(tmp, dpi=fig.dpi, bbox_inches="tight", metadata=meta)
         tmp.replace(path)
         written.append(path)
     plt.close(fig)
     return written
+
+
+def _replicates_text(ds) -> str:
+    n = json.loads(ds.attrs.get("replicates", "null") or "null")
+    if not n:
+        return ""
+    n = sorted(set(n)) if isinstance(n, list) else [n]
+    return f"n = {n[0]} replicates" if len(n) == 1 else f"n = {n[0]}–{n[-1]} replicates"
+
+
+def _suptitle(fig, text, ds, s=None):
+    """Title with the replicate count; the hashes and commit go to a footer
+    and to the file metadata (`_save`), not into the title."""
+    text = text.rstrip()
+    n = _replicates_text(ds)
+    lines = text.split("\n")
+    lines[0] = f"{lines[0]}, {n}" if n else lines[0]
+    fig.suptitle("\n".join(lines), fontsize=(s or _style(None))["font_size"] + 1)
+    _footer(fig, ds, s or _style(None))
 
 
 # ---- Fig. 2 ------------------------------------------------------------------
@@ -67,6 +139,8 @@ def fig2_data(paths: list[str], window_ms: float) -> xr.Dataset:
     hashes = {r.attrs.get("parameters_hash") for r in runs}
     if len(hashes) != 1:
         raise ValueError(f"fig2 inputs come from different parameter sets: {sorted(map(str, hashes))}")
+    runs = [r.reset_coords(drop=True) for r in runs]  # each file's scalar frequency becomes the dimension
+    time = runs[0]["time"]
     stack = lambda v: np.stack([r[v].values for r in runs])
     ds = xr.Dataset(
         {
@@ -74,10 +148,11 @@ def fig2_data(paths: list[str], window_ms: float) -> xr.Dataset:
             "R_active": (("frequency", "time"), stack("R_active"), runs[0]["R_active"].attrs),
             "V": (("frequency", "time"), stack("V"), runs[0]["V"].attrs),
             "R_active_saturated": (("frequency",), [saturated_r_active(r, window_ms) for r in runs],
-                                   {"units": "1", "long_name": "mean R_active over the last window",
-                                    "cell_methods": f"time: mean (last {window_ms:g} ms)"}),
+                                   {"units": "1", "long_name": f"mean R_active over the last {window_ms:g} ms of the run",
+                                    "cell_methods": "time: mean"}),
         },
-        coords={"frequency": ("frequency", np.array(freqs), {"units": "Hz"}), "time": time},
+        coords={"frequency": ("frequency", np.array(freqs), {"units": "Hz", "long_name": "stimulation frequency"}),
+                "time": time},
     )
     ds.attrs.update(io.provenance(None, None, inputs=paths, figure="fig2", window_ms=window_ms))
     ds.attrs["parameters_hash"] = hashes.pop()
@@ -90,7 +165,7 @@ def fig2(ds: xr.Dataset, outs, style=None) -> list[Path]:
     plt.rcParams.update({"font.size": s["font_size"]})
     fig, ax = plt.subplots(2, 2, figsize=(s["width_in"], s["height_in"]), dpi=s["dpi"])
     freqs = ds["frequency"].values
-    cols = _colors(len(freqs), s["cmap"])
+    cols = _palette(len(freqs), s)
     t = ds["time"].values
     for i, f in enumerate(freqs):
         lab = f"{f:g} Hz"
@@ -98,26 +173,24 @@ def fig2(ds: xr.Dataset, outs, style=None) -> list[Path]:
         ax[0, 1].plot(t, ds["R_active"].values[i], color=cols[i], lw=1.0, label=lab)
     ax[0, 0].set(xlabel="time (ms)", ylabel=r"$Ca_{MP}$ (µM)", title="(a) myoplasmic Ca$^{2+}$")
     ax[0, 1].set(xlabel="time (ms)", ylabel=r"$R_{active}$", title="(b) active regulatory units")
-    # the colour key of (a) and (b) sits in the empty corner of (c)
-    handles, labels = ax[0, 0].get_legend_handles_labels()
+    # one colour key for (a) and (b), in (b) beside its curves, outside the data
+    _legend(ax[0, 1], s, ncol=1, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="stimulation")
     ax[1, 0].plot(freqs, ds["R_active_saturated"].values, "o-", color="k")
-    ax[1, 0].legend(handles, labels, fontsize=s["font_size"] - 1, ncol=2, frameon=False, loc="lower right",
-                    title="(a), (b): stimulation")
+    window = json.loads(ds.attrs.get("window_ms", "null") or "null")
     ax[1, 0].set(xlabel="stimulation frequency (Hz)", ylabel=r"$\bar R_{active}$",
-                 title="(c) saturated $R_{active}$ (mean of the last "
-                       f"{json.loads(ds.attrs.get('window_ms', '100'))} ms)")
-    # (d) the first 100 ms of a few trains, offset for legibility
-    show = [i for i, f in enumerate(freqs) if f in (10, 40, 100, 200)] or list(range(min(4, len(freqs))))
+                 title="(c) saturated $R_{active}$" + (f" (mean of the last {window:g} ms)" if window else ""))
+    # (d) the first 100 ms of up to four trains spread over the frequencies, offset for legibility
+    show = sorted({int(round(x)) for x in np.linspace(0, len(freqs) - 1, min(4, len(freqs)))})
     sel = t <= 100.0
     for k, i in enumerate(show):
         ax[1, 1].plot(t[sel], ds["V"].values[i, sel] + 150.0 * k, color=cols[i], lw=0.8)
-        ax[1, 1].text(101.0, -80.0 + 150.0 * k, f"{freqs[i]:g} Hz\n(+{150 * k} mV)", color=cols[i],
-                      va="center", fontsize=s["font_size"] - 1)
+        ax[1, 1].text(1.01, (k + 0.5) / max(len(show), 1), f"{freqs[i]:g} Hz\n(+{150 * k} mV)", color=cols[i],
+                      va="center", fontsize=s["font_size"] - 1, transform=ax[1, 1].transAxes)
     ax[1, 1].set(xlabel="time (ms)", ylabel="V (mV, offset)", title="(d) T-tubule membrane potential",
-                 xlim=(0, 128))
-    fig.suptitle(f"Fig. 2 — excitation alone (parameters {ds.attrs.get('parameters_hash', '?')})")
+                 xlim=(0, 100))
+    _suptitle(fig, "Fig. 2 — excitation alone (deterministic)", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 FIGURES = {"fig2": (fig2_data, fig2)}
@@ -131,9 +204,36 @@ FIGURES = {"fig2": (fig2_data, fig2)}
 # dataset with exactly the numbers drawn.  Plotters draw from that dataset
 # alone.  Every option of a builder is a JSON-able keyword with a default.
 # =============================================================================
+from . import ensemble as ens  # noqa: E402
+import functools  # noqa: E402
+import inspect  # noqa: E402
 from . import observables as obs  # noqa: E402
 
 FV_STATS = ("mean", "sem", "sd", "n")
+
+
+def _requires(*required):
+    """Builder options that name conditions, frequencies or parameters have
+    no default: only the workflow knows them.  A missing or unknown option is
+    a ValueError naming it (the CLI's exit 2), not a TypeError."""
+    def deco(fn):
+        params = inspect.signature(fn).parameters
+        figure = fn.__name__.removesuffix("_data")
+
+        @functools.wraps(fn)
+        def wrapper(paths, **options):
+            unknown = sorted(k for k in options if k not in params or k == "paths")
+            if unknown:
+                raise ValueError(f"{figure}: unknown option(s) {', '.join(unknown)}; known: "
+                                 + ", ".join(k for k in params if k != "paths"))
+            missing = [k for k in required if options.get(k) is None]
+            if missing:
+                raise ValueError(f"{figure}: missing option(s) {', '.join(missing)} "
+                                 "(pass them with --options, as the workflow does)")
+            return fn(paths, **options)
+        wrapper.required_options = tuple(required)
+        return wrapper
+    return deco
 AW_PER_FW = 1000.0  # 1 fW = 1000 aW
 
 
@@ -222,33 +322,67 @@ def _select_frequencies(runs, frequencies, figure):
     return runs
 
 
+LIGHT_LOAD = ("velocity", "velocity_first_half", "velocity_second_half", "overlap_end")
+
+
 def _fv_block(runs, names, dim, coord, coord_attrs, extra_coords=None) -> xr.Dataset:
     """Stack the per-load summaries (X_mean/sem/sd/n, n_slipped) of F-V files
-    along a new dimension `dim`; loads are the union (NaN where absent)."""
+    along a new dimension `dim`; loads are the union (n = 0, NaN where
+    absent).  Files with the light-load diagnostic (issue 9 §4) also give
+    the half-window velocities, the overlap left and the `unsteady` flag."""
     parts = []
+    diag = all(f"{n}_mean" in r.ds for r in runs for n in LIGHT_LOAD)
     for r, c in zip(runs, coord):
-        d = r.ds
+        d = r.ds.reset_coords(drop=True)  # scalar frequency/condition, TB: set again below
         missing = [f"{n}_{s}" for n in names for s in FV_STATS if f"{n}_{s}" not in d]
         if missing or "load" not in d.dims:
             raise ValueError(f"{r.path}: not a force-velocity file (missing {missing or ['load']})")
-        keep = {f"{n}_{s}": d[f"{n}_{s}"].astype(float) for n in names for s in FV_STATS}
-        keep["n_slipped"] = d["n_slipped"].astype(float)
-        part = xr.Dataset(keep, coords={"load": d["load"].values})
+        keep = {}
         for n in names:
             units = (d[n] if n in d else d[f"{n}_mean"]).attrs.get("units", obs.UNITS.get(n, "1"))
-            for s in FV_STATS:
-                part[f"{n}_{s}"].attrs = {"units": "1" if s == "n" else units,
-                                          "cell_methods": {"mean": "realization: mean (slipped runs excluded)",
-                                                           "sem": "realization: standard_error_of_mean",
-                                                           "sd": "realization: standard_deviation",
-                                                           "n": "realization: count"}[s]}
-        part["n_slipped"].attrs = {"units": "1", "long_name": "replicates that slipped"}
+            for st in FV_STATS:
+                keep[f"{n}_{st}"] = d[f"{n}_{st}"].astype(float).assign_attrs(
+                    ens.summary_attrs(n, st, units, obs.LONG_NAMES.get(n, n)))
+        keep["n_slipped"] = d["n_slipped"].astype(float)
+        if diag:
+            for n in LIGHT_LOAD[1:]:
+                keep[f"{n}_mean"] = d[f"{n}_mean"].astype(float).assign_attrs(
+                    ens.summary_attrs(n, "mean", obs.UNITS[n], obs.LONG_NAMES[n]))
+                keep[f"{n}_mean"].attrs.pop("ancillary_variables")
+        part = xr.Dataset(keep, coords={"load": d["load"].values})
         parts.append(part.expand_dims({dim: [c]}))
-    ds = xr.concat(parts, dim=dim, join="outer", combine_attrs="override")
+    ds = xr.concat(parts, dim=dim, join="outer", combine_attrs="override", coords="minimal")
+    # counts: a load absent from a file had no replicate there
+    for name in [v for v in ds.data_vars if v.endswith("_n")] + ["n_slipped"]:
+        ds[name] = ds[name].fillna(0).astype(np.int32)
+    ds["n_slipped"].attrs = {"units": "1", "long_name": "replicates that slipped"}
+    for n in names:
+        ds[f"{n}_mean"].attrs["ancillary_variables"] = f"{n}_sd {n}_sem {n}_n"
+    if diag:
+        v1, v2 = ds["velocity_first_half_mean"], ds["velocity_second_half_mean"]
+        if "velocity_mean" in ds:
+            v = ds["velocity_mean"]
+        else:
+            v = xr.concat([r.ds.reset_coords(drop=True)["velocity_mean"].expand_dims({dim: [c]})
+                           for r, c in zip(runs, coord)], dim=dim, join="outer").reindex_like(v1)
+        ds["unsteady"] = (np.abs(v2 - v1) > UNSTEADY_FRACTION * np.abs(v)).astype(np.int8)
+        ds["unsteady"].attrs = dict(
+            units="1", long_name="1: the mean velocities of the two halves of the analysis window differ by more "
+                                 f"than {UNSTEADY_FRACTION:.0%} of the window's (a decelerating slide)",
+            threshold=UNSTEADY_FRACTION)
     ds["load"].attrs = {"units": "pN", "long_name": "filament load (per fibre)"}
     ds[dim].attrs.update(coord_attrs)
     for k, v in (extra_coords or {}).items():
         ds = ds.assign_coords({k: v})
+    return ds
+
+
+def _int_counts(ds) -> xr.Dataset:
+    """Counts as integers again after a reindex/concat filled gaps with NaN
+    (a gap had no replicate: 0)."""
+    for name in [v for v in ds.data_vars if v.endswith("_n")] + ["n_slipped"]:
+        if name in ds and ds[name].dtype.kind == "f":
+            ds[name] = ds[name].fillna(0).astype(np.int32).assign_attrs(ds[name].attrs)
     return ds
 
 
@@ -263,6 +397,8 @@ def _finish(ds, runs, figure, **options):
     ds.attrs.update(io.provenance(None, None, inputs=paths, figure=figure, **options))
     ds.attrs["inputs"] = json.dumps(paths)
     hashes = sorted({r.hash for r in runs if r.hash})
+    reps = sorted({int(r.protocol.get("replicates", r.ds.sizes.get("replicate", 0))) for r in runs} - {0})
+    ds.attrs["replicates"] = json.dumps(reps)
     ds.attrs["parameters_hash"] = hashes[0] if len(hashes) == 1 else ", ".join(hashes)
     ds.attrs["parameters_hashes"] = json.dumps({r.path: r.hash for r in runs}, sort_keys=True)
     if len(hashes) == 1:
@@ -298,10 +434,18 @@ def _setup(style, nrows, ncols, height_scale=1.0):
     return s, fig, ax
 
 
-def _eb(ax, x, y, yerr, xerr=None, **kw):
-    """Error-bar curve that skips NaN points (a slipped load)."""
+def _eb(ax, x, y, yerr, xerr=None, hollow=None, **kw):
+    """Error-bar curve.  A point without a finite mean (every run slipped, or
+    the load missing) is marked by a cross on the x axis instead of being
+    dropped; points flagged in `hollow` (unsteady slide) get hollow markers."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     ok = np.isfinite(x) & np.isfinite(y)
+    lost = np.isfinite(x) & ~np.isfinite(y)
+    color = kw.get("color")
+    if lost.any():
+        ax.plot(x[lost], np.full(lost.sum(), 0.02), transform=ax.get_xaxis_transform(), ls="none", marker="x",
+                ms=5, mew=1.2, color=color, clip_on=False, zorder=5)
+        ax._myo_lost = True
     if not ok.any():
         return None
     ye = None if yerr is None else np.nan_to_num(np.asarray(yerr, float)[ok])
@@ -310,15 +454,42 @@ def _eb(ax, x, y, yerr, xerr=None, **kw):
     kw.setdefault("ms", 3.5)
     kw.setdefault("lw", 1.0)
     kw.setdefault("elinewidth", 0.7)
-    return ax.errorbar(x[ok], y[ok], yerr=ye, xerr=xe, **kw)
+    out = ax.errorbar(x[ok], y[ok], yerr=ye, xerr=xe, **kw)
+    if hollow is not None:
+        h = np.asarray(hollow, bool) & ok
+        if h.any() and kw.get("marker", "none") not in ("none", "", None):
+            ax.plot(x[h], y[h], ls="none", marker=kw["marker"], ms=kw["ms"] + 0.6, mfc="white",
+                    mec=color, mew=1.0, zorder=4)
+            ax._myo_hollow = True
+    return out
 
 
 def _legend(ax, s, **kw):
+    """Legend of the curves of this axes (one entry per label), plus keys for
+    the hollow and crossed marks if the axes has any."""
+    from matplotlib.lines import Line2D
+
     h, l = ax.get_legend_handles_labels()
-    if h:
+    seen, hh, ll = set(), [], []
+    for a, b in zip(h, l):
+        if b not in seen:
+            seen.add(b)
+            hh.append(a)
+            ll.append(b)
+    if getattr(ax, "_myo_hollow", False):
+        hh.append(Line2D([], [], ls="none", marker="o", mfc="white", mec="0.3"))
+        ll.append(f"hollow: half-window velocities differ > {UNSTEADY_FRACTION:.0%}")
+    if getattr(ax, "_myo_lost", False):
+        hh.append(Line2D([], [], ls="none", marker="x", color="0.3"))
+        ll.append("×: no finite mean (slipped/missing)")
+    if hh:
         kw.setdefault("frameon", False)
         kw.setdefault("fontsize", s["font_size"] - 1)
-        ax.legend(h, l, **kw)
+        ax.legend(hh, ll, **kw)
+
+
+def _unsteady(ds, sel):
+    return ds["unsteady"].sel(sel).values.astype(bool) if "unsteady" in ds else None
 
 
 def _floor0(a, axis="y"):
@@ -340,8 +511,9 @@ def _zero_load(run):
     return obs.zero_velocity_load(run.ds["load"].values, v), bool(ok.any() and (v[ok] <= 0).any())
 
 
-def _suptitle(fig, text, ds):
-    fig.suptitle(f"{text} (parameters {ds.attrs.get('parameters_hash', '?')})")
+def _condition_text(ds) -> str:
+    c = ds.attrs.get("condition")
+    return f", condition {c}" if c else ""
 
 
 def _v(ds, name, sel):
@@ -349,8 +521,9 @@ def _v(ds, name, sel):
 
 
 # ---- Fig. 3: force-velocity and energetics at each frequency --------------------
-def fig3_data(paths: list[str], frequencies=None, condition: str = "baseline") -> xr.Dataset:
-    """Baseline F-V files, one per frequency (default: whatever is given;
+@_requires("condition")
+def fig3_data(paths: list[str], frequencies=None, condition: str | None = None) -> xr.Dataset:
+    """F-V files of `condition`, one per frequency (default: whatever is given;
     e.g. frequencies=[20, 30, 40, 60, 80, 100] insists on exactly those)."""
     runs = _fv_runs(paths, "fig3", condition, frequencies)
     T0 = float(runs[0].param("T0_ref"))
@@ -363,10 +536,13 @@ def fig3_data(paths: list[str], frequencies=None, condition: str = "baseline") -
     pick = lambda v: xr.where(has, ds[v].isel(load=imax), np.nan)
     ds["efficiency_peak"] = pick("efficiency_mean").assign_attrs(
         units="1", long_name="peak of the mean efficiency over the loads",
-        cell_methods="load: maximum (of realization: mean)")
-    ds["efficiency_peak_sem"] = pick("efficiency_sem").assign_attrs(units="1", long_name="sem at the peak load")
-    ds["efficiency_peak_n"] = pick("efficiency_n").assign_attrs(units="1")
-    ds["load_at_peak"] = xr.where(has, ds["load"].isel(load=imax), np.nan).assign_attrs(units="pN")
+        cell_methods="realization: mean load: maximum", ancillary_variables="efficiency_peak_sem efficiency_peak_n")
+    ds["efficiency_peak_sem"] = pick("efficiency_sem").assign_attrs(
+        units="1", long_name="standard error of the mean efficiency at the peak load")
+    ds["efficiency_peak_n"] = xr.where(has, ds["efficiency_n"].isel(load=imax), 0).astype(np.int32).assign_attrs(
+        units="1", long_name="replicates with a finite efficiency at the peak load")
+    ds["load_at_peak"] = xr.where(has, ds["load"].isel(load=imax), np.nan).assign_attrs(
+        units="pN", long_name="load of the peak mean efficiency")
     ds["VB_at_peak"] = pick("VB_mean").assign_attrs(units="1", long_name="VB at the peak efficiency")
     ds = ds.drop_vars([v for v in ds.coords if v not in ("frequency", "load", "TB")], errors="ignore")
     return _finish(ds, runs, "fig3", condition=condition, frequencies=frequencies)
@@ -376,16 +552,17 @@ def fig3(ds: xr.Dataset, outs, style=None) -> list[Path]:
     s, fig, axes = _setup(style, 2, 3)
     ax = axes.ravel()
     freqs = ds["frequency"].values
-    cols = _colors(len(freqs), s["cmap"])
+    cols = _palette(len(freqs), s)
     TB = ds["TB"].values
     for i, f in enumerate(freqs):
         kw = dict(color=cols[i], marker="o", label=f"{f:g} Hz")
         sel = {"frequency": f}
+        hollow = _unsteady(ds, sel)
         for k, name in enumerate(("VB", "P_out", "P_in", "efficiency")):
             v = _v(ds, name, sel)
-            _eb(ax[k], TB, v["mean"], v["sem"], **kw)
+            _eb(ax[k], TB, v["mean"], v["sem"], hollow=hollow, **kw)
         e, vb = _v(ds, "efficiency", sel), _v(ds, "VB", sel)
-        _eb(ax[4], vb["mean"], e["mean"], e["sem"], xerr=vb["sem"], **kw)
+        _eb(ax[4], vb["mean"], e["mean"], e["sem"], xerr=vb["sem"], hollow=hollow, **kw)
     ax[0].set(xlabel="TB = T / T0", ylabel="VB = v / (1000 nm/s)", title="(a) shortening velocity vs load")
     ax[1].set(xlabel="TB = T / T0", ylabel=r"$P_{out}$ (aW)", title="(b) output power vs load")
     ax[2].set(xlabel="TB = T / T0", ylabel=r"$P_{in}$ (aW)", title="(c) power consumption vs load")
@@ -399,21 +576,22 @@ def fig3(ds: xr.Dataset, outs, style=None) -> list[Path]:
     for a in ax:
         _floor0(a)
     _legend(ax[0], s, title="stimulation")
-    T0 = ds["TB"].attrs.get("T0_pN", 250.0)
-    _suptitle(fig, f"Fig. 3 — single fibre, mean ± sem (T0 = {float(T0):g} pN)", ds)
+    T0 = ds["TB"].attrs.get("T0_pN")
+    _suptitle(fig, f"Fig. 3 — single fibre{_condition_text(ds)}, mean ± sem"
+                   + (f" (T0 = {float(T0):g} pN)" if T0 is not None else ""), ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 # ---- Fig. 4 / Fig. 6: motor units ---------------------------------------------
-def motor_unit_data(paths: list[str], figure: str = "fig4", condition: str = "baseline",
-                    frequencies=(40, 100), sizes=(50, 100, 200, 400),
-                    reference_condition: str = "baseline", reference_frequency: float = 100.0,
+def motor_unit_data(paths: list[str], figure: str, condition: str, frequencies, sizes,
+                    reference_condition: str, reference_frequency: float,
                     reference_fibres: int = 100) -> xr.Dataset:
     """Motor units of `sizes` fibres from F-V files of `condition` at
     `frequencies`.  T1 = reference_fibres x the zero-velocity load of one
     fibre of `reference_condition` at `reference_frequency` (the baseline
-    100 Hz file; for Fig. 6 it is given beside the pi20 files)."""
+    file of the condition itself for Fig. 4; for Fig. 6 the file of the
+    condition without added Pi, given beside the curves)."""
     runs = _read(paths)
     _require_kind(runs, "isotonic", figure)
     sizes = [int(n) for n in sizes]
@@ -443,11 +621,11 @@ def motor_unit_data(paths: list[str], figure: str = "fig4", condition: str = "ba
     ds = ds.assign_coords(size=size)
     ds["mu_load"] = (ds["size"] * ds["load"]).assign_attrs(units="pN", long_name="motor-unit load = fibres x fibre load")
     ds["TD"] = (ds["mu_load"] / T1).assign_attrs(units="1", long_name="TD = motor-unit load / T1")
-    for s in ("mean", "sem", "sd"):
-        ds[f"P_in_mu_{s}"] = (ds["size"] * ds[f"P_in_{s}"] / AW_PER_FW).assign_attrs(
-            units="fW", long_name="motor-unit power consumption = fibres x fibre P_in",
-            cell_methods=ds[f"P_in_{s}"].attrs["cell_methods"])
+    for st in ("mean", "sem", "sd"):
+        ds[f"P_in_mu_{st}"] = (ds["size"] * ds[f"P_in_{st}"] / AW_PER_FW).assign_attrs(
+            ens.summary_attrs("P_in_mu", st, "fW", "motor-unit power consumption (fibres x fibre P_in)"))
     ds = ds.drop_vars(["P_in_mean", "P_in_sem", "P_in_sd"]).rename({"P_in_n": "P_in_mu_n"})
+    ds["P_in_mu_n"].attrs = ens.summary_attrs("P_in_mu", "n", "1", "fibre power consumption")
     ds["T1"] = ((), T1, {"units": "pN", "long_name": f"T1 = {reference_fibres} x zero-velocity load of one "
                          f"{reference_condition} fibre at {reference_frequency:g} Hz", "source_file": ref.path,
                          "reference_fibres": int(reference_fibres), "reference_frequency_hz": float(reference_frequency),
@@ -470,15 +648,17 @@ def motor_unit_data(paths: list[str], figure: str = "fig4", condition: str = "ba
     return out
 
 
-def fig4_data(paths: list[str], sizes=(50, 100, 200, 400), frequencies=(40, 100), condition: str = "baseline",
-              reference_frequency: float = 100.0, reference_fibres: int = 100) -> xr.Dataset:
-    # T1 is the condition's own 100 Hz fibre
+@_requires("sizes", "frequencies", "condition", "reference_frequency")
+def fig4_data(paths: list[str], sizes=None, frequencies=None, condition: str | None = None,
+              reference_frequency: float | None = None, reference_fibres: int = 100) -> xr.Dataset:
+    # T1 is the condition's own fibre at reference_frequency
     return motor_unit_data(paths, "fig4", condition, frequencies, sizes, condition, reference_frequency,
                            reference_fibres)
 
 
-def fig6_data(paths: list[str], sizes=(50, 100, 200, 400), frequencies=(40, 100), condition: str = "pi20",
-              reference_condition: str = "baseline", reference_frequency: float = 100.0,
+@_requires("sizes", "frequencies", "condition", "reference_condition", "reference_frequency")
+def fig6_data(paths: list[str], sizes=None, frequencies=None, condition: str | None = None,
+              reference_condition: str | None = None, reference_frequency: float | None = None,
               reference_fibres: int = 100) -> xr.Dataset:
     return motor_unit_data(paths, "fig6", condition, frequencies, sizes, reference_condition,
                            reference_frequency, reference_fibres)
@@ -487,20 +667,21 @@ def fig6_data(paths: list[str], sizes=(50, 100, 200, 400), frequencies=(40, 100)
 def motor_unit_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
     s, fig, ax = _setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
     sizes = ds["size"].values
-    cols = _colors(len(sizes), s["cmap"])
+    cols = _colors(len(sizes), s["cmap"])  # sizes are ordered: a sequential map
     nf = ds.sizes["frequency"]
     letters = "abcdefghijklmnopqrstuvwxyz"
-    figure = ds.attrs.get("figure", "fig4")
+    figure = ds.attrs.get("figure", "")
     for j, f in enumerate(ds["frequency"].values):
+        hollow = _unsteady(ds, {"frequency": f})
         for i, n in enumerate(sizes):
             TD = ds["TD"].sel(size=n).values
             kw = dict(color=cols[i], marker="o", label=f"{n} fibres")
             v = _v(ds, "VB", {"frequency": f})
-            _eb(ax[0, j], TD, v["mean"], v["sem"], **kw)
+            _eb(ax[0, j], TD, v["mean"], v["sem"], hollow=hollow, **kw)
             v = _v(ds, "P_in_mu", {"frequency": f, "size": n})
-            _eb(ax[1, j], TD, v["mean"], v["sem"], **kw)
+            _eb(ax[1, j], TD, v["mean"], v["sem"], hollow=hollow, **kw)
             v = _v(ds, "efficiency", {"frequency": f})
-            _eb(ax[2, j], TD, v["mean"], v["sem"], **kw)
+            _eb(ax[2, j], TD, v["mean"], v["sem"], hollow=hollow, **kw)
     titles = (("VB = v / (1000 nm/s)", "shortening velocity"),
               ("motor-unit $P_{in}$ (fW)", "power consumption"),
               (r"efficiency $\eta$", "efficiency"))
@@ -510,7 +691,7 @@ def motor_unit_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
                          title=f"({letters[i * nf + j]}) {title} vs motor-unit load, {f:g} Hz")
             _floor0(ax[i, j], "x")
             _floor0(ax[i, j])
-    # same axes at both frequencies, so 40 vs 100 Hz compare by eye
+    # same axes at every frequency, so the frequencies compare by eye
     for i in range(3):
         lo = min(a.get_ylim()[0] for a in ax[i])
         hi = max(a.get_ylim()[1] for a in ax[i])
@@ -521,20 +702,21 @@ def motor_unit_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
             a.set_xlim(xlo, xhi)
     _legend(ax[0, 0], s, title="motor-unit size")
     T1 = float(ds["T1"])
-    nref = int(ds["T1"].attrs.get("reference_fibres", 100))
-    fref = float(ds["T1"].attrs.get("reference_frequency_hz", 100.0))
-    ref = ds.attrs.get("T1_reference_condition", "baseline")
+    nref = int(ds["T1"].attrs["reference_fibres"])
+    fref = float(ds["T1"].attrs["reference_frequency_hz"])
+    ref = ds.attrs.get("T1_reference_condition", "?")
     bound = "" if int(ds["T1"].attrs.get("bracketed", 1)) else " (lower bound: no load lengthened)"
-    fig.suptitle(f"{'Fig. 6' if figure == 'fig6' else 'Fig. 4'} — motor units, condition "
-                 f"{ds.attrs.get('condition', '')} (parameters {ds.attrs.get('parameters_hash', '?')}), "
-                 f"mean ± sem of the fibre\nT1 = {nref} × zero-velocity load of one {ref} fibre at {fref:g} Hz"
-                 f" = {nref} × {T1 / nref:.1f} pN{bound} (parameters {ds.attrs.get('T1_reference_hash', '?')})")
+    name = {"fig4": "Fig. 4", "fig6": "Fig. 6"}.get(figure, figure)
+    _suptitle(fig, f"{name} — motor units{_condition_text(ds)}, mean ± sem of the fibre\n"
+                   f"T1 = {nref} × zero-velocity load of one {ref} fibre at {fref:g} Hz = {nref} × {T1 / nref:.1f} pN"
+                   f"{bound}", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 # ---- Fig. 5: power-stroke features vs velocity --------------------------------
-def fig5_data(paths: list[str], frequencies=None, condition: str = "baseline") -> xr.Dataset:
+@_requires("condition")
+def fig5_data(paths: list[str], frequencies=None, condition: str | None = None) -> xr.Dataset:
     runs = _fv_runs(paths, "fig5", condition, frequencies)
     ds = _fv_block(runs, ["velocity", "R_f", "d_mean", "f_mean"], "frequency",
                    [r.frequency for r in runs], _freq_attrs())
@@ -546,31 +728,38 @@ def fig5(ds: xr.Dataset, outs, style=None) -> list[Path]:
     s, fig, axes = _setup(style, 1, 3, 0.5)
     ax = axes[0]
     freqs = ds["frequency"].values
-    cols = _colors(len(freqs), s["cmap"])
+    cols = _palette(len(freqs), s)
+    lost = 0
     for i, f in enumerate(freqs):
         sel = {"frequency": f}
         v = _v(ds, "velocity", sel)
+        hollow = _unsteady(ds, sel)
+        lost += int((~np.isfinite(v["mean"])).sum())
         for k, name in enumerate(("R_f", "d_mean", "f_mean")):
             y = _v(ds, name, sel)
-            _eb(ax[k], v["mean"], y["mean"], y["sem"], xerr=v["sem"], color=cols[i], marker="o",
+            _eb(ax[k], v["mean"], y["mean"], y["sem"], xerr=v["sem"], hollow=hollow, color=cols[i], marker="o",
                 label=f"{f:g} Hz")
     ax[0].set(ylabel=r"$R_f$ (fraction of full strokes)", title="(a) full power strokes", ylim=(0, 1.08))
     Ls = ds.attrs.get("Ls_nm")
-    ax[1].set(ylabel=r"$\bar d$ (nm)", title="(b) mean swing distance per cycle")
-    if Ls is not None and math.isfinite(float(Ls)):
-        ax[1].axhline(float(Ls), color="0.6", ls=":", lw=0.8)
-        ax[1].text(0.98, float(Ls) - 0.1, f"Ls = {float(Ls):g} nm", color="0.4", va="top", ha="right",
-                   transform=ax[1].get_yaxis_transform(), fontsize=s["font_size"] - 1)
+    Ls = float(Ls) if Ls is not None and math.isfinite(float(Ls)) else None
+    ax[1].set(ylabel=r"$\bar d$ (nm)", title="(b) mean swing distance per cycle"
+              + (f"\n(dotted line: Ls = {Ls:g} nm)" if Ls else ""))
+    if Ls:
+        ax[1].axhline(Ls, color="0.6", ls=":", lw=0.8)
     ax[2].set(ylabel=r"$\bar f$ (pN)", title="(c) mean force of attached motors")
     for a in ax:
         a.set_xlabel("shortening velocity v (nm/s)")
         _floor0(a, "x")
     _floor0(ax[1])
-    ax[1].set_ylim(top=max(ax[1].get_ylim()[1], float(Ls) * 1.08 if Ls is not None else 0))
+    if Ls:
+        ax[1].set_ylim(top=max(ax[1].get_ylim()[1], Ls * 1.08))
+    if lost:  # no velocity, so no place on these axes: say so instead of dropping them silently
+        ax[0].text(0.02, 0.02, f"{lost} (frequency, load) points without a finite mean velocity (slipped) "
+                   "not drawn", transform=ax[0].transAxes, fontsize=s["font_size"] - 2, color="0.3")
     _legend(ax[2], s, title="stimulation")
-    _suptitle(fig, "Fig. 5 — power-stroke features, mean ± sem", ds)
+    _suptitle(fig, f"Fig. 5 — power-stroke features{_condition_text(ds)}, mean ± sem", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 # ---- Fig. S1: twitch and tetanus ------------------------------------------------
@@ -583,12 +772,14 @@ def _series_block(run, prefix, pre_ms):
     keep = t >= -float(pre_ms) - 1e-9
     dim = f"{prefix}_time"
     n = int(d["force"].notnull().all("time").sum())
+    what = f"{prefix} force"
+    mean = ens.summary_attrs(f"{prefix}_force", "mean", "pN", what)
+    mean["ancillary_variables"] = f"{prefix}_force_sem {prefix}_n"
     return {
-        f"{prefix}_force_mean": ((dim,), d["force_mean"].values[keep],
-                                 {"units": "pN", "cell_methods": "realization: mean"}),
+        f"{prefix}_force_mean": ((dim,), d["force_mean"].values[keep], mean),
         f"{prefix}_force_sem": ((dim,), d["force_sem"].values[keep],
-                                {"units": "pN", "cell_methods": "realization: standard_error_of_mean"}),
-        f"{prefix}_n": ((), n, {"units": "1", "long_name": "replicates"}),
+                                ens.summary_attrs(f"{prefix}_force", "sem", "pN", what)),
+        f"{prefix}_n": ((), np.int32(n), {"units": "1", "long_name": f"replicates of the {prefix} (no NaN in the trace)"}),
     }, {dim: (dim, t[keep], {"units": "ms", "long_name": "time from the stimulus onset"})}
 
 
@@ -620,11 +811,12 @@ def figS1_data(paths: list[str], pre_ms: float = 50.0) -> xr.Dataset:
                                              "to half the force at that moment (mean trace)"})
     data["tetanus_t_off"] = ((), t_off, {"units": "ms", "long_name": "end of the stimulus train"})
     data["tetanus_train_frequency"] = ((), 1000.0 / float(np.median(np.diff(spikes))) if spikes.size > 1 else math.nan,
-                                       {"units": "Hz"})
+                                       {"units": "Hz", "long_name": "frequency of the tetanus train"})
     data["twitch_spike"] = ((), float(json.loads(tw.ds.attrs["protocol"]).get("stimulus_spikes_ms", [0.0])[0]),
                             {"units": "ms", "long_name": "stimulus (spike onset)"})
     ds = xr.Dataset(data, coords=coords)
-    return _finish(ds, runs, "figS1", pre_ms=pre_ms)
+    cond = {"condition": tw.condition} if tw.condition else {}
+    return _finish(ds, runs, "figS1", pre_ms=pre_ms, **cond)
 
 
 def figS1(ds: xr.Dataset, outs, style=None) -> list[Path]:
@@ -656,13 +848,14 @@ def figS1(ds: xr.Dataset, outs, style=None) -> list[Path]:
     for a in ax:
         a.set_ylim(bottom=min(0.0, a.get_ylim()[0]))
         _legend(a, s, loc="lower right")
-    _suptitle(fig, "Fig. S1 — isometric force, mean ± sem", ds)
+    _suptitle(fig, f"Fig. S1 — isometric force{_condition_text(ds)}, mean ± sem", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 # ---- Fig. S2: error bars at 40 and 100 Hz ----------------------------------------
-def figS2_data(paths: list[str], frequencies=(40, 100), condition: str = "baseline") -> xr.Dataset:
+@_requires("frequencies", "condition")
+def figS2_data(paths: list[str], frequencies=None, condition: str | None = None) -> xr.Dataset:
     runs = _fv_runs(paths, "figS2", condition, frequencies)
     ds = _fv_block(runs, ["VB", "efficiency"], "frequency", [r.frequency for r in runs], _freq_attrs())
     ds = _add_tb(ds, float(runs[0].param("T0_ref")))
@@ -673,7 +866,7 @@ def figS2(ds: xr.Dataset, outs, style=None) -> list[Path]:
     s, fig, axes = _setup(style, 1, 2, 0.6)
     ax = axes[0]
     freqs = ds["frequency"].values
-    cols = ["C0", "C3"] if len(freqs) == 2 else _colors(len(freqs), s["cmap"])
+    cols = _palette(len(freqs), s)
     TB = ds["TB"].values
     dx = 0.006 * (np.nanmax(TB) - np.nanmin(TB) + 1e-12)
     for a, name in zip(ax, ("VB", "efficiency")):
@@ -687,7 +880,8 @@ def figS2(ds: xr.Dataset, outs, style=None) -> list[Path]:
             x = TB + (i - (len(freqs) - 1) / 2) * dx * 2
             _eb(a, x, m, sd, color=cols[i], marker="none", ls="none", capsize=4, elinewidth=0.8, alpha=0.6,
                 label=f"{f:g} Hz: ± sd")
-            _eb(a, x, m, se, color=cols[i], marker="o", capsize=2, elinewidth=1.6, label=f"{f:g} Hz: mean ± sem")
+            _eb(a, x, m, se, color=cols[i], marker="o", capsize=2, elinewidth=1.6, label=f"{f:g} Hz: mean ± sem",
+                hollow=_unsteady(ds, sel))
             for xi, yi, ni, si in zip(x, m, n, sl):
                 if np.isfinite(yi):
                     a.annotate(f"{int(ni)}" + (f"/{int(si)}s" if si else ""), (xi, yi), xytext=(3, 3),
@@ -698,11 +892,11 @@ def figS2(ds: xr.Dataset, outs, style=None) -> list[Path]:
         _legend(a, s, loc="upper right")
     ax[0].set(ylabel="VB = v / (1000 nm/s)", title="(a) error bars of the shortening velocity")
     ax[1].set(ylabel=r"efficiency $\eta$", title="(b) error bars of the energy efficiency")
-    fig.suptitle("Fig. S2 — replicate spread: ± sd (wide light caps) and ± sem (narrow dark caps) "
-                 f"(parameters {ds.attrs.get('parameters_hash', '?')})\n"
-                 "numbers beside the points: n replicates per load ('/k s': k slipped runs, excluded)")
+    _suptitle(fig, f"Fig. S2 — replicate spread{_condition_text(ds)}: ± sd (wide light caps) and ± sem "
+                   "(narrow dark caps)\nnumbers beside the points: n replicates per load "
+                   "('/k s': k slipped runs, excluded)", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 # ---- Figs. S3-S5: parameter sensitivity ------------------------------------------
@@ -727,8 +921,7 @@ def recipe_scale(recipe: dict | None, parameter: str, path: str = "?") -> tuple[
     return scale, {"set": recipe.get("set"), "overlays": list(recipe.get("overlays", [])), "overrides": rest}
 
 
-def sensitivity_data(paths: list[str], parameter: str = "gamma", frequencies=(40, 100),
-                     figure: str | None = None) -> xr.Dataset:
+def sensitivity_data(paths: list[str], parameter: str, frequencies, figure: str | None = None) -> xr.Dataset:
     """F-V files at `frequencies`, the conditions differing only in a scaling
     of `parameter` (read from each file's parameter_recipe; baseline = 1)."""
     figure = figure or f"sensitivity[{parameter}]"
@@ -767,15 +960,26 @@ def sensitivity_data(paths: list[str], parameter: str = "gamma", frequencies=(40
     ds["frequency"].attrs = _freq_attrs()
     ds = _add_tb(ds, float(runs[0].param("T0_ref")))
     values = {sc: float(next(r.param(parameter) for r in runs if scales[r.path] == sc)) for sc in svals}
+    ds = _int_counts(ds)
     ds[f"{parameter}_value"] = (("scale",), [values[sc] for sc in svals],
-                                {"long_name": f"resolved value of {parameter}"})
+                                {"long_name": f"resolved value of {parameter}",
+                                 "units": _param_unit(parameter)})
     ds["hash"] = (("scale", "frequency"), [[next((r.hash for r in runs if scales[r.path] == sc and r.frequency == f),
-                                                  "") for f in want] for sc in svals])
+                                                  "") for f in want] for sc in svals],
+                  {"long_name": "parameters_hash of the input file"})
     ds.attrs["parameter"] = parameter
     out = _finish(ds, runs, figure, parameter=parameter, frequencies=list(frequencies))
     out.attrs["parameters_hash"] = ", ".join(f"×{sc:g}: {h}" for sc, h in
                                              sorted({(scales[r.path], r.hash) for r in runs}))
     return out
+
+
+def _param_unit(name: str) -> str:
+    """UDUNITS spelling of a parameter's unit (from the parameter spec)."""
+    from .params import load_spec
+
+    spec = load_spec().get(name)
+    return io.udunits(spec.unit) if spec is not None else "1"
 
 
 PARAMETER_LABELS = {"gamma": r"$\gamma$", "kmR": r"$k_{-R}$", "ka": r"$k_a$"}
@@ -799,8 +1003,9 @@ def sensitivity_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
             a = ax[i, j]
             for sc in scales:
                 v = _v(ds, name, {"frequency": f, "scale": sc})
-                _eb(a, TB, v["mean"], v["sem"], color=col(sc), marker="o",
-                    lw=1.8 if sc == 1.0 else 1.0, label=f"{sc * 100:g}%" + (" (baseline)" if sc == 1.0 else ""))
+                _eb(a, TB, v["mean"], v["sem"], color=col(sc), marker="o", hollow=_unsteady(ds, {"frequency": f,
+                                                                                                "scale": sc}),
+                    lw=1.8 if sc == 1.0 else 1.0, label=f"{sc * 100:g}%" + (" (unscaled)" if sc == 1.0 else ""))
             a.set(xlabel="TB = T / T0", ylabel=lab,
                   title=f"({letters[ds.sizes['frequency'] * i + j]}) {title} vs load, {f:g} Hz")
             _floor0(a, "x")
@@ -811,21 +1016,24 @@ def sensitivity_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
         for a in ax[i]:
             a.set_ylim(lo, top)
     _legend(ax[0, 0], s, title=f"{plab} scaled to")
-    fig.suptitle(f"Sensitivity to {plab} ({p}), mean ± sem\nparameters {ds.attrs.get('parameters_hash', '?')}",
-                 fontsize=s["font_size"])
+    name = {"figS3": "Fig. S3", "figS4": "Fig. S4", "figS5": "Fig. S5"}.get(ds.attrs.get("figure"), "")
+    _suptitle(fig, f"{name + ' — ' if name else ''}sensitivity to {plab} ({p}), mean ± sem", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
-def figS3_data(paths, parameter="gamma", frequencies=(40, 100)):
+@_requires("parameter", "frequencies")
+def figS3_data(paths, parameter=None, frequencies=None):
     return sensitivity_data(paths, parameter, frequencies, "figS3")
 
 
-def figS4_data(paths, parameter="kmR", frequencies=(40, 100)):
+@_requires("parameter", "frequencies")
+def figS4_data(paths, parameter=None, frequencies=None):
     return sensitivity_data(paths, parameter, frequencies, "figS4")
 
 
-def figS5_data(paths, parameter="ka", frequencies=(40, 100)):
+@_requires("parameter", "frequencies")
+def figS5_data(paths, parameter=None, frequencies=None):
     return sensitivity_data(paths, parameter, frequencies, "figS5")
 
 
@@ -835,7 +1043,8 @@ def _param_diff(a: _Run, b: _Run, ignore=()) -> list[str]:
     return sorted(k for k in keys if k not in ignore and a.parameters.get(k) != b.parameters.get(k))
 
 
-def figS6_data(paths: list[str], frequency: float = 100.0, parameter: str = "c_avail") -> xr.Dataset:
+@_requires("frequency", "parameter")
+def figS6_data(paths: list[str], frequency: float | None = None, parameter: str | None = None) -> xr.Dataset:
     """F-V files (isotonic) and excitation files at `frequency`, one of each
     per value of `parameter` (c_avail: 1 = no precipitation, 0.71 = 29% less
     Ca2+ seen by troponin); otherwise identical parameters."""
@@ -868,7 +1077,8 @@ def figS6_data(paths: list[str], frequency: float = 100.0, parameter: str = "c_a
     ds = ds.assign_coords(time=("time", time.values, {"units": "ms", "long_name": "time from stimulation onset"}))
     ds["R_active"] = ((parameter, "time"), np.stack([ex_by[v].ds["R_active"].values for v in vals]),
                       {"units": "1", "long_name": "fraction of active regulatory units (excitation alone)"})
-    ds["condition"] = ((parameter,), [fv_by[v].condition for v in vals])
+    ds["condition"] = ((parameter,), [fv_by[v].condition for v in vals],
+                       {"long_name": "pipeline condition of the isotonic input"})
     ds.attrs["parameter"] = parameter
     ds.attrs["frequency_hz"] = float(frequency)
     ds.attrs["Pi_mM"] = float(fv[0].parameters.get("Pi", math.nan))
@@ -880,18 +1090,19 @@ def figS6_data(paths: list[str], frequency: float = 100.0, parameter: str = "c_a
 def figS6(ds: xr.Dataset, outs, style=None) -> list[Path]:
     s, fig, axes = _setup(style, 2, 2)
     ax = axes.ravel()
-    p = ds.attrs.get("parameter", "c_avail")
+    p = ds.attrs["parameter"]
     vals = ds[p].values
-    cols = ["k", "C3", "C0", "C2"]
+    cols = ["k"] + _palette(max(len(vals) - 1, 1), s)
     lab = lambda v: (f"standard Ca$^{{2+}}$ ({p} = {v:g})" if v == 1.0
                      else f"reduced Ca$^{{2+}}$ ({p} = {v:g}, −{(1 - v) * 100:.0f}%)")
     TB = ds["TB"].values
     for i, v in enumerate(vals):
-        ax[0].plot(ds["time"].values, ds["R_active"].sel({p: v}).values, color=cols[i % 4], lw=1.0, label=lab(v))
+        c = cols[i % len(cols)]
+        ax[0].plot(ds["time"].values, ds["R_active"].sel({p: v}).values, color=c, lw=1.0, label=lab(v))
         for k, name in enumerate(("VB", "P_in", "efficiency"), start=1):
             m = _v(ds, name, {p: v})
-            _eb(ax[k], TB, m["mean"], m["sem"], color=cols[i % 4], marker="o", label=lab(v))
-    f = ds.attrs.get("frequency_hz", 100.0)
+            _eb(ax[k], TB, m["mean"], m["sem"], color=c, marker="o", label=lab(v), hollow=_unsteady(ds, {p: v}))
+    f = ds.attrs["frequency_hz"]
     ax[0].set(xlabel="time from stimulation onset (ms)", ylabel=r"$R_{active}$",
               title=f"(a) $R_{{active}}$ (excitation alone), {float(f):g} Hz", ylim=(0, None))
     ax[1].set(xlabel="TB = T / T0", ylabel="VB = v / (1000 nm/s)", title="(b) shortening velocity vs load")
@@ -902,17 +1113,20 @@ def figS6(ds: xr.Dataset, outs, style=None) -> list[Path]:
         _floor0(a)
     ax[0].set_ylim(bottom=0)
     _legend(ax[0], s, loc="lower right")
-    _suptitle(fig, f"Fig. S6 — Ca precipitation at [Pi] = {float(ds.attrs.get('Pi_mM', 20)):g} mM, "
-                   f"{float(f):g} Hz, mean ± sem\n", ds)
+    for a in ax[1:]:
+        if getattr(a, "_myo_hollow", False) or getattr(a, "_myo_lost", False):
+            _legend(a, s)
+    _suptitle(fig, f"Fig. S6 — Ca precipitation at [Pi] = {float(ds.attrs['Pi_mM']):g} mM, "
+                   f"{float(f):g} Hz, mean ± sem", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
 
 
 # ---- audit: paper vs reference ----------------------------------------------------
-def audit_data(paths: list[str], conditions=("baseline", "reference"), frequencies=(40, 100),
-               pre_ms: float = 50.0) -> xr.Dataset:
+@_requires("conditions", "frequencies")
+def audit_data(paths: list[str], conditions=None, frequencies=None, pre_ms: float = 50.0) -> xr.Dataset:
     """F-V files of each condition at each frequency, and one twitch file per
-    condition (conditions[0] = the `paper` set, conditions[1] = `reference`)."""
+    condition (in the workflow: the paper set, then the authors' program)."""
     runs = _read(paths)
     _require_kind(runs, ("isotonic", "twitch"), "audit")
     conditions = list(conditions)
@@ -944,16 +1158,21 @@ def audit_data(paths: list[str], conditions=("baseline", "reference"), frequenci
     ds = xr.merge([xr.concat(fv_parts, dim="condition", join="outer"),
                    xr.concat(tw_parts, dim="condition", join="outer")], combine_attrs="drop")
     ds = _add_tb(ds, T0s.pop())
-    ds["condition_hash"] = (("condition",), [m[2] for m in metrics])
-    ds["condition_recipe"] = (("condition",), [json.dumps(m[3]) for m in metrics])
+    ds = _int_counts(ds)
+    ds["condition"].attrs = {"long_name": "pipeline condition (parameter set) name"}
+    ds["condition_hash"] = (("condition",), [m[2] for m in metrics], {"long_name": "parameters_hash of the condition"})
+    ds["condition_recipe"] = (("condition",), [json.dumps(m[3]) for m in metrics],
+                              {"long_name": "parameter recipe of the condition (JSON)"})
     for k in ("time_to_peak", "t50", "return_time"):
-        ds[f"twitch_{k}"] = (("condition",), [m[0][k] for m in metrics], {"units": "ms"})
+        ds[f"twitch_{k}"] = (("condition",), [m[0][k] for m in metrics],
+                             {"units": "ms", "long_name": f"twitch {k.replace('_', ' ')} of the mean trace"})
     ds["zero_velocity_load"] = (("condition", "frequency"), [[z[0] for z in m[1]] for m in metrics],
                                 {"units": "pN", "long_name": "F-V zero-velocity load (MODEL.md §9)"})
     ds["zero_velocity_load_bracketed"] = (("condition", "frequency"), [[int(z[1]) for z in m[1]] for m in metrics],
                                           {"units": "1", "long_name": "1: interpolated; 0: lower bound"})
     eta = ds["efficiency_mean"]
-    ds["efficiency_peak"] = eta.max("load", skipna=True).assign_attrs(units="1", long_name="peak mean efficiency")
+    ds["efficiency_peak"] = eta.max("load", skipna=True).assign_attrs(
+        units="1", long_name="peak of the mean efficiency over the loads", cell_methods="realization: mean load: maximum")
     out = _finish(ds, runs, "audit", conditions=conditions, frequencies=list(frequencies), pre_ms=pre_ms)
     out.attrs["parameters_hash"] = ", ".join(f"{c}: {m[2]}" for c, m in zip(conditions, metrics))
     return out
@@ -964,7 +1183,7 @@ def audit(ds: xr.Dataset, outs, style=None) -> list[Path]:
     ax = axes.ravel()
     conds = list(ds["condition"].values)
     freqs = ds["frequency"].values
-    ccol = {c: col for c, col in zip(conds, ["C0", "C3", "C2", "C1"])}
+    ccol = dict(zip(conds, _palette(len(conds), s)))
     marks = ["o", "s", "^", "D"]
     styles = ["-", "--", ":", "-."]
     TB = ds["TB"].values
@@ -973,7 +1192,7 @@ def audit(ds: xr.Dataset, outs, style=None) -> list[Path]:
             kw = dict(color=ccol[c], marker=marks[j % 4], ls=styles[j % 4], label=f"{c}, {f:g} Hz")
             for a, name in ((ax[0], "VB"), (ax[1], "efficiency")):
                 m = _v(ds, name, {"condition": c, "frequency": f})
-                _eb(a, TB, m["mean"], m["sem"], **kw)
+                _eb(a, TB, m["mean"], m["sem"], hollow=_unsteady(ds, {"condition": c, "frequency": f}), **kw)
         t = ds["twitch_time"].values
         m, e = ds["twitch_force_mean"].sel(condition=c).values, ds["twitch_force_sem"].sel(condition=c).values
         ok = np.isfinite(m)
@@ -992,24 +1211,30 @@ def audit(ds: xr.Dataset, outs, style=None) -> list[Path]:
     rows = [["", *conds]]
     for k, lab in (("time_to_peak", "twitch time to peak (ms)"), ("t50", "twitch t50 (ms)"),
                    ("return_time", "twitch back within 5% (ms)")):
-        rows.append([lab, *[f"{float(v):.1f}" for v in ds[f"twitch_{k}"].values]])
+        rows.append([lab, *[_num(v, ".1f") for v in ds[f"twitch_{k}"].values]])
     for f in freqs:
         zl = ds["zero_velocity_load"].sel(frequency=f).values
         br = ds["zero_velocity_load_bracketed"].sel(frequency=f).values
         rows.append([f"zero-velocity load, {f:g} Hz (pN)",
-                     *[("" if b else "≥ ") + f"{float(v):.0f}" for v, b in zip(zl, br)]])
+                     *[("" if b or not math.isfinite(float(v)) else "≥ ") + _num(v, ".0f") for v, b in zip(zl, br)]])
         rows.append([f"peak efficiency, {f:g} Hz",
-                     *[f"{float(v):.3f}" for v in ds["efficiency_peak"].sel(frequency=f).values]])
+                     *[_num(v, ".3f") for v in ds["efficiency_peak"].sel(frequency=f).values]])
     ax[3].axis("off")
     w = 0.52
     tab = ax[3].table(cellText=rows[1:], colLabels=rows[0], cellLoc="center", bbox=[0.0, 0.05, 1.0, 0.85],
                       colWidths=[w] + [(1 - w) / len(conds)] * len(conds))
     tab.auto_set_font_size(False)
     tab.set_fontsize(s["font_size"] - 1)
-    ax[3].set_title("(d) summary (means; ≥: no load lengthened)")
-    _suptitle(fig, "Audit — paper set vs the authors' program (reference), mean ± sem\n", ds)
+    ax[3].set_title("(d) summary (means; ≥: no load lengthened; —: not reached / no data)")
+    _suptitle(fig, f"Audit — {' vs '.join(map(str, conds))}, mean ± sem", ds, s)
     fig.tight_layout()
-    return _save(fig, outs)
+    return _save(fig, outs, ds)
+
+
+def _num(v, fmt: str) -> str:
+    """A table number; "—" where there is none (NaN), never a raw 'nan'."""
+    v = float(v)
+    return format(v, fmt) if math.isfinite(v) else "—"
 
 
 FIGURES.update({

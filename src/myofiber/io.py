@@ -10,6 +10,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import shlex
 import subprocess
 import sys
@@ -201,9 +202,10 @@ def to_dataset(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
     return ds
 
 
-# the model's concentration units (params, MODEL.md) in UDUNITS spelling
-_UDUNITS = {"uM": "umol/L", "mM": "mmol/L", "nM": "nmol/L", "M": "mol/L"}
+# the model's molar concentrations (params, MODEL.md) in UDUNITS spelling:
+# uM -> umol/L, mM -> mmol/L, also inside compound units (uM*um^3/ms)
+_MOLAR = re.compile(r"(?<![A-Za-z])([unpm]?)M(?![A-Za-z])")
 
 
 def udunits(unit: str) -> str:
-    return _UDUNITS.get(unit, unit)
+    return _MOLAR.sub(lambda m: f"{m.group(1)}mol/L" if m.group(1) else "mol/L", unit)

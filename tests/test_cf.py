@@ -1,0 +1,164 @@
+"""Every NetCDF kind the CLI writes follows CF 1.10 (issue 11): UDUNITS
+units (checked with cf-units), a long_name on every variable, CF
+cell_methods only, summaries linked by ancillary_variables, integer counts,
+scalar frequency/condition coordinates, global title/history/references/
+date_created, zlib level 4.  Small, short runs."""
+
+import json
+import re
+import shlex
+
+import numpy as np
+import pytest
+import xarray as xr
+
+cf_units = pytest.importorskip("cf_units")
+
+from myofiber import cli  # noqa: E402
+
+SHORT = ["--param", "activation_duration=0.1", "--param", "loading_duration=0.2"]
+SERIES = ["--param", "t_pre=0.06", "--param", "twitch_after=0.05", "--param", "tetanus_duration=0.02",
+          "--param", "tetanus_after=0.02"]
+CELL_METHOD = re.compile(r"^(\w+: (mean|standard_deviation|maximum|minimum|sum|median|point|variance))"
+                         r"( \w+: (mean|standard_deviation|maximum|minimum|sum|median|point|variance))*$")
+
+
+def _run(argv):
+    assert cli.main(argv) == 0, argv
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cf")
+    out = {}
+    for f in (40, 100):
+        out[f"iso{f}"] = d / f"iso{f}.nc"
+        _run(["isotonic", "--frequency", str(f), "--load-pN", "30", "150", "--replicates", "2", "--seed", "3",
+              "--condition", "base", *SHORT, "--out", str(out[f"iso{f}"])])
+        out[f"exc{f}"] = d / f"exc{f}.nc"
+        _run(["excitation", "--frequency", str(f), "--duration-ms", "20", "--sample-ms", "1",
+              "--out", str(out[f"exc{f}"])])
+    # one load per file, as the pipeline runs them, then the aggregate
+    for x in ("30", "150"):
+        _run(["isotonic", "--frequency", "40", "--load-pN", x, "--replicates", "2", "--condition", "base",
+              *SHORT, "--out", str(d / f"load{x}.nc")])
+    out["fv"] = d / "fv.nc"
+    _run(["aggregate", "fv", str(d / "load30.nc"), str(d / "load150.nc"), "--out", str(out["fv"])])
+    out["isometric"] = d / "isometric.nc"
+    _run(["isometric", "--frequency", "40", "--replicates", "2", "--condition", "base", *SHORT,
+          "--param", "isometric_duration=0.1", "--param", "isometric_average=0.05", "--out", str(out["isometric"])])
+    for kind in ("twitch", "tetanus"):
+        out[kind] = d / f"{kind}.nc"
+        _run([kind, "--replicates", "2", "--condition", "base", *SERIES, "--out", str(out[kind])])
+    out["twitch_control"] = d / "twitch0.nc"
+    _run(["twitch", "--no-stimulus", "--replicates", "2", "--condition", "base", *SERIES,
+          "--out", str(out["twitch_control"])])
+    fv = [str(out["iso40"]), str(out["iso100"])]
+    figs = {
+        "fig2": ([str(out["exc40"]), str(out["exc100"])], {}, ["--window-ms", "5"]),
+        "fig3": (fv, {"condition": "base", "frequencies": [40, 100]}, []),
+        "fig4": (fv, {"condition": "base", "frequencies": [40, 100], "sizes": [50, 100],
+                      "reference_frequency": 100}, []),
+        "fig5": (fv, {"condition": "base", "frequencies": [40, 100]}, []),
+        "figS1": ([str(out["twitch"]), str(out["tetanus"])], {}, []),
+        "figS2": (fv, {"condition": "base", "frequencies": [40, 100]}, []),
+    }
+    for name, (inputs, opts, extra) in figs.items():
+        out[name] = d / f"{name}.nc"
+        _run(["aggregate", name, *inputs, "--options", json.dumps(opts), *extra, "--out", str(out[name])])
+    return out
+
+
+KINDS = ["iso40", "exc40", "fv", "isometric", "twitch", "tetanus", "twitch_control",
+         "fig2", "fig3", "fig4", "fig5", "figS1", "figS2"]
+
+
+def _open(path):
+    ds = xr.open_dataset(path)
+    ds.load()
+    ds.close()
+    return ds
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_units_long_names_and_cell_methods(files, kind):
+    ds = _open(files[kind])
+    for name, v in ds.variables.items():
+        if v.dtype.kind in "biuf":
+            assert "units" in v.attrs, f"{kind}: {name} has no units"
+        if "units" in v.attrs:
+            try:
+                cf_units.Unit(v.attrs["units"])
+            except ValueError as exc:
+                pytest.fail(f"{kind}: {name} units {v.attrs['units']!r} not UDUNITS: {exc}")
+        assert v.attrs.get("long_name"), f"{kind}: {name} has no long_name"
+        if "cell_methods" in v.attrs:
+            assert CELL_METHOD.match(v.attrs["cell_methods"]), f"{kind}: {name}: {v.attrs['cell_methods']!r}"
+        if "ancillary_variables" in v.attrs:
+            for a in v.attrs["ancillary_variables"].split():
+                assert a in ds.variables, f"{kind}: {name} points at missing {a}"
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_summaries_are_explicit_and_counts_integer(files, kind):
+    ds = _open(files[kind])
+    means = [n[:-5] for n in ds.data_vars if n.endswith("_mean") and f"{n[:-5]}_sd" in ds]
+    for base in means:
+        m, sd, sem, n = (ds[f"{base}_{s}"] for s in ("mean", "sd", "sem", "n"))
+        assert m.attrs["cell_methods"].endswith("realization: mean")
+        assert sd.attrs["cell_methods"].endswith("realization: standard_deviation")
+        assert "standard error" in sem.attrs["long_name"] and "cell_methods" not in sem.attrs
+        assert set(m.attrs["ancillary_variables"].split()) >= {f"{base}_sd", f"{base}_sem"}
+        assert n.dtype.kind in "iu", f"{kind}: {base}_n is {n.dtype}"
+        assert m.attrs["long_name"] != sd.attrs["long_name"] != sem.attrs["long_name"]
+    for name in ("n_slipped", "n_events", "d2_clamps", "retries"):
+        if name in ds:
+            assert ds[name].dtype.kind in "iu", f"{kind}: {name} is {ds[name].dtype}"
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_globals_and_compression(files, kind):
+    path = files[kind]
+    ds = _open(path)
+    assert ds.attrs["Conventions"] == "CF-1.10"
+    assert ds.attrs["title"].startswith("myofiber")
+    assert "Xu & Chen" in ds.attrs["references"] and "Biophysical Journal" in ds.attrs["references"]
+    assert ds.attrs["date_created"] == ds.attrs["created"]
+    when, cmd = ds.attrs["history"].split(": ", 1)
+    argv = shlex.split(cmd)  # shell-quoted: splits back into the command line
+    assert argv[-1] == str(path) and argv[-2] == "--out"
+    for key in ("git_commit", "software_versions"):  # the provenance attributes stay
+        assert key in ds.attrs
+    with xr.open_dataset(path) as raw:
+        for name, v in raw.variables.items():
+            if v.ndim and v.dtype.kind in "biuf":
+                assert v.encoding.get("zlib") and v.encoding.get("complevel") == 4, f"{kind}: {name}"
+
+
+def test_isotonic_coordinates_and_combination(files):
+    a, b = _open(files["iso40"]), _open(files["iso100"])
+    for ds, f in ((a, 40.0), (b, 100.0)):
+        assert "frequency" in ds.coords and ds["frequency"].ndim == 0 and float(ds["frequency"]) == f
+        assert "condition" in ds.coords and str(ds["condition"].values) == "base"
+        assert ds["TB"].dims == ("load",) and "TB" in ds.coords
+        np.testing.assert_allclose(ds["TB"].values, ds["load"].values / 250.0)
+        assert ds["velocity"].dims == ("load", "replicate") and "replicate" in ds.dims
+    both = xr.combine_by_coords([d.expand_dims("frequency") for d in (b, a)], combine_attrs="drop_conflicts")
+    assert both["frequency"].values.tolist() == [40.0, 100.0]
+    np.testing.assert_array_equal(both["velocity_mean"].sel(frequency=100).values, b["velocity_mean"].values)
+    fv = _open(files["fv"])
+    assert float(fv["frequency"]) == 40.0 and fv["load"].values.tolist() == [30.0, 150.0]
+    assert "python" not in fv.attrs["history"] or "aggregate" in fv.attrs["history"]
+    assert "aggregate" in fv.attrs["history"]
+
+
+def test_no_stimulus_control_pairs_with_the_twitch(files):
+    tw, ctl = _open(files["twitch"]), _open(files["twitch_control"])
+    assert json.loads(ctl.attrs["protocol"])["stimulated"] is False
+    assert json.loads(tw.attrs["protocol"])["stimulated"] is True
+    assert json.loads(ctl.attrs["seeds"]) == json.loads(tw.attrs["seeds"])
+    np.testing.assert_array_equal(tw["time"].values, ctl["time"].values)
+    pre = tw["time"].values < 0
+    # same seeds, same pre-stimulation phase: identical until the spike
+    np.testing.assert_array_equal(tw["force"].values[:, pre], ctl["force"].values[:, pre])
+    assert not np.array_equal(tw["R_active"].values[:, ~pre], ctl["R_active"].values[:, ~pre])
