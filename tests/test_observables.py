@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from myofiber import observables as O
+from myofiber import params as P
 
 
 def _record(ps, v=400.0, hyd_rate=3000.0, slipped=False, n=501, fmean=4.0):
@@ -84,3 +85,39 @@ def test_isometric_force_is_mean_of_last_window(paper):
     res = _record(paper)
     res.force = np.r_[np.zeros(201), np.full(300, 80.0)]
     assert O.isometric_force(res, paper) == pytest.approx(80.0)
+
+
+def test_half_window_velocities_of_a_decelerating_slide(paper):
+    # x = -(v0 t - a t^2 / 2): the least-squares slope over a symmetric grid
+    # interval of a parabola is its derivative at the midpoint, v0 - a t_mid
+    res = _record(paper)
+    v0, acc = 2000.0, 2000.0
+    res.x_load = -(v0 * res.t - 0.5 * acc * res.t ** 2)
+    t0, t1 = O.analysis_window(100.0, paper)
+    tm = 0.5 * (t0 + t1)
+    v1, v2 = O.half_window_velocities(res.t, res.x_load, t0, t1)
+    # the halves are grid-aligned to within one record step
+    assert v1 == pytest.approx(v0 - acc * 0.5 * (t0 + tm), abs=acc * 1e-3)
+    assert v2 == pytest.approx(v0 - acc * 0.5 * (tm + t1), abs=acc * 1e-3)
+    out = O.isotonic(res, 100.0, paper)
+    assert out["velocity_first_half"] == v1 and out["velocity_second_half"] == v2
+    assert out["velocity"] == pytest.approx(v0 - acc * 0.5 * (t0 + t1), rel=1e-3)
+    # a steady slide: equal halves
+    s1, s2 = O.half_window_velocities(res.t, -400.0 * res.t, t0, t1)
+    assert s1 == pytest.approx(400.0) and s2 == pytest.approx(400.0)
+
+
+def test_filament_overlap(paper):
+    # paper: motors on thick nodes 1..76 (14.3 .. 1086.8 nm); thin filament 0 .. 222 x 5.5 = 1221 nm
+    assert O.filament_overlap(0.0, paper) == pytest.approx(76 * 14.3 - 14.3)
+    assert O.filament_overlap(-1000.0, paper) == pytest.approx(1221.0 - 1000.0 - 14.3)
+    assert O.filament_overlap(-1300.0, paper) == 0.0
+    res = _record(paper, v=2000.0)  # slides 1000 nm by t = 0.5 s
+    assert O.isotonic(res, 100.0, paper)["overlap_end"] == pytest.approx(1221.0 - 1000.0 - 14.3, abs=0.1)
+    ref = P.resolve("reference")  # motors on nodes 0..76: the overlap reaches the anchored node
+    assert O.filament_overlap(-1000.0, ref) == pytest.approx(1221.0 - 1000.0)
+
+
+def test_slipped_run_has_nan_diagnostics(paper):
+    out = O.isotonic(_record(paper, slipped=True), 100.0, paper)
+    assert math.isnan(out["velocity_first_half"]) and math.isnan(out["overlap_end"])
