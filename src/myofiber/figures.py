@@ -20,9 +20,12 @@ from . import io  # noqa: E402
 
 DEFAULT_STYLE = {"dpi": 150, "width_in": 10.0, "height_in": 7.5, "font_size": 9, "cmap": "viridis",
                  "palette": "tab10"}
-# curves whose two half-window velocities differ by more than this fraction of
-# the window's velocity are drawn hollow: a decelerating slide (issue 9 §4)
+# points whose two half-window mean velocities differ by more than this
+# fraction of the window's velocity, and by more than UNSTEADY_SEMS combined
+# sem (so that replicate noise near stall, where v ~ 0, does not flag every
+# point), are drawn hollow: a decelerating slide (issue 9 §4)
 UNSTEADY_FRACTION = 0.10
+UNSTEADY_SEMS = 2.0
 
 
 def _style(style: dict | None) -> dict:
@@ -78,7 +81,8 @@ def _version() -> str:
 
 def _footer(fig, ds, s):
     hashes, commit = _stamp(ds)
-    fig.text(0.995, 0.002, f"parameters {hashes} · code {commit[:12]}", ha="right", va="bottom",
+    short = commit[:12] + (" (dirty)" if commit.endswith("(dirty)") else "")
+    fig.text(0.995, 0.002, f"parameters {hashes} · code {short}", ha="right", va="bottom",
              fontsize=max(s["font_size"] - 3, 5), color="0.55")
 
 
@@ -115,6 +119,7 @@ def _suptitle(fig, text, ds, s=None):
     lines[0] = f"{lines[0]}, {n}" if n else lines[0]
     fig.suptitle("\n".join(lines), fontsize=(s or _style(None))["font_size"] + 1)
     _footer(fig, ds, s or _style(None))
+    _marks_key(fig, s or _style(None))
 
 
 # ---- Fig. 2 ------------------------------------------------------------------
@@ -331,7 +336,7 @@ def _fv_block(runs, names, dim, coord, coord_attrs, extra_coords=None) -> xr.Dat
     absent).  Files with the light-load diagnostic (issue 9 §4) also give
     the half-window velocities, the overlap left and the `unsteady` flag."""
     parts = []
-    diag = all(f"{n}_mean" in r.ds for r in runs for n in LIGHT_LOAD)
+    diag = all(f"{n}_{st}" in r.ds for r in runs for n in LIGHT_LOAD for st in ("mean", "sem"))
     for r, c in zip(runs, coord):
         d = r.ds.reset_coords(drop=True)  # scalar frequency/condition, TB: set again below
         missing = [f"{n}_{s}" for n in names for s in FV_STATS if f"{n}_{s}" not in d]
@@ -346,9 +351,10 @@ def _fv_block(runs, names, dim, coord, coord_attrs, extra_coords=None) -> xr.Dat
         keep["n_slipped"] = d["n_slipped"].astype(float)
         if diag:
             for n in LIGHT_LOAD[1:]:
-                keep[f"{n}_mean"] = d[f"{n}_mean"].astype(float).assign_attrs(
-                    ens.summary_attrs(n, "mean", obs.UNITS[n], obs.LONG_NAMES[n]))
-                keep[f"{n}_mean"].attrs.pop("ancillary_variables")
+                for st in ("mean", "sem"):
+                    keep[f"{n}_{st}"] = d[f"{n}_{st}"].astype(float).assign_attrs(
+                        ens.summary_attrs(n, st, obs.UNITS[n], obs.LONG_NAMES[n]))
+                keep[f"{n}_mean"].attrs["ancillary_variables"] = f"{n}_sem"
         part = xr.Dataset(keep, coords={"load": d["load"].values})
         parts.append(part.expand_dims({dim: [c]}))
     ds = xr.concat(parts, dim=dim, join="outer", combine_attrs="override", coords="minimal")
@@ -365,11 +371,14 @@ def _fv_block(runs, names, dim, coord, coord_attrs, extra_coords=None) -> xr.Dat
         else:
             v = xr.concat([r.ds.reset_coords(drop=True)["velocity_mean"].expand_dims({dim: [c]})
                            for r, c in zip(runs, coord)], dim=dim, join="outer").reindex_like(v1)
-        ds["unsteady"] = (np.abs(v2 - v1) > UNSTEADY_FRACTION * np.abs(v)).astype(np.int8)
+        se = np.sqrt(ds["velocity_first_half_sem"] ** 2 + ds["velocity_second_half_sem"] ** 2)
+        gap = np.abs(v2 - v1)
+        ds["unsteady"] = ((gap > UNSTEADY_FRACTION * np.abs(v)) & (gap > UNSTEADY_SEMS * se.fillna(0))).astype(np.int8)
         ds["unsteady"].attrs = dict(
             units="1", long_name="1: the mean velocities of the two halves of the analysis window differ by more "
-                                 f"than {UNSTEADY_FRACTION:.0%} of the window's (a decelerating slide)",
-            threshold=UNSTEADY_FRACTION)
+                                 f"than {UNSTEADY_FRACTION:.0%} of the window's and by more than {UNSTEADY_SEMS:g} "
+                                 "combined sem (a decelerating slide)",
+            threshold=UNSTEADY_FRACTION, threshold_sem=UNSTEADY_SEMS)
     ds["load"].attrs = {"units": "pN", "long_name": "filament load (per fibre)"}
     ds[dim].attrs.update(coord_attrs)
     for k, v in (extra_coords or {}).items():
@@ -465,10 +474,8 @@ def _eb(ax, x, y, yerr, xerr=None, hollow=None, **kw):
 
 
 def _legend(ax, s, **kw):
-    """Legend of the curves of this axes (one entry per label), plus keys for
-    the hollow and crossed marks if the axes has any."""
-    from matplotlib.lines import Line2D
-
+    """Legend of the curves of this axes (one entry per label); the keys of
+    the hollow and crossed marks are one line under the figure (`_marks_key`)."""
     h, l = ax.get_legend_handles_labels()
     seen, hh, ll = set(), [], []
     for a, b in zip(h, l):
@@ -476,16 +483,34 @@ def _legend(ax, s, **kw):
             seen.add(b)
             hh.append(a)
             ll.append(b)
-    if getattr(ax, "_myo_hollow", False):
-        hh.append(Line2D([], [], ls="none", marker="o", mfc="white", mec="0.3"))
-        ll.append(f"hollow: half-window velocities differ > {UNSTEADY_FRACTION:.0%}")
-    if getattr(ax, "_myo_lost", False):
-        hh.append(Line2D([], [], ls="none", marker="x", color="0.3"))
-        ll.append("×: no finite mean (slipped/missing)")
     if hh:
-        kw.setdefault("frameon", False)
+        kw.setdefault("frameon", True)
+        kw.setdefault("framealpha", 0.85)
+        kw.setdefault("edgecolor", "none")
         kw.setdefault("fontsize", s["font_size"] - 1)
         ax.legend(hh, ll, **kw)
+
+
+def _marks_key(fig, s):
+    """One legend line under the figure for the marks any panel uses."""
+    from matplotlib.lines import Line2D
+
+    hh, ll = [], []
+    if any(getattr(a, "_myo_hollow", False) for a in fig.axes):
+        hh.append(Line2D([], [], ls="none", marker="o", mfc="white", mec="0.3"))
+        ll.append(f"hollow marker: the two half-window velocities differ by > {UNSTEADY_FRACTION:.0%} "
+                  f"(and > {UNSTEADY_SEMS:g} sem): a decelerating slide, not a steady state")
+    if any(getattr(a, "_myo_lost", False) for a in fig.axes):
+        hh.append(Line2D([], [], ls="none", marker="x", color="0.3"))
+        ll.append("× on the axis: no finite mean at that load (every run slipped, or no run)")
+    unplaced = getattr(fig, "_myo_unplaced", 0)
+    if unplaced:
+        hh.append(Line2D([], [], ls="none", marker="x", color="0.3"))
+        ll.append(f"not drawn: {unplaced} (frequency, load) point(s) without a finite mean velocity "
+                  "(every run slipped), which has no place on a velocity axis")
+    if hh:
+        fig.legend(hh, ll, loc="upper left", bbox_to_anchor=(0.0, 0.0), ncol=1, frameon=False,
+                   fontsize=s["font_size"] - 1)
 
 
 def _unsteady(ds, sel):
@@ -575,7 +600,7 @@ def fig3(ds: xr.Dataset, outs, style=None) -> list[Path]:
         _floor0(a, "x")
     for a in ax:
         _floor0(a)
-    _legend(ax[0], s, title="stimulation")
+    _legend(ax[0], s, title="stimulation", loc="upper right")
     T0 = ds["TB"].attrs.get("T0_pN")
     _suptitle(fig, f"Fig. 3 — single fibre{_condition_text(ds)}, mean ± sem"
                    + (f" (T0 = {float(T0):g} pN)" if T0 is not None else ""), ds, s)
@@ -753,9 +778,7 @@ def fig5(ds: xr.Dataset, outs, style=None) -> list[Path]:
     _floor0(ax[1])
     if Ls:
         ax[1].set_ylim(top=max(ax[1].get_ylim()[1], Ls * 1.08))
-    if lost:  # no velocity, so no place on these axes: say so instead of dropping them silently
-        ax[0].text(0.02, 0.02, f"{lost} (frequency, load) points without a finite mean velocity (slipped) "
-                   "not drawn", transform=ax[0].transAxes, fontsize=s["font_size"] - 2, color="0.3")
+    fig._myo_unplaced = lost  # no velocity, no place on these axes: said under the figure (_marks_key)
     _legend(ax[2], s, title="stimulation")
     _suptitle(fig, f"Fig. 5 — power-stroke features{_condition_text(ds)}, mean ± sem", ds, s)
     fig.tight_layout()
@@ -889,7 +912,7 @@ def figS2(ds: xr.Dataset, outs, style=None) -> list[Path]:
         a.set_xlabel("TB = T / T0")
         _floor0(a, "x")
         _floor0(a)
-        _legend(a, s, loc="upper right")
+        _legend(a, s, loc="best")
     ax[0].set(ylabel="VB = v / (1000 nm/s)", title="(a) error bars of the shortening velocity")
     ax[1].set(ylabel=r"efficiency $\eta$", title="(b) error bars of the energy efficiency")
     _suptitle(fig, f"Fig. S2 — replicate spread{_condition_text(ds)}: ± sd (wide light caps) and ± sem "
@@ -1113,9 +1136,6 @@ def figS6(ds: xr.Dataset, outs, style=None) -> list[Path]:
         _floor0(a)
     ax[0].set_ylim(bottom=0)
     _legend(ax[0], s, loc="lower right")
-    for a in ax[1:]:
-        if getattr(a, "_myo_hollow", False) or getattr(a, "_myo_lost", False):
-            _legend(a, s)
     _suptitle(fig, f"Fig. S6 — Ca precipitation at [Pi] = {float(ds.attrs['Pi_mM']):g} mM, "
                    f"{float(f):g} Hz, mean ± sem", ds, s)
     fig.tight_layout()
