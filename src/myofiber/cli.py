@@ -177,7 +177,7 @@ def _progress(args, what, loads=None):
 
 
 def cmd_excitation(args) -> int:
-    from . import excitation, io
+    from . import io
 
     ps = _params(args)
     _positive("--duration-ms", args.duration_ms)
@@ -191,10 +191,10 @@ def cmd_excitation(args) -> int:
     if args.t_off_ms is not None and args.t_off_ms < 0:
         raise UsageError(f"--t-off-ms must be >= 0, got {args.t_off_ms!r}")
     io.check_writable(args.out)
-    ds = excitation.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
+    ds = io.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
     _check_finite_results(ds, [v for v in ds.data_vars], "excitation")
     ds.attrs.update(io.provenance(ps, _command(), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
-    io.write_netcdf(ds, args.out)
+    io.write_netcdf(ds, args.out, command=args.argv)
     return 0
 
 
@@ -207,7 +207,7 @@ def _write_ensemble(ds, ps, args, progress=None):
         ds.attrs["wildcards"] = args.wildcards
     if args.condition:
         ds.attrs["condition"] = args.condition
-    io.write_netcdf(ds, args.out)
+    io.write_netcdf(ds, args.out, command=args.argv)
     if progress is not None:
         progress.summary(args.out)
     return 0
@@ -257,7 +257,8 @@ def cmd_series(args) -> int:
     ps = _params(args)
     _ensemble_checks(args, ps, args.replicates)
     prog = _progress(args, args.command)
-    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs, progress=prog)
+    ds = ensemble.series_ensemble(args.command, ps, args.replicates, args.seed, args.jobs,
+                                  stimulate=not args.no_stimulus, progress=prog)
     _check_finite_results(ds, ["force"], args.command)
     return _write_ensemble(ds, ps, args, prog)
 
@@ -300,7 +301,7 @@ def cmd_aggregate(args) -> int:
         ds = builder(args.inputs, **kwargs)
     ds.attrs["command"] = _command()
     io.relative_inputs(ds, args.out)
-    io.write_netcdf(ds, args.out)
+    io.write_netcdf(ds, args.out, command=args.argv)
     return 0
 
 
@@ -442,6 +443,8 @@ def build_parser() -> argparse.ArgumentParser:
         sp = _sub(sub, name, text, f"Force(t) of a {text} under a length clamp, per replicate, with summaries.",
                   f"myofiber {name} --replicates 20 --out {name}.nc")
         ensemble_args(sp)
+        sp.add_argument("--no-stimulus", action="store_true",
+                        help="paired control: same pre-stimulation phase, record and seeds, no spike")
         sp.set_defaults(func=cmd_series)
 
     sp = _sub(sub, "aggregate", "collect simulation files into one figure dataset",
@@ -514,6 +517,7 @@ def main(argv: list[str] | None = None) -> int:
         args.rest = argv[1:]
     else:
         args = parser.parse_args(argv)
+    args.argv = ["myofiber", *argv]  # the real command line, for the files' history
     cmd = args.command
     try:
         return args.func(args)
