@@ -144,23 +144,50 @@ def cmd_figure(args) -> int:
     return 0
 
 
-def cmd_validate(args) -> int:
+def _json_option(name: str, text: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"{name} is not valid JSON: {exc}") from None
+
+
+def _write_texts(outputs) -> None:
+    """Write [(path, text)] atomically (temp name with the PID, then rename),
+    after checking every directory first: all or nothing."""
+    import os
     from pathlib import Path
 
-    from . import validation
-
-    report = validation.build(args.inputs, seed=args.seed)
-    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
-    for path, text in ((args.out_md, validation.to_markdown(report, command)),
-                       (args.out_json, validation.to_json(report))):
-        if path:
-            path = Path(path)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f".{path.name}.tmp")
+    outputs = [(Path(p), t) for p, t in outputs if p]
+    for path, _ in outputs:
+        if path.is_dir():
+            raise UsageError(f"output {path} is a directory")
+    for path, text in outputs:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+        try:
             tmp.write_text(text)
             tmp.replace(path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+
+
+def cmd_validate(args) -> int:
+    from . import io, validation
+
+    columns = _json_option("--columns", args.columns)
+    try:
+        validation.check_columns(columns)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    targets = validation.load_targets(args.targets)
+    report = validation.build(args.inputs, targets, columns, seed=args.seed)
+    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    prov = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
+    md = validation.to_markdown(report, command)
+    _write_texts([(args.out_md, md), (args.out_json, validation.to_json(report, prov))])
     if not args.out_md and not args.out_json:
-        print(validation.to_markdown(report, command))
+        print(md)
     return 0
 
 
@@ -232,7 +259,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_figure)
 
     sp = sub.add_parser("validate", help="validation report against the paper (MODEL.md §12)")
-    sp.add_argument("inputs", nargs="+", help="ensemble files (twitch, tetanus, isometric, isotonic)")
+    sp.add_argument("inputs", nargs="+", help="ensemble files (twitch, tetanus, isometric, F-V aggregates)")
+    sp.add_argument("--targets", required=True, help="targets file (config/validation_targets.yaml)")
+    sp.add_argument("--columns", required=True, metavar="JSON",
+                    help='report columns: {"<column>": {"<role>": "<condition>", ...}, ...}; files are matched '
+                         'by their condition attribute')
     sp.add_argument("--out-md", default=None)
     sp.add_argument("--out-json", default=None)
     sp.add_argument("--seed", type=int, default=0, help="bootstrap seed")

@@ -1,11 +1,20 @@
-"""The validation report (MODEL.md §12; issue 4): one row per target —
-paper value, model mean ± sem (bootstrap over replicates), the band, pass
-or miss — for each parameter set side by side.
+"""The validation report (MODEL.md §12; issue 9 §2): one row per target of
+a targets file (config/validation_targets.yaml) — paper value, model mean
+± bootstrap sem, the band, the status — one column per parameter set.
 
-Inputs are ensemble files; each says what it is (attributes `protocol`,
-`parameter_recipe`).  A column is a parameter set (`paper`, `reference`);
-within it, files whose recipe adds overlays or overrides form variants
-(e.g. `pi20`).  A target whose inputs are missing is reported "not run"."""
+This module holds the generic statistics only.  It knows no condition,
+study or frequency: a target names its statistic, the *role* it reads
+(e.g. `base`, `phosphate`) and its frequencies; `columns` maps, per report
+column, each role to a condition name; input files are matched to
+(column, role) by their `condition` attribute and the `kind` of their
+`protocol` attribute.
+
+Bootstrap: our own resampling of replicates (not scipy.stats.bootstrap):
+one index vector per resample is shared by every array with the same
+replicate count, which keeps replicate r of every file together — under
+common random numbers (same seeds in every condition) that makes the sem
+of a difference between conditions a *paired* bootstrap (attribution.py).
+Undefined draws (NaN) are left out and counted."""
 
 from __future__ import annotations
 
@@ -13,6 +22,8 @@ import json
 import math
 import warnings
 from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -20,227 +31,355 @@ from . import io
 from . import observables as obs
 
 N_BOOT = 400
+COVERAGE = 0.95
+ISOTONIC_VARS = ("load", "velocity", "VB", "TB", "efficiency", "P_out", "P_in", "R_f", "slipped")
+NEEDS = {"isotonic": ISOTONIC_VARS, "isometric": ("isometric_force",), "twitch": ("time", "force"),
+         "twitch_control": ("time", "force"), "tetanus": ("time", "force")}
+
+
+class NotRun(Exception):
+    """The inputs a target needs are not among the files (reported 'not run')."""
 
 
 @dataclass
 class Row:
+    id: str
     target: str
     paper: str
     where: str
     band: str
+    unit: str = ""
     value: float = math.nan
     sem: float = math.nan
+    interval: tuple = (math.nan, math.nan)
+    n: int = 0
+    bound: str = ""          # "lower" / "upper": the value is a bound, not bracketed
     status: str = "not run"
     note: str = ""
     extra: dict = field(default_factory=dict)
 
 
-# ---- indexing the inputs -------------------------------------------------------
-BASE_CONDITIONS = ("baseline", "reference")
+# ---- targets and columns ---------------------------------------------------------
+def _schema(name: str) -> dict:
+    import yaml
+
+    text = resources.files("myofiber").joinpath("schemas", name).read_text()
+    return yaml.safe_load(text)
 
 
-def _variant(ds, recipe: dict) -> str:
-    """'base' for a column's own set; else the pipeline condition name (or,
-    outside the pipeline, the recipe's overlays and overrides)."""
-    cond = ds.attrs.get("condition")
-    if cond:
-        return "base" if cond in BASE_CONDITIONS else cond
-    parts = list(recipe.get("overlays", [])) + list(recipe.get("overrides", []))
-    return "+".join(parts) if parts else "base"
+def load_targets(path) -> dict:
+    """The targets file, checked against its schema (ValueError naming the
+    file and the offending entry)."""
+    import jsonschema
+    import yaml
+
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"targets file {path}: {exc}") from None
+    try:
+        jsonschema.validate(doc, _schema("validation_targets.schema.yaml"))
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(p) for p in exc.absolute_path)
+        raise ValueError(f"targets file {path}: {where or 'top level'}: {exc.message}") from None
+    ids = [t["id"] for t in doc["targets"]]
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    if dup:
+        raise ValueError(f"targets file {path}: duplicate target ids {dup}")
+    return doc
 
 
-def index(paths) -> dict:
-    """{column: {(kind, frequency or None, variant): Dataset}}."""
-    out: dict = {}
+def check_columns(columns) -> dict:
+    """{column: {role: condition}}, each a non-empty string."""
+    if not isinstance(columns, dict) or not columns:
+        raise ValueError("--columns must be a JSON object {column: {role: condition}}")
+    for col, roles in columns.items():
+        if not isinstance(roles, dict) or not roles or not all(
+                isinstance(k, str) and isinstance(v, str) and v for k, v in roles.items()):
+            raise ValueError(f"--columns: column {col!r} must map roles to condition names, got {roles!r}")
+    return columns
+
+
+# ---- indexing the inputs -------------------------------------------------------------
+def _kind(proto: dict) -> str:
+    kind = proto.get("kind", "")
+    if kind == "twitch" and proto.get("stimulated", True) is False:
+        return "twitch_control"
+    return kind
+
+
+def _freq(f):
+    return None if f is None else float(f)
+
+
+def index(paths, columns):
+    """({column: {role: {(kind, frequency or None): Dataset}}}, ignored),
+    ignored = [{"file", "reason"}] for inputs no target of any column reads."""
+    by_condition: dict = {}
+    for col, roles in columns.items():
+        for role, cond in roles.items():
+            by_condition.setdefault(cond, []).append((col, role))
+    out = {col: {role: {} for role in roles} for col, roles in columns.items()}
+    ignored = []
     for p in paths:
         ds = io.read_netcdf(p)
-        proto = json.loads(ds.attrs["protocol"])
-        recipe = json.loads(ds.attrs.get("parameter_recipe", '{"set": "paper"}'))
-        col = recipe.get("set", "paper")
-        key = (proto["kind"], proto.get("frequency_hz"), _variant(ds, recipe))
+        if "protocol" not in ds.attrs:
+            ignored.append({"file": str(p), "reason": "no protocol attribute (not an ensemble file)"})
+            continue
+        try:
+            proto = json.loads(ds.attrs["protocol"])
+        except json.JSONDecodeError:
+            raise ValueError(f"{p}: the protocol attribute is not valid JSON") from None
+        kind = _kind(proto)
+        if kind not in NEEDS:
+            ignored.append({"file": str(p), "reason": f"protocol kind {kind!r} is not read by the validation"})
+            continue
+        cond = ds.attrs.get("condition")
+        if not cond:
+            ignored.append({"file": str(p), "reason": "no condition attribute"})
+            continue
+        if cond not in by_condition:
+            ignored.append({"file": str(p), "reason": f"condition {cond!r} is not in any column"})
+            continue
+        missing = [v for v in NEEDS[kind] if v not in ds.variables]
+        if missing:
+            raise ValueError(f"{p}: a {kind} file without {', '.join(missing)}")
         ds.attrs["_path"] = str(p)
-        if key in out.setdefault(col, {}):
-            raise ValueError(f"two inputs for {col} {key}: {out[col][key].attrs['_path']} and {p}")
-        out[col][key] = ds
-    return out
+        key = (kind, _freq(proto.get("frequency_hz")))
+        for col, role in by_condition[cond]:
+            group = out[col][role]
+            if key in group:
+                raise ValueError(f"two inputs for {col}/{role} {key[0]}"
+                                 f"{'' if key[1] is None else f' {key[1]:g} Hz'}: {group[key].attrs['_path']} and {p}")
+            group[key] = ds
+    return out, ignored
 
 
-def _iso_files(group, variant="base"):
-    """{frequency: isotonic dataset} of a variant."""
-    return {k[1]: ds for k, ds in group.items() if k[0] == "isotonic" and k[2] == variant}
+def _need(roles, role, kind, freq=None):
+    if role not in roles:
+        raise NotRun(f"role {role!r} is not mapped to a condition in this column")
+    ds = roles[role].get((kind, _freq(freq)))
+    if ds is None:
+        raise NotRun(f"no {kind} input" + ("" if freq is None else f" at {float(freq):g} Hz") + f" for role {role!r}")
+    return ds
 
 
-# ---- bootstrap -------------------------------------------------------------------
-def _boot_draws(stat, arrays, rng, n=N_BOOT):
-    """stat(*arrays) and its bootstrap draws, resampling the last axis
-    (replicates) of each array independently."""
-    value = stat(*arrays)
-    draws = []
-    for _ in range(n):
-        res = [a[..., rng.integers(0, a.shape[-1], a.shape[-1])] for a in arrays]
-        draws.append(stat(*res))
-    return float(value), np.asarray(draws, float)
+def _iso_all(roles, role):
+    if role not in roles:
+        raise NotRun(f"role {role!r} is not mapped to a condition in this column")
+    iso = {k[1]: ds for k, ds in roles[role].items() if k[0] == "isotonic"}
+    if not iso:
+        raise NotRun(f"no isotonic inputs for role {role!r}")
+    return dict(sorted(iso.items()))
 
 
-def _boot(stat, arrays, rng, n=N_BOOT):
-    """(value, bootstrap sem) of stat(*arrays); undefined draws are left out."""
-    value, draws = _boot_draws(stat, arrays, rng, n)
-    draws = draws[np.isfinite(draws)]
-    return value, float(draws.std(ddof=1)) if draws.size > 2 else math.nan
-
-
+# ---- bootstrap -------------------------------------------------------------------------
 def _nanmean(a, axis=-1):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN (all slipped) -> NaN
         return np.nanmean(a, axis=axis)
 
 
-def _zero_load(ds):
-    loads = ds["load"].values
-    v = ds["velocity"].values
-
-    def stat(v):
-        return obs.zero_velocity_load(loads, _nanmean(v))
-    return stat, [v]
-
-
-def _peak_eff(ds):
-    eff = ds["efficiency"].values
-
-    def stat(eff):
-        m = _nanmean(eff)
-        return float(np.nanmax(m)) if np.isfinite(m).any() else math.nan
-    return stat, [eff]
-
-
-def _peak_vb(ds):
-    eff = ds["efficiency"].values
-    vb = ds["VB"].values
-
-    def stat(eff, vb):
-        m = _nanmean(eff)
-        if not np.isfinite(m).any():
-            return math.nan
-        return float(_nanmean(vb)[np.nanargmax(m)])
-    return stat, [eff, vb]
+def boot_draws(fn, arrays, rng, n_boot=N_BOOT, tags=None):
+    """fn(*arrays) and n_boot bootstrap draws of it.  The last axis of each
+    array is its replicates; arrays with the same tag (default: their
+    replicate count) are resampled with the same indices (paired)."""
+    tags = [a.shape[-1] for a in arrays] if tags is None else list(tags)
+    sizes = {}
+    for a, t in zip(arrays, tags):
+        if sizes.setdefault(t, a.shape[-1]) != a.shape[-1]:
+            raise ValueError(f"arrays paired under tag {t!r} have different replicate counts")
+    value = float(fn(*arrays))
+    draws = np.empty(n_boot)
+    for i in range(n_boot):
+        idx = {t: rng.integers(0, n, n) for t, n in sizes.items()}
+        draws[i] = fn(*[a[..., idx[t]] for a, t in zip(arrays, tags)])
+    return value, draws
 
 
-def _load_index(ds, load):
-    loads = ds["load"].values
-    i = int(np.argmin(np.abs(loads - load)))
-    return i if abs(loads[i] - load) < 1e-6 * max(1.0, load) else None
+def summarize_draws(value, draws, n, coverage=COVERAGE):
+    """(sem, (lo, hi), undefined fraction); sem and interval NaN ('n/a') with
+    fewer than 2 replicates or 3 defined draws."""
+    ok = np.isfinite(draws)
+    undefined = float(1.0 - ok.mean()) if draws.size else 1.0
+    if n < 2 or ok.sum() < 3:
+        return math.nan, (math.nan, math.nan), undefined
+    q = 100 * (1 - coverage) / 2
+    lo, hi = np.percentile(draws[ok], [q, 100 - q])
+    return float(draws[ok].std(ddof=1)), (float(lo), float(hi)), undefined
 
 
-def _band_check(row: Row, lo: float, hi: float):
-    """Called once the inputs exist: a NaN value is a miss ('undefined')."""
-    if math.isfinite(row.value):
-        row.status = "pass" if lo <= row.value <= hi else "miss"
-    else:
-        row.status = "miss (undefined)"
+# ---- generic statistics on force-velocity curves ------------------------------------------
+def zero_load_bound(loads, v) -> str:
+    """'' if two loads bracket zero velocity; 'lower' if every load still
+    shortens (the zero-velocity load is >= the largest); 'upper' if the
+    smallest load already lengthens."""
+    loads, v = np.asarray(loads, float), np.asarray(v, float)
+    order = np.argsort(loads)
+    loads, v = loads[order], v[order]
+    ok = np.isfinite(v)
+    v = v[ok]
+    if v.size == 0:
+        return ""
+    if np.any((v[:-1] > 0) & (v[1:] <= 0)):
+        return ""
+    return "upper" if v[0] <= 0 else "lower"
 
 
-def _rel_band(target, frac):
-    return target * (1 - frac), target * (1 + frac)
+def efficiency_peak(v, eta) -> dict:
+    """Peak of the mean efficiency against the mean velocity: the largest
+    point, refined by the vertex of the parabola through it and its two
+    neighbours in velocity.  A peak at the end of the grid is not refined:
+    at the fastest point the peak velocity is a lower bound, at the slowest
+    an upper bound (the efficiency itself a lower bound either way)."""
+    v, eta = np.asarray(v, float), np.asarray(eta, float)
+    ok = np.isfinite(v) & np.isfinite(eta)
+    v, eta = v[ok], eta[ok]
+    if v.size == 0:
+        return {"v": math.nan, "eta": math.nan, "edge": ""}
+    order = np.argsort(v)
+    v, eta = v[order], eta[order]
+    i = int(np.argmax(eta))
+    if i == 0 or i == v.size - 1:
+        edge = "" if v.size == 1 else ("lower" if i == v.size - 1 else "upper")
+        return {"v": float(v[i]), "eta": float(eta[i]), "edge": edge}
+    x, y = v[i - 1:i + 2], eta[i - 1:i + 2]
+    a, b, c = np.polyfit(x, y, 2)
+    if not a < 0:  # degenerate (collinear) top three: keep the point
+        return {"v": float(v[i]), "eta": float(eta[i]), "edge": ""}
+    vs = -b / (2 * a)
+    return {"v": float(vs), "eta": float(c - b * b / (4 * a)), "edge": ""}
 
 
-# ---- the targets -----------------------------------------------------------------
-def _twitch_rows(group, rng):
-    rows = [Row("twitch time to peak (ms)", "≈ 42", "Fig. S1a", "42 ± 20%"),
-            Row("twitch half-relaxation t50 (ms)", "≈ 18", "Fig. S1a", "18 ± 30%"),
-            Row("twitch return near baseline (ms)", "≈ 250", "Fig. S1a", "250 ± 30%")]
-    ds = group.get(("twitch", None, "base"))
-    if ds is None:
-        return rows
-    t = ds["time"].values
-    f = ds["force"].values.T  # (time, replicate)
-    keys = ("time_to_peak", "t50", "return_time")
-    for row, key, (target, frac) in zip(rows, keys, ((42, 0.2), (18, 0.3), (250, 0.3))):
-        stat = lambda f, key=key: obs.twitch_metrics(t, _nanmean(f))[key]
-        row.value, draws = _boot_draws(stat, [f], rng)
-        ok = np.isfinite(draws)
-        row.sem = float(draws[ok].std(ddof=1)) if ok.sum() > 2 else math.nan
-        _band_check(row, *_rel_band(target, frac))
-        # how often a resampled mean trace leaves the metric undefined (e.g.
-        # never back within 5% of the span before the run ends)
-        row.extra.update(n=int(f.shape[1]), undefined_fraction=float(1.0 - ok.mean()))
-        if not ok.all():
-            row.note = f"undefined in {1.0 - ok.mean():.0%} of the bootstrap resamples"
-    m = obs.twitch_metrics(t, _nanmean(f))
-    rows[0].note = "; ".join(x for x in (rows[0].note, f"baseline {m['baseline']:.1f} pN, peak amplitude {m['peak_amplitude']:.1f} pN "
-                    f"(mean trace of {f.shape[1]} replicates)") if x)
-    return rows
+def hill_fit(loads, v) -> dict:
+    """Least-squares fit of Hill's (T + a)(v + b) = (T0 + a) b, i.e.
+    v = b (T0 - T) / (T + a), to a mean force-velocity curve (scipy);
+    Vmax = b T0 / a, the zero-load velocity."""
+    from scipy.optimize import curve_fit
+
+    loads, v = np.asarray(loads, float), np.asarray(v, float)
+    ok = np.isfinite(v)
+    loads, v = loads[ok], v[ok]
+    nan = {"T0": math.nan, "a": math.nan, "b": math.nan, "a_over_T0": math.nan, "Vmax": math.nan}
+    if loads.size < 3 or not np.any(v > 0):
+        return nan
+    T0g = max(obs.zero_velocity_load(loads, v), float(loads.max()) * 0.5)
+    ag = 0.3 * T0g
+    bg = ag * 1.3 * float(v.max()) / T0g
+
+    def model(T, T0, a, b):
+        return b * (T0 - T) / (T + a)
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            (T0, a, b), _ = curve_fit(model, loads, v, p0=(T0g, ag, bg),
+                                      bounds=([0.0, 1e-6 * T0g, 1e-9], [np.inf, np.inf, np.inf]), maxfev=5000)
+    except (RuntimeError, ValueError):
+        return nan
+    return {"T0": float(T0), "a": float(a), "b": float(b), "a_over_T0": float(a / T0), "Vmax": float(b * T0 / a)}
 
 
-def _tetanus_rows(group, rng):
-    row = Row("200 Hz tetanus relaxation half-time (ms)", "≈ 36", "Fig. S1b", "36 ± 25%")
-    ds = group.get(("tetanus", None, "base"))
-    if ds is None:
-        return [row]
-    proto = json.loads(ds.attrs["protocol"])
-    t_end = float(proto["t_off_ms"])
-    t = ds["time"].values
-    f = ds["force"].values.T
-    row.value, row.sem = _boot(lambda f: obs.relaxation_half_time(t, _nanmean(f), t_end), [f], rng)
-    _band_check(row, *_rel_band(36, 0.25))
-    mean = _nanmean(f)
-    f_end = mean[np.searchsorted(t, t_end)]
-    base = float(mean[(t < 0) & (t >= -50.0)].mean())
-    # beside the literal definition: half-way down to the pre-stimulation level
-    rel = _half_way_time(t, mean, t_end, base)
-    row.extra.update(force_at_train_end=float(f_end), baseline=base, half_way_to_baseline_ms=rel)
-    row.note = (f"force at train end {f_end:.1f} pN, pre-stimulation baseline {base:.1f} pN: the force never "
-                f"falls to half its end-of-train value while the resting force is above it; half-way down "
-                f"to the baseline after {rel:.1f} ms")
-    return [row]
+def _fv_arrays(ds):
+    return [ds["velocity"].values, ds["efficiency"].values]
 
 
-def _half_way_time(t, mean, t_end, base):
-    """Time after t_end until the mean force falls half-way from its value
-    at t_end to `base`."""
-    return obs.relaxation_half_time(t, mean - base, t_end)
+def _vref(ds):
+    """V_ref of the file (VB = v / V_ref, MODEL.md §9), from its own data."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return float(np.nanmedian(ds["velocity"].values / ds["VB"].values))
 
 
-def _isometric_rows(group, rng, T0):
-    out = []
-    iso = _iso_files(group)
-    for f_hz, target, band, lo, hi in ((40.0, "≈ 255 pN (≈ T0)", "255 pN ± 15%", 255 * 0.85, 255 * 1.15),
-                                       (20.0, "≈ 0.4 T0 (100 pN)", "0.4 T0 ± 25% (75–125 pN)", 75.0, 125.0)):
-        row = Row(f"isometric (zero-velocity) load, {f_hz:g} Hz (pN)", target, "Fig. 3a", band)
-        ds = iso.get(f_hz)
-        if ds is not None:
-            stat, arrays = _zero_load(ds)
-            row.value, row.sem = _boot(stat, arrays, rng)
-            _band_check(row, lo, hi)
-            clamp = group.get(("isometric", f_hz, "base"))
-            if clamp is not None:
-                row.extra["length_clamp_force"] = float(clamp["isometric_force_mean"])
-                row.note = (f"length-clamp force {float(clamp['isometric_force_mean']):.1f} ± "
-                            f"{float(clamp['isometric_force_sem']):.1f} pN")
-            row.extra["slipped"] = int(ds["n_slipped"].sum())
-            half = _half_failure_load(ds)
-            row.extra["half_failure_load"] = half
-            row.note = "; ".join(x for x in (row.note, (
-                f"runs that slip or lengthen: {_failure_profile(ds)}; half of the runs fail at "
-                f"{half:.0f} pN" if math.isfinite(half) else f"runs that slip or lengthen: {_failure_profile(ds)}")) if x)
-        out.append(row)
-    return out
+def _peak_of(ds):
+    """stat(v, eta) -> the refined peak dict of one F-V file."""
+    def stat(v, eta):
+        return efficiency_peak(_nanmean(v), _nanmean(eta))
+    return stat
+
+
+# ---- the statistics (one function each: target spec, roles -> Prepared) -----------------
+@dataclass
+class Prepared:
+    """stat(*arrays) -> dict with 'value' (and, on the full data, 'bound',
+    'check', 'note', extras); arrays have replicates on their last axis."""
+    stat: object
+    arrays: list
+    files: list
+    tags: list | None = None  # bootstrap index groups (default: by replicate count)
+    note: str = ""
+
+
+def _twitch(t, roles):
+    ds = _need(roles, t.get("role", "base"), "twitch")
+    time = ds["time"].values
+    arrays = [ds["force"].values.T]  # (time, replicate)
+    files = [ds.attrs["_path"]]
+    if t.get("paired_control"):
+        crole = t.get("control_role") or ("twitch_control" if "twitch_control" in roles else t.get("role", "base"))
+        ctrl = _need(roles, crole, "twitch_control")
+        _check_paired(ds, ctrl)
+        arrays.append(ctrl["force"].values.T)
+        files.append(ctrl.attrs["_path"])
+    metric = t["metric"]
+
+    def stat(f, c=None):
+        trace = _nanmean(f) if c is None else _nanmean(f - c)  # replicate by replicate
+        m = obs.twitch_metrics(time, trace)
+        return {"value": m[metric], "baseline": m["baseline"], "peak_amplitude": m["peak_amplitude"]}
+    return Prepared(stat, arrays, files)
+
+
+def _check_paired(a, b):
+    """A paired control must have the same replicates and base seed."""
+    if a.sizes["replicate"] != b.sizes["replicate"]:
+        raise ValueError(f"paired control {b.attrs['_path']} has {b.sizes['replicate']} replicates, "
+                         f"{a.attrs['_path']} {a.sizes['replicate']}")
+    sa, sb = (json.loads(x.attrs.get("seeds", "{}")) for x in (a, b))
+    if isinstance(sa, dict) and isinstance(sb, dict) and sa.get("base_seed") != sb.get("base_seed"):
+        raise ValueError(f"paired control {b.attrs['_path']} has base seed {sb.get('base_seed')}, "
+                         f"{a.attrs['_path']} {sa.get('base_seed')}: not the same seeds")
+
+
+def _resting_force(t, roles):
+    ds = _need(roles, t.get("role", "base"), "twitch")
+    time = ds["time"].values
+
+    def stat(f):
+        return {"value": obs.twitch_metrics(time, _nanmean(f))["baseline"]}
+    return Prepared(stat, [ds["force"].values.T], [ds.attrs["_path"]])
+
+
+def _tetanus_half_time(t, roles):
+    ds = _need(roles, t.get("role", "base"), "tetanus")
+    t_end = float(json.loads(ds.attrs["protocol"])["t_off_ms"])
+    time = ds["time"].values
+
+    def stat(f):
+        mean = _nanmean(f)
+        out = {"value": obs.relaxation_half_time(time, mean, t_end)}
+        i = min(int(np.searchsorted(time, t_end)), time.size - 1)
+        base = float(mean[(time < 0) & (time >= -50.0)].mean())
+        half = obs.relaxation_half_time(time, mean - base, t_end)  # half-way to the pre-stimulation level
+        out.update(force_at_train_end=float(mean[i]), baseline=base, half_way_to_baseline_ms=half)
+        if not math.isfinite(out["value"]):
+            out["note"] = (f"force at train end {mean[i]:.1f} pN, pre-stimulation baseline {base:.1f} pN: "
+                           f"the force never falls to half its end-of-train value; half-way down to the "
+                           f"baseline after {half:.1f} ms")
+        return out
+    return Prepared(stat, [ds["force"].values.T], [ds.attrs["_path"]])
 
 
 def _failure_fraction(ds):
     """Per load: fraction of runs that slip or do not shorten (v <= 0)."""
     v = ds["velocity"].values
     slipped = ds["slipped"].values.astype(bool)
-    return ((slipped | ~(v > 0)).sum(axis=-1)) / v.shape[-1]
-
-
-def _failure_profile(ds):
-    return ", ".join(f"{x:g} pN {f:.0%}" for x, f in zip(ds["load"].values, _failure_fraction(ds)) if f > 0)
+    return (slipped | ~(v > 0)).sum(axis=-1) / v.shape[-1]
 
 
 def _half_failure_load(ds):
-    """Load at which half of the runs slip or lengthen (linear interpolation):
-    a force-control reading of the 'isometric load' that counts the runs the
-    zero-velocity load leaves out."""
+    """Load at which half of the runs slip or lengthen (linear interpolation)."""
     loads, frac = ds["load"].values, _failure_fraction(ds)
     for i in range(loads.size - 1):
         if frac[i] < 0.5 <= frac[i + 1]:
@@ -248,212 +387,453 @@ def _half_failure_load(ds):
     return math.nan
 
 
-def _power_ratio_rows(group, rng, T0):
-    iso = _iso_files(group)
-    out = []
-    for tb, target in ((0.08, 1.22), (0.2, 1.33), (0.4, 1.74)):
-        row = Row(f"P_out(80 Hz) / P_out(40 Hz) at TB = {tb:g}", f"{target}", "Fig. 3b", f"{target} ± 15%")
-        a, b = iso.get(80.0), iso.get(40.0)
-        if a is not None and b is not None:
-            ia, ib = _load_index(a, tb * T0), _load_index(b, tb * T0)
-            if ia is not None and ib is not None:
-                stat = lambda x, y: float(_nanmean(x) / _nanmean(y))
-                row.value, row.sem = _boot(stat, [a["P_out"].values[ia], b["P_out"].values[ib]], rng)
-                _band_check(row, *_rel_band(target, 0.15))
-            else:
-                row.note = f"load {tb * T0:g} pN not in the load grid"
-        out.append(row)
-    return out
+def _zero_velocity_load(t, roles):
+    role = t.get("role", "base")
+    ds = _need(roles, role, "isotonic", t["frequency"])
+    loads = ds["load"].values
+    profile = ", ".join(f"{x:g} pN {f:.0%}" for x, f in zip(loads, _failure_fraction(ds)) if f > 0)
+    half = _half_failure_load(ds)
+    clamp = roles[role].get(("isometric", _freq(t["frequency"])))
+
+    def stat(v):
+        m = _nanmean(v)
+        out = {"value": obs.zero_velocity_load(loads, m), "bound": zero_load_bound(loads, m),
+               "slipped": int(ds["slipped"].values.sum()), "half_failure_load": half}
+        notes = []
+        if clamp is not None:
+            out["length_clamp_force"] = float(np.nanmean(clamp["isometric_force"].values))
+            notes.append(f"length-clamp force {out['length_clamp_force']:.1f} pN")
+        if profile:
+            notes.append(f"runs that slip or lengthen: {profile}")
+        if math.isfinite(half):
+            notes.append(f"half of the runs fail at {half:.0f} pN")
+        out["note"] = "; ".join(notes)
+        return out
+    return Prepared(stat, [ds["velocity"].values], [ds.attrs["_path"]])
 
 
-def _efficiency_rows(group, rng, variant="base", label="low Pi"):
-    iso = _iso_files(group, variant)
-    peak = Row(f"peak efficiency ({label})", "≈ 30%" if variant == "base" else "≈ 40% or more",
-               "Fig. 3d–f" if variant == "base" else "Fig. 6", "30% ± 6 points" if variant == "base" else "≥ 40%")
-    vbrow = Row(f"VB at peak efficiency ({label})", "≈ 0.25, nearly the same at every frequency",
-                "Fig. 3e", "0.25 ± 0.1")
-    if not iso:
-        return [peak] + ([vbrow] if variant == "base" else [])
-    per_f = {}
-    for f_hz, ds in sorted(iso.items()):
-        st, arr = _peak_eff(ds)
-        e, se = _boot(st, arr, rng)
-        st2, arr2 = _peak_vb(ds)
-        vb, svb = _boot(st2, arr2, rng)
-        per_f[f_hz] = (e, se, vb, svb)
-    best = max(per_f, key=lambda f: per_f[f][0] if math.isfinite(per_f[f][0]) else -1)
-    peak.value, peak.sem = per_f[best][0], per_f[best][1]
-    peak.extra = {"per_frequency": {f"{f:g}": {"peak_efficiency": v[0], "sem": v[1], "VB": v[2], "VB_sem": v[3]}
-                                    for f, v in per_f.items()}}
-    peak.note = "max over frequencies (" + ", ".join(f"{f:g} Hz: {v[0]:.3f}" for f, v in per_f.items()) + ")"
-    if variant == "base":
-        _band_check(peak, 0.24, 0.36)
-        vbrow.value, vbrow.sem = per_f[best][2], per_f[best][3]
-        _band_check(vbrow, 0.15, 0.35)
-        vbs = [v[2] for v in per_f.values() if math.isfinite(v[2])]
-        vbrow.note = ("VB at the peak per frequency: " + ", ".join(f"{f:g} Hz {v[2]:.2f}" for f, v in per_f.items())
-                      + (f"; spread {max(vbs) - min(vbs):.2f}" if vbs else ""))
-        return [peak, vbrow]
-    _band_check(peak, 0.40, math.inf)
-    return [peak]
+def _clamp_force(t, roles):
+    ds = _need(roles, t.get("role", "base"), "isometric", t["frequency"])
+    return Prepared(lambda f: {"value": float(_nanmean(f))}, [ds["isometric_force"].values], [ds.attrs["_path"]])
 
 
-def _efficiency_vs_frequency_row(group):
-    row = Row("peak efficiency vs frequency", "rises, plateau above ≈ 60 Hz", "Fig. 3f",
-              "check: rises from the lowest frequency to 60 Hz; above 60 Hz within 3 points")
-    iso = _iso_files(group)
+def _load_index(ds, tb):
+    TB = _nanmean(ds["TB"].values)
+    i = int(np.nanargmin(np.abs(TB - tb)))
+    return i if abs(TB[i] - tb) < 1e-6 * max(1.0, tb) else None
+
+
+def _power_ratio(t, roles):
+    role = t.get("role", "base")
+    fa, fb = t["frequencies"]
+    a, b = _need(roles, role, "isotonic", fa), _need(roles, role, "isotonic", fb)
+    ia, ib = _load_index(a, t["tb"]), _load_index(b, t["tb"])
+    if ia is None or ib is None:
+        raise NotRun(f"TB = {t['tb']:g} is not on the load grid")
+    return Prepared(lambda x, y: {"value": float(_nanmean(x) / _nanmean(y))},
+                    [a["P_out"].values[ia], b["P_out"].values[ib]], [a.attrs["_path"], b.attrs["_path"]])
+
+
+def _peak_stat(t, roles, what):
+    """eta_peak / vb_peak / vvmax_peak at `frequency`, or (no frequency) at
+    the frequency whose peak efficiency is largest."""
+    role = t.get("role", "base")
+    if t.get("frequency") is not None:
+        iso = {float(t["frequency"]): _need(roles, role, "isotonic", t["frequency"])}
+    else:
+        iso = _iso_all(roles, role)
+    peaks = {f: efficiency_peak(_nanmean(ds["velocity"].values), _nanmean(ds["efficiency"].values))
+             for f, ds in iso.items()}
+    best = max(peaks, key=lambda f: peaks[f]["eta"] if math.isfinite(peaks[f]["eta"]) else -math.inf)
+    ds = iso[best]
+    loads = ds["load"].values
+    vref = _vref(ds)
+
+    def stat(v, eta):
+        mv = _nanmean(v)
+        p = efficiency_peak(mv, _nanmean(eta))
+        out = {"frequency": best}
+        if what == "eta":
+            out.update(value=p["eta"], bound="lower" if p["edge"] else "")
+        elif what == "vb":
+            out.update(value=p["v"] / vref, bound=p["edge"])
+        else:
+            h = hill_fit(loads, mv)
+            out.update(value=p["v"] / h["Vmax"], bound=p["edge"], hill=h)
+        return out
+    prep = Prepared(stat, _fv_arrays(ds), [ds.attrs["_path"]])
+    if len(iso) > 1:
+        per = {f: (p["eta"], p["v"] / _vref(iso[f])) for f, p in peaks.items()}
+        vbs = [x[1] for x in per.values() if math.isfinite(x[1])]
+        prep.note = (f"at {best:g} Hz, the frequency of the largest peak; per frequency (peak efficiency, VB): "
+                     + ", ".join(f"{f:g} Hz {e:.3f}, {vb:.2f}" for f, (e, vb) in per.items())
+                     + (f"; VB spread {max(vbs) - min(vbs):.2f}" if vbs else ""))
+    return prep
+
+
+def _efficiency_vs_frequency(t, roles):
+    iso = _iso_all(roles, t.get("role", "base"))
     if len(iso) < 3:
-        return row
-    peaks = {}
-    for f_hz, ds in iso.items():
-        stat, arrays = _peak_eff(ds)
-        peaks[f_hz] = stat(*arrays)
-    fs = sorted(peaks)
-    low = [f for f in fs if f <= 60]
-    high = [peaks[f] for f in fs if f >= 60]
-    rises = len(low) >= 2 and peaks[low[-1]] > peaks[low[0]]
-    plateau = len(high) >= 2 and (max(high) - min(high)) <= 0.03
-    row.value = peaks[fs[-1]] - peaks[fs[0]]
-    row.status = "pass" if rises and plateau else "miss"
-    row.note = ", ".join(f"{f:g} Hz {peaks[f]:.3f}" for f in fs) + f" (rises: {rises}, plateau: {plateau})"
-    return row
+        raise NotRun("needs at least three frequencies")
+    fs = list(iso)
+    arrays = [a for f in fs for a in _fv_arrays(iso[f])]
+    plateau_from, tol = float(t["plateau_from"]), float(t["tolerance"])
+
+    def stat(*arrs):
+        peaks = {f: efficiency_peak(_nanmean(arrs[2 * i]), _nanmean(arrs[2 * i + 1]))["eta"]
+                 for i, f in enumerate(fs)}
+        low = [f for f in fs if f <= plateau_from]
+        high = [peaks[f] for f in fs if f >= plateau_from]
+        rises = len(low) >= 2 and peaks[low[-1]] > peaks[low[0]]
+        plateau = len(high) >= 2 and (max(high) - min(high)) <= tol
+        return {"value": peaks[fs[-1]] - peaks[fs[0]], "check": bool(rises and plateau),
+                "note": ", ".join(f"{f:g} Hz {peaks[f]:.3f}" for f in fs) + f" (rises: {rises}, plateau: {plateau})"}
+    return Prepared(stat, arrays, [iso[f].attrs["_path"] for f in fs])
 
 
-def _rf_row(group):
-    row = Row("R_f above 750 nm/s", "≈ 1, rises with v; curves overlap across f", "Fig. 5a",
-              "check: R_f ≥ 0.95 wherever mean v > 750 nm/s")
-    iso = _iso_files(group)
-    if not iso:
-        return row
-    vals = []
-    for ds in iso.values():
-        v, rf = _nanmean(ds["velocity"].values), _nanmean(ds["R_f"].values)
-        vals += [r for vv, r in zip(v, rf) if np.isfinite(vv) and vv > 750 and np.isfinite(r)]
-    if not vals:
-        row.note = "no load with mean velocity above 750 nm/s"
-        return row
-    row.value = float(min(vals))
-    row.status = "pass" if row.value >= 0.95 else "miss"
-    row.note = f"minimum R_f over {len(vals)} (frequency, load) points above 750 nm/s"
-    return row
+def _rf_above(t, roles):
+    iso = _iso_all(roles, t.get("role", "base"))
+    fs = list(iso)
+    arrays = [a for f in fs for a in (iso[f]["velocity"].values, iso[f]["R_f"].values)]
+    vmin = float(t["velocity"])
+
+    def stat(*arrs):
+        vals = []
+        for i in range(len(fs)):
+            v, rf = _nanmean(arrs[2 * i]), _nanmean(arrs[2 * i + 1])
+            vals += [r for vv, r in zip(v, rf) if np.isfinite(vv) and vv > vmin and np.isfinite(r)]
+        if not vals:
+            return {"value": math.nan, "note": f"no load with mean velocity above {vmin:g} nm/s"}
+        return {"value": float(min(vals)),
+                "note": f"minimum R_f over {len(vals)} (frequency, load) points above {vmin:g} nm/s"}
+    return Prepared(stat, arrays, [iso[f].attrs["_path"] for f in fs])
 
 
-def _motor_unit_rows(group, rng, variant, label, targets):
-    """Motor units (Figs. 4, 6): loads = fibre load x N; T1 = 100 x the
-    zero-velocity load of one fibre at 100 Hz (baseline)."""
-    out = []
-    base100 = _iso_files(group).get(100.0)
-    f40 = _iso_files(group, variant).get(40.0)
-    for n_fibres, target in targets:
-        row = Row(f"motor unit ({n_fibres} fibres, 40 Hz{label}) isometric load / T1", f"≈ {target} T1",
-                  "Fig. 4" if variant == "base" else "Fig. 6", f"{target} ± 20% (project band)")
-        if base100 is not None and f40 is not None:
-            s1, a1 = _zero_load(f40)
-            s2, a2 = _zero_load(base100)
-            stat = lambda v40, v100: n_fibres * s1(v40) / (100.0 * s2(v100))
-            row.value, row.sem = _boot(stat, a1 + a2, rng)
-            _band_check(row, *_rel_band(target, 0.2))
-        out.append(row)
-    return out
+def _ratio_bound(num: str, den: str) -> str:
+    """Bound of num/den from the bounds of a positive numerator and denominator."""
+    if not num and not den:
+        return ""
+    if num in ("", "lower") and den in ("", "upper"):
+        return "lower"
+    if num in ("", "upper") and den in ("", "lower"):
+        return "upper"
+    return "unbracketed"
 
 
-def _gap_rows(group, rng):
-    out = []
-    for variant, label, band, ok in (("base", "low Pi", "< 5 points", lambda g: g < 0.05),
-                                     ("pi20", "20 mM Pi", "> 10 points", lambda g: g > 0.10)):
-        row = Row(f"efficiency gap 100 vs 40 Hz ({label})", band, "Figs. 4, 6", band)
-        iso = _iso_files(group, variant)
-        if 40.0 in iso and 100.0 in iso:
-            s40, a40 = _peak_eff(iso[40.0])
-            s100, a100 = _peak_eff(iso[100.0])
-            row.value, row.sem = _boot(lambda x, y: s100(y) - s40(x), a40 + a100, rng)
-            if math.isfinite(row.value):
-                row.status = "pass" if ok(abs(row.value)) else "miss"
-        out.append(row)
-    return out
+def _motor_unit(t, roles):
+    role = t.get("role", "base")
+    t1 = t["t1"]
+    a = _need(roles, role, "isotonic", t["frequency"])
+    b = _need(roles, t1.get("role", role), "isotonic", t1["frequency"])
+    la, lb = a["load"].values, b["load"].values
+    k = float(t["fibres"]) / float(t1["scale"])
+
+    def stat(va, vb):
+        ma, mb = _nanmean(va), _nanmean(vb)
+        return {"value": k * obs.zero_velocity_load(la, ma) / obs.zero_velocity_load(lb, mb),
+                "bound": _ratio_bound(zero_load_bound(la, ma), zero_load_bound(lb, mb))}
+    # the two files are different protocols (independent replicates): tag them apart
+    return Prepared(stat, [a["velocity"].values, b["velocity"].values], [a.attrs["_path"], b.attrs["_path"]],
+                    tags=["a", "b"])
 
 
-def _fenn_row(group):
-    row = Row("Fenn effect", "strong at high f, fading at low f", "Fig. 3c",
-              "check: rise of P_in from the highest load to its maximum, relative, larger at the highest frequency than at the lowest")
-    iso = _iso_files(group)
+def _efficiency_gap(t, roles):
+    role = t.get("role", "base")
+    fa, fb = t["frequencies"]
+    a, b = _need(roles, role, "isotonic", fa), _need(roles, role, "isotonic", fb)
+
+    def stat(va, ea, vb, eb):
+        pa = efficiency_peak(_nanmean(va), _nanmean(ea))["eta"]
+        pb = efficiency_peak(_nanmean(vb), _nanmean(eb))["eta"]
+        return {"value": abs(pa - pb), "signed_gap": pa - pb}
+    return Prepared(stat, _fv_arrays(a) + _fv_arrays(b), [a.attrs["_path"], b.attrs["_path"]],
+                    tags=["a", "a", "b", "b"])
+
+
+def _fenn(t, roles):
+    iso = _iso_all(roles, t.get("role", "base"))
     if len(iso) < 2:
+        raise NotRun("needs at least two frequencies")
+    fs = list(iso)
+
+    def stat(*arrs):
+        rel = {}
+        for f, a in zip(fs, arrs):
+            pin = _nanmean(a)
+            fin = np.isfinite(pin)
+            if fin.sum() >= 2:
+                rel[f] = float((np.nanmax(pin) - pin[fin][-1]) / np.nanmax(pin))
+        if len(rel) < 2:
+            return {"value": math.nan}
+        lo, hi = min(rel), max(rel)
+        return {"value": rel[hi] - rel[lo], "check": rel[hi] > rel[lo],
+                "note": ", ".join(f"{f:g} Hz {v:.2f}" for f, v in sorted(rel.items()))}
+    return Prepared(stat, [iso[f]["P_in"].values for f in fs], [iso[f].attrs["_path"] for f in fs])
+
+
+STATISTICS = {
+    "twitch": _twitch,
+    "resting_force": _resting_force,
+    "tetanus_half_time": _tetanus_half_time,
+    "zero_velocity_load": _zero_velocity_load,
+    "clamp_force": _clamp_force,
+    "power_ratio": _power_ratio,
+    "eta_peak": lambda t, r: _peak_stat(t, r, "eta"),
+    "vb_peak": lambda t, r: _peak_stat(t, r, "vb"),
+    "vvmax_peak": lambda t, r: _peak_stat(t, r, "vvmax"),
+    "efficiency_vs_frequency": _efficiency_vs_frequency,
+    "rf_above": _rf_above,
+    "motor_unit": _motor_unit,
+    "efficiency_gap": _efficiency_gap,
+    "fenn": _fenn,
+}
+
+# ids of the attribution targets: <prefix>_f<frequency> -> (statistic, options)
+_ID_PREFIX = {"vb_peak": ("vb_peak", {}), "eta_peak": ("eta_peak", {}), "vvmax_peak": ("vvmax_peak", {}),
+              "zero_velocity_load": ("zero_velocity_load", {}), "clamp_force": ("clamp_force", {})}
+_ID_PLAIN = {"twitch_time_to_peak": ("twitch", {"metric": "time_to_peak"}, "ms"),
+             "twitch_t50": ("twitch", {"metric": "t50"}, "ms"),
+             "twitch_return": ("twitch", {"metric": "return_time"}, "ms"),
+             "resting_force": ("resting_force", {}, "pN")}
+_UNIT = {"vb_peak": "1", "eta_peak": "1", "vvmax_peak": "1", "zero_velocity_load": "pN", "clamp_force": "pN"}
+
+
+def spec_from_id(target_id: str, role: str = "base") -> dict:
+    """A target spec from an id such as `vb_peak_f40` or `twitch_t50` (the
+    attribution study's targets, computed by the same statistics)."""
+    if target_id in _ID_PLAIN:
+        stat, opts, unit = _ID_PLAIN[target_id]
+        return dict(id=target_id, statistic=stat, role=role, unit=unit, **opts)
+    prefix, sep, f = target_id.rpartition("_f")
+    if sep and prefix in _ID_PREFIX:
+        try:
+            freq = float(f)
+        except ValueError:
+            freq = math.nan
+        if math.isfinite(freq) and freq > 0:
+            stat, opts = _ID_PREFIX[prefix]
+            return dict(id=target_id, statistic=stat, role=role, unit=_UNIT[prefix], frequency=freq, **opts)
+    raise ValueError(f"unknown target id {target_id!r}")
+
+
+# ---- estimating and scoring ----------------------------------------------------------------
+def prepare(target: dict, roles: dict) -> Prepared:
+    return STATISTICS[target["statistic"]](target, roles)
+
+
+def _nrep(arrays):
+    return int(min(a.shape[-1] for a in arrays))
+
+
+def estimate(prep: Prepared, rng, n_boot=N_BOOT, coverage=COVERAGE) -> dict:
+    """The point statistic (full dict) plus sem, interval, n, undefined fraction."""
+    point = prep.stat(*prep.arrays)
+    tags = prep.tags
+    value, draws = boot_draws(lambda *a: prep.stat(*a)["value"], prep.arrays, rng, n_boot,
+                              None if tags is None else [f"{t}:{a.shape[-1]}" for t, a in zip(tags, prep.arrays)])
+    n = _nrep(prep.arrays)
+    sem, interval, undefined = summarize_draws(value, draws, n, coverage)
+    return dict(point, value=value, sem=sem, interval=interval, n=n, undefined=undefined, draws=draws)
+
+
+def band_limits(band: dict | None):
+    if not band:
+        return None
+    if "center" in band:
+        c = float(band["center"])
+        h = abs(c) * float(band["rel"]) if "rel" in band else float(band["abs"])
+        return c - h, c + h
+    return float(band.get("lo", -math.inf)), float(band.get("hi", math.inf))
+
+
+def band_text(band: dict | None, check: str | None = None) -> str:
+    if band and band.get("text"):
+        return band["text"]
+    if band and "center" in band:
+        return f"{band['center']:g} ± {band['rel']:.0%}" if "rel" in band else f"{band['center']:g} ± {band['abs']:g}"
+    if band:
+        lo, hi = band_limits(band)
+        return f"≥ {lo:g}" if math.isinf(hi) else (f"≤ {hi:g}" if math.isinf(lo) else f"{lo:g}–{hi:g}")
+    return f"check: {check}" if check else "—"
+
+
+def score(target: dict, est: dict) -> str:
+    """pass / miss / 'not decided ...' / 'reported' for an estimate."""
+    v = est["value"]
+    lim = band_limits(target.get("band"))
+    if lim is None:
+        if "check" in est and target.get("check"):
+            return "pass" if est["check"] else "miss"
+        return "reported"
+    if not math.isfinite(v):
+        return "miss (undefined)"
+    lo, hi = lim
+    bound = est.get("bound", "")
+    if bound == "lower":
+        if v > hi:
+            return "miss"
+        return "pass" if math.isinf(hi) and v >= lo else "not decided (lower bound)"
+    if bound == "upper":
+        if v < lo:
+            return "miss"
+        return "pass" if math.isinf(lo) and v <= hi else "not decided (upper bound)"
+    if bound:
+        return "not decided (not bracketed)"
+    if target.get("decide") == "interval":
+        a, b = est["interval"]
+        if not (math.isfinite(a) and math.isfinite(b)) or est["undefined"] > (1 - COVERAGE) / 2:
+            return f"not decided at n = {est['n']}"
+        if lo <= a and b <= hi:
+            return "pass"
+        if b < lo or a > hi:
+            return "miss"
+        return f"not decided at n = {est['n']}"
+    return "pass" if lo <= v <= hi else "miss"
+
+
+def evaluate(target: dict, roles: dict, rng, n_boot=N_BOOT, coverage=COVERAGE) -> Row:
+    row = Row(target["id"], target.get("label", target["id"]), target.get("paper", ""), target.get("where", ""),
+              band_text(target.get("band"), target.get("check")), target.get("unit", ""))
+    try:
+        prep = prepare(target, roles)
+    except NotRun as exc:
+        row.note = str(exc)
         return row
-    rel = {}
-    for f_hz, ds in iso.items():
-        pin = _nanmean(ds["P_in"].values)
-        fin = np.isfinite(pin)
-        if fin.sum() >= 2:
-            last = pin[fin][-1]
-            rel[f_hz] = float((np.nanmax(pin) - last) / np.nanmax(pin))
-    if len(rel) < 2:
-        return row
-    lo, hi = min(rel), max(rel)
-    row.value = rel[hi] - rel[lo]
-    row.status = "pass" if rel[hi] > rel[lo] else "miss"
-    row.note = ", ".join(f"{f:g} Hz {v:.2f}" for f, v in sorted(rel.items()))
+    est = estimate(prep, rng, n_boot, coverage)
+    row.value, row.sem, row.interval, row.n = est["value"], est["sem"], est["interval"], est["n"]
+    row.bound = est.get("bound", "")
+    row.status = score(target, est)
+    notes = [x for x in (prep.note, est.get("note", "")) if x]
+    if est["undefined"] > 0:
+        notes.append(f"undefined in {est['undefined']:.0%} of the bootstrap resamples")
+    if target.get("decide") == "interval" and math.isfinite(est["interval"][0]):
+        notes.append(f"{coverage:.0%} interval [{est['interval'][0]:.1f}, {est['interval'][1]:.1f}] at n = {est['n']}")
+    if "hill" in est:
+        h = est["hill"]
+        notes.append(f"Hill fit at {est['frequency']:g} Hz: a/T0 = {h['a_over_T0']:.3f}, b = {h['b']:.0f} nm/s, "
+                     f"Vmax = {h['Vmax']:.0f} nm/s, T0 = {h['T0']:.0f} pN")
+    if "baseline" in est and target.get("statistic") == "twitch":
+        notes.append(f"baseline {est['baseline']:.1f} pN, peak amplitude {est['peak_amplitude']:.1f} pN "
+                     f"(mean trace of {est['n']} replicates)")
+    if row.status.startswith("miss") and target.get("known_miss"):
+        row.status = "miss (known)"
+        notes.append(f"known miss: see {target['known_miss']}")
+    row.note = "; ".join(notes)
+    row.extra = {k: v for k, v in est.items() if k not in ("value", "sem", "interval", "n", "bound", "note", "draws")}
+    row.extra["inputs"] = prep.files
     return row
 
 
-def build(paths, seed: int = 0) -> dict:
-    """The report as a dict {column: [Row...]} plus metadata."""
-    idx = index(paths)
-    report = {}
-    for col, group in sorted(idx.items()):
+def build(paths, targets: dict, columns: dict, seed: int = 0) -> dict:
+    """The report: {"columns": {column: {"rows", "inputs", "roles",
+    "parameters_hash"}}, "ignored": [...]}.  Every column starts its
+    bootstrap from the same seed."""
+    columns = check_columns(columns)
+    idx, ignored = index(paths, columns)
+    boot = targets.get("bootstrap", {})
+    n_boot, coverage = int(boot.get("resamples", N_BOOT)), float(boot.get("interval", COVERAGE))
+    report = {"columns": {}, "ignored": ignored, "seed": seed, "bootstrap": {"resamples": n_boot, "interval": coverage}}
+    for col, roles in idx.items():
         rng = np.random.default_rng(seed)
-        anyds = next(iter(group.values()))
-        T0 = json.loads(anyds.attrs["parameters"]).get("T0_ref", 250.0)
-        rows = (_twitch_rows(group, rng) + _tetanus_rows(group, rng) + _isometric_rows(group, rng, T0)
-                + _power_ratio_rows(group, rng, T0) + _efficiency_rows(group, rng)
-                + [_efficiency_vs_frequency_row(group), _rf_row(group)]
-                + _motor_unit_rows(group, rng, "base", "", ((50, 0.45), (100, 0.9)))
-                + _motor_unit_rows(group, rng, "pi20", ", 20 mM Pi", ((50, 0.25), (100, 0.5)))
-                + _efficiency_rows(group, rng, "pi20", "20 mM Pi") + _gap_rows(group, rng) + [_fenn_row(group)])
-        report[col] = {"rows": rows, "inputs": sorted(ds.attrs["_path"] for ds in group.values()),
-                       "parameters_hash": sorted({ds.attrs.get("parameters_hash", "?") for ds in group.values()})}
+        rows = [evaluate(t, roles, rng, n_boot, coverage) for t in targets["targets"]]
+        files = {ds.attrs["_path"]: ds for g in roles.values() for ds in g.values()}
+        report["columns"][col] = {
+            "rows": rows, "roles": dict(columns[col]), "inputs": sorted(files),
+            "parameters_hash": sorted({ds.attrs.get("parameters_hash", "?") for ds in files.values()})}
     return report
 
 
-def _fmt(v, se):
+# ---- output ---------------------------------------------------------------------------------
+def fmt_value(v, se, bound="", unit=""):
     if not math.isfinite(v):
         return "—"
-    mag = max(abs(v), 1e-12)
-    digits = 3 if mag < 10 else 1
-    s = f"{v:.{digits}f}"
-    if math.isfinite(se):
-        s += f" ± {se:.{digits}f}"
-    return s
+    digits = 3 if abs(v) < 10 else 1
+    if bound in ("lower", "upper", "unbracketed"):
+        sign = {"lower": "≥", "upper": "≤", "unbracketed": "≈"}[bound]
+        u = f" {unit}" if unit and unit != "1" else ""
+        return f"{sign} {v:.{digits}f}{u}, not bracketed"
+    return f"{v:.{digits}f} ± " + (f"{se:.{digits}f}" if math.isfinite(se) else "n/a")
+
+
+def _readings(report) -> list[str]:
+    """Both readings of 'peak at VB ≈ 0.25': VB and v/Vmax per frequency."""
+    lines = []
+    for col, c in report["columns"].items():
+        vb = [r for r in c["rows"] if r.id.startswith("vb_peak_f") and r.status != "not run"]
+        vv = [r for r in c["rows"] if r.id.startswith("vvmax_peak_f") and r.status != "not run"]
+        if not vb and not vv:
+            continue
+        def desc(rows):
+            return ", ".join(f"{r.target.rsplit(', ', 1)[-1]} {fmt_value(r.value, r.sem, r.bound)} ({r.status})"
+                             for r in rows)
+        match = [name for name, rows in (("VB", vb), ("v/Vmax", vv)) if rows and all(r.status == "pass" for r in rows)]
+        lines.append(f"* **{col}**: VB: {desc(vb) or 'not run'}; v/Vmax: {desc(vv) or 'not run'}. "
+                     + (f"Matches the paper in the {' and the '.join(match)} reading."
+                        if match else "Matches neither reading at every frequency."))
+    if lines:
+        lines = ["## Peak efficiency at “VB ≈ 0.25”: both readings", "",
+                 "The paper's Fig. 3e axis is VB = v / 1000 nm/s; the Discussion compares the peak with the",
+                 "experimental ≈ 0.2, which experiments report as v/Vmax (Vmax: zero-load velocity of a Hill fit",
+                 "of each F-V curve). The peak is the vertex of the parabola through the three highest points of",
+                 "the mean efficiency against the mean velocity (not refined at the end of the load grid:",
+                 "then it is a bound).", ""] + lines + [""]
+    return lines
 
 
 def to_markdown(report: dict, command: str = "") -> str:
-    cols = sorted(report)
+    cols = list(report["columns"])
     lines = ["# Validation report", "",
-             "Model against the paper's reported values (MODEL.md §12). Values are the model's",
-             "mean ± sem (bootstrap over replicates); slipped runs are excluded and counted.", ""]
+             "Model against the paper's reported values (MODEL.md §12; targets in "
+             "`config/validation_targets.yaml`).",
+             "Values are the model's mean ± sem (bootstrap over replicates, "
+             f"{report['bootstrap']['resamples']} resamples); slipped runs are excluded",
+             "and counted. “≥ x, not bracketed”: no load of the grid brackets the quantity, x is a bound.",
+             "“n/a”: fewer than 2 replicates. Twitch timings are scored only when their "
+             f"{report['bootstrap']['interval']:.0%} interval lies",
+             "wholly inside or outside the band.", ""]
     if command:
         lines += ["Made by:", "", f"    {command}", ""]
+    lines += ["Columns: " + "; ".join(f"**{c}** = " + ", ".join(f"{r}: `{k}`" for r, k in
+                                                               report["columns"][c]["roles"].items()) for c in cols), ""]
     head = "| target | paper | where | band | " + " | ".join(f"{c} | {c} status" for c in cols) + " |"
     lines += [head, "|" + "---|" * (4 + 2 * len(cols))]
-    n = len(report[cols[0]]["rows"])
-    for i in range(n):
-        r0 = report[cols[0]]["rows"][i]
+    rows0 = report["columns"][cols[0]]["rows"]
+    for i, r0 in enumerate(rows0):
         cells = [r0.target, r0.paper, r0.where, r0.band]
         for c in cols:
-            r = report[c]["rows"][i]
-            cells += [_fmt(r.value, r.sem), r.status]
+            r = report["columns"][c]["rows"][i]
+            cells += [fmt_value(r.value, r.sem, r.bound, r.unit), r.status]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += [""]
+    lines += [""] + _readings(report)
     for c in cols:
         lines += [f"## Notes: {c}", ""]
-        for r in report[c]["rows"]:
-            if r.note:
-                lines.append(f"* **{r.target}**: {r.note}")
-        lines += ["", f"Parameter hashes: {', '.join(report[c]['parameters_hash'])}", "",
-                  "Inputs: " + ", ".join(f"`{p}`" for p in report[c]["inputs"]), ""]
+        lines += [f"* **{r.target}**: {r.note}" for r in report["columns"][c]["rows"] if r.note]
+        lines += ["", f"Parameter hashes: {', '.join(report['columns'][c]['parameters_hash'])}", "",
+                  "Inputs: " + ", ".join(f"`{p}`" for p in report["columns"][c]["inputs"]), ""]
+    lines += ["## Ignored inputs", ""]
+    lines += [f"* `{x['file']}`: {x['reason']}" for x in report["ignored"]] or ["None."]
+    lines.append("")
     return "\n".join(lines)
 
 
-def to_json(report: dict) -> str:
-    return json.dumps({c: {"rows": [r.__dict__ for r in v["rows"]], "inputs": v["inputs"],
-                           "parameters_hash": v["parameters_hash"]} for c, v in report.items()},
-                      indent=2, default=float, allow_nan=True)
+def _clean(x):
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, (np.floating, np.integer)):
+        return _clean(x.item())
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    return x
+
+
+def to_json(report: dict, provenance: dict | None = None) -> str:
+    """Strict JSON (NaN -> null)."""
+    doc = {"columns": {c: dict(v, rows=[r.__dict__ for r in v["rows"]]) for c, v in report["columns"].items()},
+           "ignored": report["ignored"], "seed": report["seed"], "bootstrap": report["bootstrap"]}
+    if provenance:
+        doc["provenance"] = provenance
+    return json.dumps(_clean(doc), indent=2, allow_nan=False)
