@@ -1,69 +1,126 @@
-"""CI validation of the twitch timing (issue 4): 100 replicates of the
-`paper` twitch, metrics on the mean trace, bootstrap uncertainty.
+"""CI validation of the twitch timing (issue 9 acceptance), both parameter
+sets, with the validation code itself (targets of
+config/validation_targets.yaml, bootstrap over replicates).
 
-A metric inside its band (MODEL.md §12 bands of the validation report) must
-stay inside it.  A metric the faithful model misses is not forced to pass:
-the test guards the model's own recorded value (docs/validation-report.json,
-made by the pipeline with its own seed) within 3 combined standard errors,
-so a change of the model's twitch is caught either way.  The miss itself is
-stated in the validation report.
-"""
+Per set and metric, the recorded run (tests/data/twitch_recorded.json, made
+by `python tests/test_twitch_validation.py --record`, pipeline seed) says
+what the model gives:
+* recorded "pass" (its 95% interval wholly inside the paper's band): the CI
+  run (another seed) must not leave the band: point inside, interval not
+  wholly outside;
+* otherwise (a miss, or not decided at this n): the CI value is guarded at
+  the recorded value ± 3 combined sem; a recorded miss must be a known miss
+  of the targets file (pointer to the study that explains it).
+
+N replicates: chosen so that a set takes ~2 min today (the engine issue
+makes it ~3x faster); the intervals it gives are in the recorded file."""
 
 import json
 import math
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from myofiber import ensemble, observables
-from myofiber import params as P
-
 ROOT = Path(__file__).resolve().parents[1]
-REPORT = ROOT / "docs" / "validation-report.json"
-BANDS = {"time_to_peak": (42 * 0.8, 42 * 1.2), "t50": (18 * 0.7, 18 * 1.3), "return_time": (250 * 0.7, 250 * 1.3)}
-ROWS = {"time_to_peak": "twitch time to peak (ms)", "t50": "twitch half-relaxation t50 (ms)",
-        "return_time": "twitch return near baseline (ms)"}
-SEED = 1  # not the pipeline's seed: the comparison with the recorded value is a real statistical check
+RECORDED = ROOT / "tests" / "data" / "twitch_recorded.json"
+TARGETS = ROOT / "config" / "validation_targets.yaml"
+SETS = ("paper", "reference")
+N = 400
+CI_SEED = 1
+RECORD_SEED = 20260101          # the pipeline's seed: the CI seed differs, a real statistical check
+METRICS = ("twitch_time_to_peak", "twitch_t50", "twitch_return")
 
 
-@pytest.fixture(scope="module")
-def twitch():
-    ds = ensemble.series_ensemble("twitch", P.resolve("paper"), replicates=100, base_seed=SEED)
-    t, f = ds["time"].values, ds["force"].values
-    value = observables.twitch_metrics(t, np.nanmean(f, axis=0))
-    rng = np.random.default_rng(0)
-    boot = {k: [] for k in BANDS}
-    for _ in range(200):
-        m = observables.twitch_metrics(t, np.nanmean(f[rng.integers(0, 100, 100)], axis=0))
-        for k in BANDS:
-            boot[k].append(m[k])
-    sem = {k: float(np.nanstd(v, ddof=1)) for k, v in boot.items()}
-    return value, sem
+def _twitch_files(setname, n, seed, tmp, control=False):
+    """The set's twitch ensemble (condition = the set name) and, if asked,
+    its unstimulated control with the same replicate seeds."""
+    import xarray as xr
+
+    from myofiber import ensemble, io, protocols
+    from myofiber import params as P
+
+    ps = P.resolve(setname)
+    ds = ensemble.series_ensemble("twitch", ps, replicates=n, base_seed=seed)
+    ds.attrs["condition"] = setname
+    files = [str(io.write_netcdf(ds, Path(tmp) / f"{setname}_twitch.nc"))]
+    if control:
+        # no spike, same pre-stimulation and seeds (label "twitch", as series_ensemble)
+        stim = protocols.Stimulus(np.zeros(0), math.inf, ps["twitch_after"] * 1e3)
+        rows = [ensemble._series_one(ensemble.replicate_seed(seed, "twitch", r), ps, stim) for r in range(n)]
+        c = xr.Dataset({"force": (("replicate", "time"), np.stack([r["force"] for r in rows]), {"units": "pN"})},
+                       coords={"time": ("time", rows[0]["t_ms"], {"units": "ms"}), "replicate": np.arange(n)})
+        c.attrs.update(condition=setname, seeds=ds.attrs["seeds"],
+                       protocol=json.dumps({"kind": "twitch", "stimulated": False, "replicates": n}))
+        files.append(str(io.write_netcdf(c, Path(tmp) / f"{setname}_twitch_control.nc")))
+    return files
 
 
-def _recorded():
-    report = json.loads(REPORT.read_text())
-    rows = {r["target"]: r for r in report["paper"]["rows"]}
-    return {k: rows[name] for k, name in ROWS.items()}
+def _evaluate(files, setname, seed, paired=False):
+    from myofiber import validation
+
+    doc = validation.load_targets(TARGETS)
+    ids = set(METRICS) | ({f"{m}_paired" for m in METRICS} if paired else set())
+    doc["targets"] = [t for t in doc["targets"] if t["id"] in ids]
+    rep = validation.build(files, doc, {setname: {"base": setname}}, seed=seed)
+    return {r.id: r for r in rep["columns"][setname]["rows"]}, doc
 
 
-@pytest.mark.parametrize("metric", list(BANDS))
-def test_twitch_timing(twitch, metric):
-    value, sem = twitch
-    rec = _recorded()[metric]
-    v = value[metric]
+def record(sets=SETS):
+    """Write tests/data/twitch_recorded.json (plain and paired-control metrics)."""
+    out = json.loads(RECORDED.read_text()) if RECORDED.exists() else {"n": N, "seed": RECORD_SEED, "sets": {}}
+    if out.get("n") != N or out.get("seed") != RECORD_SEED:
+        out = {"n": N, "seed": RECORD_SEED, "sets": {}}
+    for s in sets:
+        with tempfile.TemporaryDirectory() as tmp:
+            rows, _ = _evaluate(_twitch_files(s, N, RECORD_SEED, tmp, control=True), s, 0, paired=True)
+        out["sets"][s] = {k: {"value": r.value, "sem": r.sem, "interval": list(r.interval), "status": r.status,
+                              "undefined_fraction": r.extra.get("undefined", 0.0)} for k, r in rows.items()}
+        RECORDED.parent.mkdir(parents=True, exist_ok=True)
+        RECORDED.write_text(json.dumps(out, indent=2, allow_nan=True) + "\n")
+        print(s, json.dumps(out["sets"][s], indent=1))
+
+
+@pytest.fixture(scope="module", params=SETS)
+def ci_run(request, tmp_path_factory):
+    s = request.param
+    rows, doc = _evaluate(_twitch_files(s, N, CI_SEED, tmp_path_factory.mktemp(s)), s, 0)
+    return s, rows, {t["id"]: t for t in doc["targets"]}
+
+
+@pytest.mark.parametrize("metric", METRICS)
+def test_twitch_timing(ci_run, metric):
+    from myofiber import validation
+
+    s, rows, targets = ci_run
+    rec = json.loads(RECORDED.read_text())
+    assert rec["n"] == N, "the recorded file is for another replicate count: rerun --record"
+    rec = rec["sets"][s][metric]
+    row, target = rows[metric], targets[metric]
+    v = row.value
     if not math.isfinite(v):
-        # allowed only where the recorded bootstrap already shows the metric
-        # undefined in a fair share of resamples (a slowly drifting baseline
-        # the mean trace need not come back to within 5% of the span)
-        assert rec["extra"].get("undefined_fraction", 0.0) >= 0.05, f"{metric} undefined on the mean trace"
+        # the mean trace never returns within 5% of the span before the run
+        # ends: allowed only where the recorded run shows it in a fair share
+        assert rec["undefined_fraction"] >= 0.05 or rec["value"] is None or not math.isfinite(rec["value"]), \
+            f"{s} {metric} undefined on the mean trace"
         return
     if rec["status"] == "pass":
-        lo, hi = BANDS[metric]
-        assert lo <= v <= hi, f"{metric} = {v:.1f} ms left its band [{lo:.1f}, {hi:.1f}]"
-    else:
-        tol = 3.0 * math.hypot(rec["sem"], sem[metric])
-        assert abs(v - rec["value"]) <= tol, (
-            f"{metric} = {v:.1f} ms, recorded {rec['value']:.1f} ± {rec['sem']:.1f} ms (band missed): "
-            f"moved by more than 3 sem ({tol:.1f} ms)")
+        lo, hi = validation.band_limits(target["band"])
+        assert lo <= v <= hi, f"{s} {metric} = {v:.1f} ms left its band [{lo:.1f}, {hi:.1f}]"
+        assert not row.status.startswith("miss"), f"{s} {metric}: interval {row.interval} wholly outside the band"
+        return
+    if rec["status"].startswith("miss"):
+        assert target.get("known_miss"), f"{s} {metric} is a recorded miss without a known_miss pointer"
+    if not math.isfinite(rec["value"]):
+        return
+    tol = 3.0 * math.hypot(rec["sem"], row.sem)
+    assert abs(v - rec["value"]) <= tol, (
+        f"{s} {metric} = {v:.1f} ms, recorded {rec['value']:.1f} ± {rec['sem']:.1f} ms ({rec['status']}): "
+        f"moved by more than 3 sem ({tol:.1f} ms)")
+
+
+if __name__ == "__main__":
+    if "--record" in sys.argv:
+        record([a for a in sys.argv[1:] if a in SETS] or SETS)

@@ -191,6 +191,37 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def cmd_attribution(args) -> int:
+    from pathlib import Path
+
+    from . import attribution, io
+
+    variants = _json_option("--variants", args.variants)
+    factors = _json_option("--factors", args.factors)
+    for f in args.fv_frequencies + args.clamp_frequencies:
+        _frequency(f)
+    for out in args.out_figure:
+        if Path(out).suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise UsageError(f"--out-figure {out}: the suffix must be .png, .pdf or .svg")
+    if args.resamples < 10:
+        raise UsageError(f"--resamples must be >= 10, got {args.resamples}")
+    try:
+        attribution.check_variants(variants, factors)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    doc = attribution.build(args.inputs, variants, factors, args.fv_frequencies, args.clamp_frequencies,
+                            seed=args.seed, n_boot=args.resamples)
+    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs])
+    texts = [(args.out_json, attribution.to_json(doc)), (args.out_md, attribution.to_markdown(doc, command))]
+    if args.out_figure:
+        for out in args.out_figure:
+            Path(out).parent.mkdir(parents=True, exist_ok=True)
+        attribution.draw_matrix(doc, args.out_figure, doc["provenance"])
+    _write_texts(texts)
+    return 0
+
+
 def cmd_bench(args) -> int:
     from . import engine
 
@@ -269,6 +300,22 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     sp.add_argument("--command-note", default=None, help="command to record in the report (default: this one)")
     sp.set_defaults(func=cmd_validate)
+
+    sp = sub.add_parser("attribution", help="attribution study: paper vs reference, factor by factor (issue 9)")
+    sp.add_argument("inputs", nargs="+", help="F-V aggregates, isometric clamps and twitch files of every variant")
+    sp.add_argument("--variants", required=True, metavar="JSON",
+                    help='{"paper": C, "reference": C, "one_in": {factor: C}, "one_out": {factor: C}} (C: condition)')
+    sp.add_argument("--factors", required=True, metavar="JSON",
+                    help='{factor: {"settings": {...}, "description": "..."}}')
+    sp.add_argument("--fv-frequencies", type=float, nargs="+", required=True, help="F-V frequencies, Hz")
+    sp.add_argument("--clamp-frequencies", type=float, nargs="+", required=True, help="length-clamp frequencies, Hz")
+    sp.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    sp.add_argument("--resamples", type=int, default=400, help="bootstrap resamples")
+    sp.add_argument("--out-json", required=True)
+    sp.add_argument("--out-md", required=True)
+    sp.add_argument("--out-figure", nargs="+", default=[], help="matrix figure(s): .png, .pdf, .svg")
+    sp.add_argument("--command-note", default=None, help="command to record (default: this one)")
+    sp.set_defaults(func=cmd_attribution)
 
     sp = sub.add_parser("bench", help="engine benchmark: one isotonic replicate")
     sp.add_argument("rest", nargs=argparse.REMAINDER)
