@@ -122,6 +122,8 @@ def test_zero_load_bound():
     assert validation.zero_load_bound(loads, [50, 10, -5]) == ""
     assert validation.zero_load_bound(loads, [50, 10, 5]) == "lower"
     assert validation.zero_load_bound(loads, [-1, -10, -5]) == "upper"
+    # every run slips at the heaviest load: bracketed by the slip, not a bound
+    assert validation.zero_load_bound(loads, [50, 10, np.nan]) == ""
 
 
 def test_paired_bootstrap_shares_indices():

@@ -212,19 +212,23 @@ def summarize_draws(value, draws, n, coverage=COVERAGE):
 
 # ---- generic statistics on force-velocity curves ------------------------------------------
 def zero_load_bound(loads, v) -> str:
-    """'' if two loads bracket zero velocity; 'lower' if every load still
-    shortens (the zero-velocity load is >= the largest); 'upper' if the
-    smallest load already lengthens."""
+    """'' if the zero-velocity load is bracketed: two loads bracket zero
+    velocity, or a heavier load exists at which no run shortens without
+    slipping (NaN mean); 'lower' if the largest load of the grid still
+    shortens (the zero-velocity load is >= it); 'upper' if the smallest
+    load already lengthens."""
     loads, v = np.asarray(loads, float), np.asarray(v, float)
     order = np.argsort(loads)
-    loads, v = loads[order], v[order]
+    v = v[order]
     ok = np.isfinite(v)
-    v = v[ok]
-    if v.size == 0:
+    if not ok.any():
         return ""
-    if np.any((v[:-1] > 0) & (v[1:] <= 0)):
+    vf = v[ok]
+    if np.any((vf[:-1] > 0) & (vf[1:] <= 0)):
         return ""
-    return "upper" if v[0] <= 0 else "lower"
+    if vf[0] <= 0:
+        return "upper"
+    return "lower" if ok[-1] else ""
 
 
 def efficiency_peak(v, eta) -> dict:
