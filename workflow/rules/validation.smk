@@ -12,12 +12,24 @@ VALIDATION_INPUTS = (
 )
 
 
+# report columns: roles (read by config/validation_targets.yaml) -> conditions
+VALIDATION_COLUMNS = {
+    "paper": {"base": BASE, "phosphate": ST["phosphate"]["condition"],
+              "ca_precipitation": ST["ca_precipitation"]["condition"]},
+    "reference": {"base": AUDIT},
+}
+
+
 rule validation:
     input:
-        VALIDATION_INPUTS,
+        files=VALIDATION_INPUTS,
+        targets="config/validation_targets.yaml",
+    params:
+        columns=json.dumps(VALIDATION_COLUMNS),
     output:
         md=report("results/validation/report.md", category="Validation", caption="../report/validation.rst"),
         json="results/validation/report.json",
     shell:
-        "myofiber validate {input} --out-md {output.md} --out-json {output.json}"
+        "myofiber validate {input.files:q} --targets {input.targets:q} --columns {params.columns:q}"
+        " --out-md {output.md:q} --out-json {output.json:q}"
         " --command-note 'snakemake --cores 2 results/validation/report.md'"
