@@ -269,6 +269,88 @@ targets:
     unit: "1"
     paper: "(Fig. 3e curve)"
     where: Fig. 3e
+  # the Hill fit (T + a)(v + b) = (T0 + a) b behind v/Vmax, per F-V curve
+  - id: hill_vmax_f20
+    label: Hill-fit Vmax, 20 Hz (nm/s)
+    statistic: hill
+    parameter: Vmax
+    frequency: 20
+    role: base
+    unit: nm/s
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_a_over_t0_f20
+    label: Hill-fit a/T0, 20 Hz
+    statistic: hill
+    parameter: a_over_T0
+    frequency: 20
+    role: base
+    unit: "1"
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_b_f20
+    label: Hill-fit b, 20 Hz (nm/s)
+    statistic: hill
+    parameter: b
+    frequency: 20
+    role: base
+    unit: nm/s
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_vmax_f40
+    label: Hill-fit Vmax, 40 Hz (nm/s)
+    statistic: hill
+    parameter: Vmax
+    frequency: 40
+    role: base
+    unit: nm/s
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_a_over_t0_f40
+    label: Hill-fit a/T0, 40 Hz
+    statistic: hill
+    parameter: a_over_T0
+    frequency: 40
+    role: base
+    unit: "1"
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_b_f40
+    label: Hill-fit b, 40 Hz (nm/s)
+    statistic: hill
+    parameter: b
+    frequency: 40
+    role: base
+    unit: nm/s
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_vmax_f100
+    label: Hill-fit Vmax, 100 Hz (nm/s)
+    statistic: hill
+    parameter: Vmax
+    frequency: 100
+    role: base
+    unit: nm/s
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_a_over_t0_f100
+    label: Hill-fit a/T0, 100 Hz
+    statistic: hill
+    parameter: a_over_T0
+    frequency: 100
+    role: base
+    unit: "1"
+    paper: "(not reported)"
+    where: Fig. 3a
+  - id: hill_b_f100
+    label: Hill-fit b, 100 Hz (nm/s)
+    statistic: hill
+    parameter: b
+    frequency: 100
+    role: base
+    unit: nm/s
+    paper: "(not reported)"
+    where: Fig. 3a
   - id: efficiency_vs_frequency
     label: peak efficiency vs frequency
     statistic: efficiency_vs_frequency

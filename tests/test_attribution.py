@@ -40,6 +40,7 @@ def test_document_passes_schema_and_measures_shifts(files):
     json.loads(attribution.to_json(doc))
     ids = [r["target"] for r in doc["rows"]]
     assert ids == ["vb_peak_f20", "vb_peak_f40", "eta_peak_f20", "eta_peak_f40", "vvmax_peak_f20", "vvmax_peak_f40",
+                   "hill_vmax_f20", "hill_vmax_f40", "hill_a_over_t0_f20", "hill_a_over_t0_f40", "hill_b_f20", "hill_b_f40",
                    "zero_velocity_load_f20", "clamp_force_f20", "twitch_time_to_peak", "twitch_t50", "twitch_return",
                    "resting_force"]
     row = next(r for r in doc["rows"] if r["target"] == "clamp_force_f20")
@@ -52,6 +53,8 @@ def test_document_passes_schema_and_measures_shifts(files):
     assert attribution.significant(row, "one_in", "k") and not attribution.significant(row, "one_in", "s")
     zvl = next(r for r in doc["rows"] if r["target"] == "zero_velocity_load_f20")
     assert zvl["paper"]["value"] == pytest.approx(250.0, abs=5)
+    hill = next(r for r in doc["rows"] if r["target"] == "hill_a_over_t0_f20")
+    assert hill["paper"]["value"] == pytest.approx(A / STALL["P"], rel=0.1)   # noisy Hill curve, 6 replicates
     tw = next(r for r in doc["rows"] if r["target"] == "twitch_time_to_peak")
     assert (tw["paper"]["value"], tw["reference"]["value"], tw["one_in"]["k"]["value"]) == (55.0, 40.0, 40.0)
 

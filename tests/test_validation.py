@@ -99,6 +99,10 @@ def test_hill_fit_with_noise_within_its_scatter():
     v = B * (T0 - loads) / (loads + A) + 3 * rng.standard_normal(loads.size)
     h = validation.hill_fit(loads, v)
     assert h["Vmax"] == pytest.approx(B * T0 / A, rel=0.05)
+    # the same least-squares minimum as a general nonlinear solver
+    from scipy.optimize import curve_fit
+    (t0, a, b), _ = curve_fit(lambda T, t0, a, b: b * (t0 - T) / (T + a), loads, v, p0=(200, 40, 200))
+    assert (h["T0"], h["a"], h["b"]) == pytest.approx((t0, a, b), rel=1e-5)
 
 
 def test_parabola_refinement_finds_the_vertex():

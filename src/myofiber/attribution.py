@@ -6,7 +6,8 @@ Variants: `paper`, `reference`, per factor "one in" (paper + the factor)
 and "one out" (reference - the factor).  Each variant is a condition; its
 files are matched by their `condition` attribute and `protocol` kind.  The
 targets (ids `vb_peak_f<F>`, `eta_peak_f<F>`, `vvmax_peak_f<F>`,
-`zero_velocity_load_f<F>`, `clamp_force_f<F>`, `twitch_time_to_peak`,
+`hill_vmax_f<F>`, `hill_a_over_t0_f<F>`, `hill_b_f<F>` (the Hill fit behind
+v/Vmax), `zero_velocity_load_f<F>`, `clamp_force_f<F>`, `twitch_time_to_peak`,
 `twitch_t50`, `twitch_return`, `resting_force`) are computed by the
 statistics of validation.py.
 
@@ -29,7 +30,7 @@ import numpy as np
 from . import validation as val
 
 N_BOOT = 400
-FV_TARGETS = ("vb_peak", "eta_peak", "vvmax_peak")
+FV_TARGETS = ("vb_peak", "eta_peak", "vvmax_peak", "hill_vmax", "hill_a_over_t0", "hill_b")
 CLAMP_TARGETS = ("zero_velocity_load", "clamp_force")
 PLAIN_TARGETS = ("twitch_time_to_peak", "twitch_t50", "twitch_return", "resting_force")
 

@@ -256,33 +256,51 @@ def efficiency_peak(v, eta) -> dict:
     return {"v": float(vs), "eta": float(c - b * b / (4 * a)), "edge": ""}
 
 
+def _hill_linear(loads, v, a):
+    """For fixed a, v = (c - b T) / (T + a) is linear in (c = b T0, b):
+    least-squares (c, b) and the residual sum of squares, for each a."""
+    a = np.atleast_1d(a)[:, None]
+    x1, x2 = 1.0 / (loads + a), -loads / (loads + a)
+    s11, s12, s22 = (x1 * x1).sum(1), (x1 * x2).sum(1), (x2 * x2).sum(1)
+    y1, y2 = (x1 * v).sum(1), (x2 * v).sum(1)
+    det = s11 * s22 - s12 * s12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c, b = (s22 * y1 - s12 * y2) / det, (s11 * y2 - s12 * y1) / det
+    rss = ((v - c[:, None] * x1 - b[:, None] * x2) ** 2).sum(1)
+    return c, b, rss
+
+
 def hill_fit(loads, v) -> dict:
     """Least-squares fit of Hill's (T + a)(v + b) = (T0 + a) b, i.e.
-    v = b (T0 - T) / (T + a), to a mean force-velocity curve (scipy);
-    Vmax = b T0 / a, the zero-load velocity."""
-    from scipy.optimize import curve_fit
+    v = b (T0 - T) / (T + a), to a mean force-velocity curve; Vmax = b T0 / a,
+    the zero-load velocity.  Variable projection: for fixed a the model is
+    linear in (b T0, b); a is found on a log grid and refined with
+    scipy.optimize.minimize_scalar (exact least squares, ~100x faster than
+    a general curve_fit, which matters inside the bootstrap)."""
+    from scipy.optimize import minimize_scalar
 
     loads, v = np.asarray(loads, float), np.asarray(v, float)
     ok = np.isfinite(v)
     loads, v = loads[ok], v[ok]
     nan = {"T0": math.nan, "a": math.nan, "b": math.nan, "a_over_T0": math.nan, "Vmax": math.nan}
-    if loads.size < 3 or not np.any(v > 0):
+    if loads.size < 3 or not np.any(v > 0) or np.ptp(loads) <= 0:
         return nan
-    T0g = max(obs.zero_velocity_load(loads, v), float(loads.max()) * 0.5)
-    ag = 0.3 * T0g
-    bg = ag * 1.3 * float(v.max()) / T0g
-
-    def model(T, T0, a, b):
-        return b * (T0 - T) / (T + a)
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            (T0, a, b), _ = curve_fit(model, loads, v, p0=(T0g, ag, bg),
-                                      bounds=([0.0, 1e-6 * T0g, 1e-9], [np.inf, np.inf, np.inf]), maxfev=5000)
-    except (RuntimeError, ValueError):
+    scale = float(loads.max())
+    grid = scale * np.logspace(-3, 2, 120)
+    _, _, rss = _hill_linear(loads, v, grid)
+    i = int(np.nanargmin(rss)) if np.isfinite(rss).any() else -1
+    if i < 0:
         return nan
-    return {"T0": float(T0), "a": float(a), "b": float(b), "a_over_T0": float(a / T0), "Vmax": float(b * T0 / a)}
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    res = minimize_scalar(lambda a: float(_hill_linear(loads, v, a)[2][0]), bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-6 * scale})
+    a = float(res.x)
+    c, b, _ = _hill_linear(loads, v, a)
+    c, b = float(c[0]), float(b[0])
+    if not (b > 0 and c > 0):
+        return nan
+    T0 = c / b
+    return {"T0": T0, "a": a, "b": b, "a_over_T0": a / T0, "Vmax": b * T0 / a}
 
 
 def _fv_arrays(ds):
@@ -475,6 +493,17 @@ def _peak_stat(t, roles, what):
     return prep
 
 
+def _hill(t, roles):
+    """A parameter of the Hill fit of the mean F-V curve at `frequency`."""
+    ds = _need(roles, t.get("role", "base"), "isotonic", t["frequency"])
+    loads, par = ds["load"].values, t["parameter"]
+
+    def stat(v):
+        h = hill_fit(loads, _nanmean(v))
+        return {"value": h[par], "hill": h, "frequency": float(t["frequency"])}
+    return Prepared(stat, [ds["velocity"].values], [ds.attrs["_path"]])
+
+
 def _efficiency_vs_frequency(t, roles):
     iso = _iso_all(roles, t.get("role", "base"))
     if len(iso) < 3:
@@ -585,6 +614,7 @@ STATISTICS = {
     "eta_peak": lambda t, r: _peak_stat(t, r, "eta"),
     "vb_peak": lambda t, r: _peak_stat(t, r, "vb"),
     "vvmax_peak": lambda t, r: _peak_stat(t, r, "vvmax"),
+    "hill": _hill,
     "efficiency_vs_frequency": _efficiency_vs_frequency,
     "rf_above": _rf_above,
     "motor_unit": _motor_unit,
@@ -594,12 +624,15 @@ STATISTICS = {
 
 # ids of the attribution targets: <prefix>_f<frequency> -> (statistic, options)
 _ID_PREFIX = {"vb_peak": ("vb_peak", {}), "eta_peak": ("eta_peak", {}), "vvmax_peak": ("vvmax_peak", {}),
-              "zero_velocity_load": ("zero_velocity_load", {}), "clamp_force": ("clamp_force", {})}
+              "zero_velocity_load": ("zero_velocity_load", {}), "clamp_force": ("clamp_force", {}),
+              "hill_vmax": ("hill", {"parameter": "Vmax"}), "hill_a_over_t0": ("hill", {"parameter": "a_over_T0"}),
+              "hill_b": ("hill", {"parameter": "b"})}
 _ID_PLAIN = {"twitch_time_to_peak": ("twitch", {"metric": "time_to_peak"}, "ms"),
              "twitch_t50": ("twitch", {"metric": "t50"}, "ms"),
              "twitch_return": ("twitch", {"metric": "return_time"}, "ms"),
              "resting_force": ("resting_force", {}, "pN")}
-_UNIT = {"vb_peak": "1", "eta_peak": "1", "vvmax_peak": "1", "zero_velocity_load": "pN", "clamp_force": "pN"}
+_UNIT = {"vb_peak": "1", "eta_peak": "1", "vvmax_peak": "1", "zero_velocity_load": "pN", "clamp_force": "pN",
+         "hill_vmax": "nm/s", "hill_a_over_t0": "1", "hill_b": "nm/s"}
 
 
 def spec_from_id(target_id: str, role: str = "base") -> dict:

@@ -33,7 +33,7 @@ $defs:
         description: the generic statistic of myofiber.validation.STATISTICS that computes the value
         enum: [twitch, resting_force, tetanus_half_time, zero_velocity_load, clamp_force, power_ratio,
                eta_peak, vb_peak, vvmax_peak, efficiency_vs_frequency, rf_above, motor_unit,
-               efficiency_gap, fenn]
+               efficiency_gap, fenn, hill]
       role: {type: string, default: base, description: "role read from the column (e.g. base, phosphate, ca_precipitation); --columns maps it to a condition"}
       unit: {type: string, description: unit of the value}
       paper: {type: string, description: the paper's value as stated}
@@ -48,6 +48,7 @@ $defs:
         minItems: 2
         maxItems: 2
         description: "power_ratio, efficiency_gap: [numerator, denominator] frequencies"
+      parameter: {enum: [Vmax, a_over_T0, b, T0], description: "hill: the fitted parameter of (T + a)(v + b) = (T0 + a) b reported"}
       tb: {type: number, exclusiveMinimum: 0, description: "power_ratio: load as a fraction of T0_ref (must be on the load grid)"}
       fibres: {type: integer, minimum: 1, description: "motor_unit: fibres per motor unit"}
       t1:
