@@ -320,3 +320,15 @@ def test_cli_validate_file_from_the_wrong_step(tmp_path, capsys):
     p = write(tmp_path, "bad.nc", ds)
     assert cli.main(["validate", p, "--targets", str(TARGETS), "--columns", '{"paper": {"base": "c"}}']) == 2
     assert "bad.nc: a isotonic file without velocity" in capsys.readouterr().err
+
+
+def test_paired_control_under_its_own_role(tmp_path):
+    # the control written under a condition of its own, mapped by the role twitch_control
+    stim = write(tmp_path, "tw.nc", twitch_ds("c", n=10, t_peak=42.0, amp=5.0, drift=30.0, seed=4))
+    ctrl = write(tmp_path, "tw0.nc", twitch_ds("c_nostim", n=10, t_peak=42.0, amp=5.0, drift=30.0, seed=4,
+                                               stimulated=False))
+    paired = TWITCH | {"id": "p", "paired_control": True}
+    rep = validation.build([stim, ctrl], targets_doc(paired, resamples=50),
+                           {"paper": {"base": "c", "twitch_control": "c_nostim"}})
+    row = _row(rep, "paper", "p")
+    assert row.value == 42.0 and row.status == "pass" and str(ctrl) in row.extra["inputs"]
