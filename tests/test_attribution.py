@@ -81,11 +81,12 @@ def test_unpaired_when_seeds_differ(tmp_path):
 
 
 def test_cli_attribution_writes_json_md_figure(tmp_path, files):
-    js, md, png = tmp_path / "a.json", tmp_path / "a.md", tmp_path / "a.png"
+    js, md, png, pdf = tmp_path / "a.json", tmp_path / "a.md", tmp_path / "a.png", tmp_path / "a.pdf"
     rc = cli.main(["attribution", *files, "--variants", json.dumps(VARIANTS), "--factors", json.dumps(FACTORS),
                    "--fv-frequencies", "20", "40", "--clamp-frequencies", "20", "--resamples", "30",
-                   "--out-json", str(js), "--out-md", str(md), "--out-figure", str(png)])
-    assert rc == 0
+                   "--out-json", str(js), "--out-md", str(md), "--out-figure", str(png), str(pdf)])
+    assert rc == 0 and pdf.read_bytes()[:4] == b"%PDF"
+    assert not list(tmp_path.glob(".*tmp*"))
     doc = json.loads(js.read_text())
     attribution.validate_document(doc)
     assert "provenance" in doc and png.stat().st_size > 1000
@@ -104,3 +105,11 @@ def test_cli_attribution_bad_variants(tmp_path, files, capsys, variants, msg):
                    "--out-md", str(tmp_path / "a.md")])
     err = capsys.readouterr().err
     assert rc == 2 and msg in err and "Traceback" not in err and not js.exists()
+
+
+def test_cli_attribution_repeated_frequency(tmp_path, files, capsys):
+    rc = cli.main(["attribution", *files[:2], "--variants", json.dumps(VARIANTS), "--factors", json.dumps(FACTORS),
+                   "--fv-frequencies", "20", "20.0", "--clamp-frequencies", "20", "--out-json", str(tmp_path / "a.json"),
+                   "--out-md", str(tmp_path / "a.md")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--fv-frequencies lists a frequency twice" in err and not (tmp_path / "a.json").exists()

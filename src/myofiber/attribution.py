@@ -23,7 +23,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -253,8 +255,20 @@ def draw_matrix(doc: dict, outs, provenance: dict | None = None) -> None:
     prov = provenance or {}
     footer = f"commit {prov.get('git_commit', '?')}" + (" (dirty)" if prov.get("git_dirty") == "true" else "")
     fig.text(0.01, 0.005, footer, fontsize=5, color="0.4")
-    for out in outs:
-        meta = ({"Title": "attribution matrix", "Subject": footer} if str(out).lower().endswith(".pdf")
-                else {"Title": "attribution matrix", "Description": json.dumps(prov, default=str)})
-        fig.savefig(out, dpi=150, bbox_inches="tight", metadata=meta)
-    plt.close(fig)
+    tmps = []
+    try:
+        for out in outs:
+            out = Path(out)
+            fmt = out.suffix.lower().lstrip(".")
+            meta = ({"Title": "attribution matrix", "Subject": footer} if fmt == "pdf"
+                    else {"Title": "attribution matrix", "Description": json.dumps(prov, default=str)})
+            tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
+            tmps.append((tmp, out))
+            fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight", metadata=meta)
+        for tmp, out in tmps:  # all drawn: only now in place
+            os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        for tmp, _ in tmps:
+            if tmp.exists():
+                tmp.unlink()

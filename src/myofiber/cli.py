@@ -198,8 +198,12 @@ def cmd_attribution(args) -> int:
 
     variants = _json_option("--variants", args.variants)
     factors = _json_option("--factors", args.factors)
-    for f in args.fv_frequencies + args.clamp_frequencies:
-        _frequency(f)
+    for name, fs in (("--fv-frequencies", args.fv_frequencies), ("--clamp-frequencies", args.clamp_frequencies)):
+        for f in fs:
+            if not (f > 0 and f < float("inf")):
+                raise UsageError(f"{name} values must be finite and > 0 Hz, got {f!r}")
+        if len(set(fs)) != len(fs):
+            raise UsageError(f"{name} lists a frequency twice: {fs}")
     for out in args.out_figure:
         if Path(out).suffix.lower() not in (".png", ".pdf", ".svg"):
             raise UsageError(f"--out-figure {out}: the suffix must be .png, .pdf or .svg")
