@@ -332,3 +332,15 @@ def test_paired_control_under_its_own_role(tmp_path):
                            {"paper": {"base": "c", "twitch_control": "c_nostim"}})
     row = _row(rep, "paper", "p")
     assert row.value == 42.0 and row.status == "pass" and str(ctrl) in row.extra["inputs"]
+
+
+@pytest.mark.parametrize("content", [None, b"not a netcdf file"])
+def test_cli_validate_missing_or_broken_file(tmp_path, capsys, content):
+    p = tmp_path / "x.nc"
+    if content is not None:
+        p.write_bytes(content)
+    out = tmp_path / "r.json"
+    assert cli.main(["validate", str(p), "--targets", str(TARGETS), "--columns", '{"paper": {"base": "c"}}',
+                     "--out-json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "x.nc: cannot read it as NetCDF" in err and "Traceback" not in err and not out.exists()

@@ -123,7 +123,10 @@ def index(paths, columns):
     out = {col: {role: {} for role in roles} for col, roles in columns.items()}
     ignored = []
     for p in paths:
-        ds = io.read_netcdf(p)
+        try:
+            ds = io.read_netcdf(p)
+        except (OSError, ValueError) as exc:  # missing, truncated, not NetCDF
+            raise ValueError(f"{p}: cannot read it as NetCDF ({exc.__class__.__name__}: {exc})") from None
         if "protocol" not in ds.attrs:
             ignored.append({"file": str(p), "reason": "no protocol attribute (not an ensemble file)"})
             continue
