@@ -347,23 +347,86 @@ def cmd_figure(args) -> int:
     return 0
 
 
-def cmd_validate(args) -> int:
+def _json_option(name: str, text: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"{name} is not valid JSON: {exc}") from None
+
+
+def _write_texts(outputs) -> None:
+    """Write [(path, text)] atomically (temp name with the PID, then rename),
+    after checking every directory first: all or nothing."""
+    import os
     from pathlib import Path
 
-    from . import io, validation
+    from . import io
 
-    report = validation.build(args.inputs, seed=args.seed)
-    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
-    for path, text in ((args.out_md, validation.to_markdown(report, command)),
-                       (args.out_json, validation.to_json(report))):
-        if path:
-            path = Path(path)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = io.temp_path(path)
+    outputs = [(Path(p), t) for p, t in outputs if p]
+    for path, _ in outputs:
+        io.check_writable(path, "output")
+    for path, text in outputs:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = io.temp_path(path)
+        try:
             tmp.write_text(text)
             tmp.replace(path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+
+
+def cmd_validate(args) -> int:
+    from . import io, validation
+
+    columns = _json_option("--columns", args.columns)
+    try:
+        validation.check_columns(columns)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    targets = validation.load_targets(args.targets)
+    report = validation.build(args.inputs, targets, columns, seed=args.seed)
+    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    prov = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
+    md = validation.to_markdown(report, command)
+    _write_texts([(args.out_md, md), (args.out_json, validation.to_json(report, prov))])
     if not args.out_md and not args.out_json:
-        print(validation.to_markdown(report, command))
+        print(md)
+    return 0
+
+
+def cmd_attribution(args) -> int:
+    from pathlib import Path
+
+    from . import attribution, io
+
+    variants = _json_option("--variants", args.variants)
+    factors = _json_option("--factors", args.factors)
+    for name, fs in (("--fv-frequencies", args.fv_frequencies), ("--clamp-frequencies", args.clamp_frequencies)):
+        for f in fs:
+            if not (f > 0 and f < float("inf")):
+                raise UsageError(f"{name} values must be finite and > 0 Hz, got {f!r}")
+        if len(set(fs)) != len(fs):
+            raise UsageError(f"{name} lists a frequency twice: {fs}")
+    for out in args.out_figure:
+        if Path(out).suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise UsageError(f"--out-figure {out}: the suffix must be .png, .pdf or .svg")
+    if args.resamples < 10:
+        raise UsageError(f"--resamples must be >= 10, got {args.resamples}")
+    try:
+        attribution.check_variants(variants, factors)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    doc = attribution.build(args.inputs, variants, factors, args.fv_frequencies, args.clamp_frequencies,
+                            seed=args.seed, n_boot=args.resamples)
+    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs])
+    texts = [(args.out_json, attribution.to_json(doc)), (args.out_md, attribution.to_markdown(doc, command))]
+    if args.out_figure:
+        for out in args.out_figure:
+            Path(out).parent.mkdir(parents=True, exist_ok=True)
+        attribution.draw_matrix(doc, args.out_figure, doc["provenance"])
+    _write_texts(texts)
     return 0
 
 
@@ -470,14 +533,40 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_figure)
 
     sp = _sub(sub, "validate", "validation report against the paper (MODEL.md §12)",
-              "Score ensemble files against the paper's reported values (MODEL.md §12).",
-              "myofiber validate results/*.nc --out-md report.md --out-json report.json")
-    sp.add_argument("inputs", nargs="+", help="ensemble files (twitch, tetanus, isometric, isotonic)")
+              "Score ensemble files against the paper's reported values (MODEL.md §12): one column per "
+              "figure set; files are matched to roles by their condition attribute.",
+              "myofiber validate results/fv/*/*.nc --targets config/validation_targets.yaml "
+              "--columns '{\"paper\": {\"base\": \"baseline\"}}' --out-md report.md")
+    sp.add_argument("inputs", nargs="+", help="ensemble files (twitch, tetanus, isometric, F-V)")
+    sp.add_argument("--targets", required=True, help="targets file (config/validation_targets.yaml)")
+    sp.add_argument("--columns", required=True, metavar="JSON",
+                    help='report columns: {"<column>": {"<role>": "<condition>", ...}, ...}; files are matched '
+                         'by their condition attribute')
     sp.add_argument("--out-md", default=None, help="Markdown report (default: print it)")
     sp.add_argument("--out-json", default=None, help="JSON report")
     sp.add_argument("--seed", type=_nonneg_int, default=0, help="bootstrap seed")
     sp.add_argument("--command-note", default=None, help="command to record in the report (default: this one)")
     sp.set_defaults(func=cmd_validate)
+
+    sp = _sub(sub, "attribution", "attribution study: paper vs reference, factor by factor (issue 9)",
+              "Targets of the paper and reference variants and of every one-in / one-out factor variant, "
+              "their shifts with paired-bootstrap sems, a table and a matrix figure.",
+              "myofiber attribution results/fv/attr-*/*.nc ... --variants JSON --factors JSON "
+              "--fv-frequencies 20 40 100 --clamp-frequencies 20 40 --out-json a.json --out-md a.md")
+    sp.add_argument("inputs", nargs="+", help="F-V files, isometric clamps and twitch files of every variant")
+    sp.add_argument("--variants", required=True, metavar="JSON",
+                    help='{"paper": C, "reference": C, "one_in": {factor: C}, "one_out": {factor: C}} (C: condition)')
+    sp.add_argument("--factors", required=True, metavar="JSON",
+                    help='{factor: {"settings": {...}, "description": "..."}}')
+    sp.add_argument("--fv-frequencies", type=float, nargs="+", required=True, help="F-V frequencies, Hz")
+    sp.add_argument("--clamp-frequencies", type=float, nargs="+", required=True, help="length-clamp frequencies, Hz")
+    sp.add_argument("--seed", type=_nonneg_int, default=0, help="bootstrap seed")
+    sp.add_argument("--resamples", type=int, default=400, help="bootstrap resamples")
+    sp.add_argument("--out-json", required=True, help="attribution table, JSON (validated against its schema)")
+    sp.add_argument("--out-md", required=True, help="attribution table, Markdown")
+    sp.add_argument("--out-figure", nargs="+", default=[], help="matrix figure(s): .png, .pdf, .svg")
+    sp.add_argument("--command-note", default=None, help="command to record (default: this one)")
+    sp.set_defaults(func=cmd_attribution)
 
     sp = _sub(sub, "bench", "engine benchmark: one isotonic replicate",
               "Engine benchmark; every argument after 'bench' goes to the benchmark's own options "
