@@ -15,6 +15,7 @@ import jsonschema
 import pytest
 import yaml
 
+from myofiber import attribution
 from test_workflow import _edit, _project_copy, _scheduled, _snakemake
 
 QUICK = ("--profile", "profiles/cluster-generic", "--configfile", "config/quick.yaml")
@@ -54,8 +55,7 @@ def test_quick_dag_through_a_scheduler_builds_everything(quick_run):
     for s in cfg["figure_sets"]:
         assert s in report
     att = json.loads((root / "attribution" / "attribution.json").read_text())
-    schema = json.loads((proj / "workflow" / "schemas" / "attribution.schema.json").read_text())
-    jsonschema.validate(att, schema)
+    jsonschema.validate(att, attribution.schema())
     assert set(att["factors"]) == set(cfg["studies"]["attribution"]["factors"])
     # nothing was written outside the quick run's own root
     assert {p.name for p in (proj / "results").iterdir()} == {"quick"}
