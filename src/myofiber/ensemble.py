@@ -67,11 +67,20 @@ def _map(fn, items, jobs: int, desc: str, progress=None):
     fn = partial(_timed, fn)
     if jobs > 1 and len(items) > 1:
         with ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init) as pool:
-            results = pool.map(fn, items)
-            for i, (r, dt) in enumerate(results):
-                out.append(r)
-                bar and bar.update()
-                progress and progress(i, r, dt)
+            futures = [pool.submit(fn, it) for it in items]
+            try:
+                for i, f in enumerate(futures):
+                    r, dt = f.result()
+                    out.append(r)
+                    bar and bar.update()
+                    progress and progress(i, r, dt)
+            except KeyboardInterrupt:
+                # stop now: end the workers, so the broken pool fails the pending
+                # futures (cancelling them instead races with that in CPython
+                # < 3.12, gh-107219, and prints a thread traceback)
+                for proc in list(getattr(pool, "_processes", {}).values()):
+                    proc.terminate()
+                raise
     else:
         for i, it in enumerate(items):
             r, dt = fn(it)
