@@ -34,14 +34,16 @@ FIGURE_INPUTS = {
 }
 FIGURE_OPTIONS = {
     "fig3": {"condition": BASE},
-    "fig4": {"sizes": config["motor_units"], "condition": BASE},
+    "fig4": {"sizes": config["motor_units"], "condition": BASE, "frequencies": [40, 100], "reference_frequency": 100},
     "fig5": {"condition": BASE},
-    "fig6": {"sizes": config["motor_units"], "condition": ST["phosphate"]["condition"], "reference_condition": BASE},
-    "figS2": {"condition": BASE},
-    "audit": {"conditions": [BASE, ST["audit"]["condition"]]},
-    "figS3": {"parameter": "gamma"},
-    "figS4": {"parameter": "kmR"},
-    "figS5": {"parameter": "ka"},
+    "fig6": {"sizes": config["motor_units"], "condition": ST["phosphate"]["condition"], "reference_condition": BASE,
+             "frequencies": [40, 100], "reference_frequency": 100},
+    "figS2": {"condition": BASE, "frequencies": [40, 100]},
+    "audit": {"conditions": [BASE, ST["audit"]["condition"]], "frequencies": [40, 100]},
+    "figS3": {"parameter": "gamma", "frequencies": SENS["frequencies"]},
+    "figS4": {"parameter": "kmR", "frequencies": SENS["frequencies"]},
+    "figS5": {"parameter": "ka", "frequencies": SENS["frequencies"]},
+    "figS6": {"frequency": 100, "parameter": "c_avail"},
 }
 FIGURE_TITLES = {
     "fig3": "Fig. 3: force-velocity and efficiency vs frequency",
