@@ -8,6 +8,7 @@ import json
 import re
 import shlex
 
+import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
@@ -114,6 +115,9 @@ def test_summaries_are_explicit_and_counts_integer(files, kind):
     for name in ("n_slipped", "n_events", "d2_clamps", "retries"):
         if name in ds:
             assert ds[name].dtype.kind in "iu", f"{kind}: {name} is {ds[name].dtype}"
+    if "n_cycles" in ds:  # NaN for a slipped run, so an integer on disk with a fill value
+        with netCDF4.Dataset(files[kind]) as raw:
+            assert raw["n_cycles"].dtype.kind == "i" and raw["n_cycles"]._FillValue == -1
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -62,3 +62,32 @@ def test_cli_rejects_bad_protocol_input(tmp_path, capsys, argv, needle):
     assert cli.main(argv + ["--out", str(out)]) == 2
     assert needle in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_no_stimulus_control_same_seeds_no_spike():
+    ps = P.resolve(overrides=["t_pre=0.06", "twitch_after=0.03"])
+    tw = ensemble.series_ensemble("twitch", ps, 2, base_seed=4)
+    ctl = ensemble.series_ensemble("twitch", ps, 2, base_seed=4, stimulate=False)
+    p_tw, p_ctl = json.loads(tw.attrs["protocol"]), json.loads(ctl.attrs["protocol"])
+    assert p_tw["stimulated"] is True and p_ctl["stimulated"] is False
+    assert p_ctl["stimulus_spikes_ms"] == [] and p_tw["stimulus_spikes_ms"] == [0.0]
+    assert tw.attrs["seeds"] == ctl.attrs["seeds"]
+    pre = tw["time"].values < 0
+    np.testing.assert_array_equal(tw["force"].values[:, pre], ctl["force"].values[:, pre])
+    # no spike: regulatory units stay at rest after t = 0, while the twitch activates them
+    post = ~pre
+    assert ctl["R_active"].values[:, post].max() < tw["R_active"].values[:, post].max()
+
+
+def test_isotonic_light_load_diagnostic_summarised(tmp_path):
+    ps = P.resolve(overrides=["activation_duration=0.1", "loading_duration=0.2"])
+    ds = ensemble.isotonic_ensemble(ps, 40.0, [30.0], 2, base_seed=1)
+    for name in ("velocity_first_half", "velocity_second_half", "overlap_end"):
+        assert ds[name].dims == ("load", "replicate")
+        np.testing.assert_allclose(ds[f"{name}_mean"], ds[name].mean("replicate"))
+        assert ds[f"{name}_n"].dtype.kind == "i"
+    # the window's least-squares velocity lies between its two halves' (a monotone slide)
+    v, v1, v2 = (ds[n].values for n in ("velocity", "velocity_first_half", "velocity_second_half"))
+    assert np.all((np.minimum(v1, v2) <= v * 1.05) & (v <= np.maximum(v1, v2) * 1.05))
+    assert "TB" in ds.coords and ds["TB"].values.tolist() == pytest.approx([30.0 / 250.0])
+    assert float(ds["frequency"]) == 40.0 and "frequency" in ds.coords

@@ -188,6 +188,8 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
                                   "replicate": _replicate_coord(replicates)})
     ds["n_slipped"] = ds["slipped"].sum("replicate").astype(np.int32).assign_attrs(
         units="1", long_name="replicates that slipped")
+    # a count, NaN where the run slipped: an integer on disk with a fill value
+    ds["n_cycles"].encoding.update(dtype="int32", _FillValue=np.int32(-1))
     summarize(ds, [n for n in obs.ISOTONIC if n != "TB"])
     ds = _frequency_coord(ds, frequency_hz)
     ds.attrs.update(_attrs("isotonic", base_seed, labels,

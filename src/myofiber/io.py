@@ -138,7 +138,9 @@ def _encoding(ds: xr.Dataset) -> dict:
     enc = {}
     for name, v in ds.variables.items():
         if v.dtype.kind in "biufc" and v.ndim > 0:
-            enc[name] = dict(COMPRESSION)
+            # keep a requested on-disk type (a count with NaN for slipped runs: int + _FillValue)
+            enc[name] = {k: v.encoding[k] for k in ("dtype", "_FillValue") if k in v.encoding}
+            enc[name].update(COMPRESSION)
         elif v.dtype.kind in "USO":
             enc[name] = {"dtype": "S1"}
     return enc
