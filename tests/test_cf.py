@@ -17,9 +17,10 @@ cf_units = pytest.importorskip("cf_units")
 
 from myofiber import cli  # noqa: E402
 
-SHORT = ["--param", "activation_duration=0.1", "--param", "loading_duration=0.2"]
-SERIES = ["--param", "t_pre=0.06", "--param", "twitch_after=0.05", "--param", "tetanus_duration=0.02",
-          "--param", "tetanus_after=0.02"]
+# one short protocol for every run, so that the files of a condition share one parameter set
+SHORT = ["--param", "activation_duration=0.1", "--param", "loading_duration=0.2", "--param", "t_pre=0.06",
+         "--param", "twitch_after=0.05", "--param", "tetanus_duration=0.02", "--param", "tetanus_after=0.02"]
+SERIES = SHORT
 CELL_METHOD = re.compile(r"^(\w+: (mean|standard_deviation|maximum|minimum|sum|median|point|variance))"
                          r"( \w+: (mean|standard_deviation|maximum|minimum|sum|median|point|variance))*$")
 
@@ -55,6 +56,25 @@ def files(tmp_path_factory):
     _run(["twitch", "--no-stimulus", "--replicates", "2", "--condition", "base", *SERIES,
           "--out", str(out["twitch_control"])])
     fv = [str(out["iso40"]), str(out["iso100"])]
+    iso = ["--load-pN", "30", "150", "--replicates", "2", "--seed", "3", *SHORT]
+    extra = {}  # the other conditions of Figs. 6, S3-S6 and the audit
+    for name, setting in (("pi", ["--overlay", "pi20"]), ("ref", ["--set", "reference"]),
+                          ("g08", ["--param", "gamma*=0.8"])):
+        for f in (40, 100):
+            extra[f"{name}{f}"] = str(d / f"{name}{f}.nc")
+            _run(["isotonic", "--frequency", str(f), *iso, *setting, "--condition", name, "--out", extra[f"{name}{f}"]])
+    extra["pica100"] = str(d / "pica100.nc")
+    _run(["isotonic", "--frequency", "100", *iso, "--overlay", "pi20", "--overlay", "ca_precipitation",
+          "--condition", "pica", "--out", extra["pica100"]])
+    for name, setting in (("pi", ["--overlay", "pi20"]), ("pica", ["--overlay", "pi20", "--overlay", "ca_precipitation"])):
+        extra[f"exc_{name}"] = str(d / f"exc_{name}.nc")
+        _run(["excitation", "--frequency", "100", "--duration-ms", "20", "--sample-ms", "1", *setting, *SHORT,
+              "--out", extra[f"exc_{name}"]])
+    extra["ref_twitch"] = str(d / "ref_twitch.nc")
+    _run(["twitch", "--set", "reference", "--replicates", "2", "--condition", "ref", *SERIES,
+          "--out", extra["ref_twitch"]])
+    base_tw = d / "base_tw.nc"  # the audit's own twitch of the base condition (seed 3 as the F-V files)
+    _run(["twitch", "--replicates", "2", "--condition", "base", *SERIES, "--out", str(base_tw)])
     figs = {
         "fig2": ([str(out["exc40"]), str(out["exc100"])], {}, ["--window-ms", "5"]),
         "fig3": (fv, {"condition": "base", "frequencies": [40, 100]}, []),
@@ -63,6 +83,14 @@ def files(tmp_path_factory):
         "fig5": (fv, {"condition": "base", "frequencies": [40, 100]}, []),
         "figS1": ([str(out["twitch"]), str(out["tetanus"])], {}, []),
         "figS2": (fv, {"condition": "base", "frequencies": [40, 100]}, []),
+        "fig6": ([extra["pi40"], extra["pi100"], str(out["iso100"])],
+                 {"condition": "pi", "reference_condition": "base", "frequencies": [40, 100], "sizes": [50, 100],
+                  "reference_frequency": 100}, []),
+        "figS3": (fv + [extra["g0840"], extra["g08100"]], {"parameter": "gamma", "frequencies": [40, 100]}, []),
+        "figS6": ([extra["pi100"], extra["pica100"], extra["exc_pi"], extra["exc_pica"]],
+                  {"frequency": 100, "parameter": "c_avail"}, []),
+        "audit": (fv + [extra["ref40"], extra["ref100"], str(base_tw), extra["ref_twitch"]],
+                  {"conditions": ["base", "ref"], "frequencies": [40, 100]}, []),
     }
     for name, (inputs, opts, extra) in figs.items():
         out[name] = d / f"{name}.nc"
@@ -71,7 +99,7 @@ def files(tmp_path_factory):
 
 
 KINDS = ["iso40", "exc40", "fv", "isometric", "twitch", "tetanus", "twitch_control",
-         "fig2", "fig3", "fig4", "fig5", "figS1", "figS2"]
+         "fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS6", "audit"]
 
 
 def _open(path):

@@ -1176,7 +1176,8 @@ def audit_data(paths: list[str], conditions=None, frequencies=None, pre_ms: floa
     if len(T0s) != 1:
         raise ValueError(f"audit: conditions use different T0_ref {sorted(T0s)}: TB would not compare")
     ds = xr.merge([xr.concat(fv_parts, dim="condition", join="outer"),
-                   xr.concat(tw_parts, dim="condition", join="outer")], combine_attrs="drop")
+                   xr.concat(tw_parts, dim="condition", join="outer")], combine_attrs="override")
+    ds.attrs = {}  # the variables keep their CF attributes; the globals are the audit's own (_finish)
     ds = _add_tb(ds, T0s.pop())
     ds = _int_counts(ds)
     ds["condition"].attrs = {"long_name": "pipeline condition (parameter set) name"}
