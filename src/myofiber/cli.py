@@ -609,7 +609,11 @@ def main(argv: list[str] | None = None) -> int:
     args.argv = ["myofiber", *argv]  # the real command line, for the files' history
     cmd = args.command
     try:
-        return args.func(args)
+        t0 = time.perf_counter()
+        rc = args.func(args)
+        if rc == 0 and cmd in _SUMMARIZED:
+            _summary(args, time.perf_counter() - t0)
+        return rc
     except KeyboardInterrupt:
         print(f"myofiber {cmd}: interrupted; nothing written", file=sys.stderr)
         return 130
@@ -635,6 +639,21 @@ def main(argv: list[str] | None = None) -> int:
         # ValueError: the library's own checks of its inputs (e.g. a load
         # that leaves no analysis window); the message names the culprit
         return _error(cmd, f"{type(exc).__name__ + ': ' if isinstance(exc, ArithmeticError) else ''}{exc}")
+
+
+# commands without a per-replicate progress log: one line for the job log
+_SUMMARIZED = ("excitation", "aggregate", "figure", "validate", "attribution")
+
+
+def _summary(args, seconds: float) -> None:
+    outs = []
+    for name in ("out", "out_md", "out_json", "out_figure"):
+        v = getattr(args, name, None)
+        outs += [v] if isinstance(v, str) else list(v or [])
+    n_in = len(getattr(args, "inputs", None) or [])
+    src = f" from {n_in} input file(s)" if n_in else ""
+    print(f"myofiber {args.command}: wrote {', '.join(map(str, outs)) or 'nothing'}{src} in {seconds:.1f} s",
+          file=sys.stderr)
 
 
 def _interrupted(exc: BaseException) -> bool:

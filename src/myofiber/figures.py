@@ -994,6 +994,7 @@ def sensitivity_data(paths: list[str], parameter: str, frequencies, figure: str 
     out = _finish(ds, runs, figure, parameter=parameter, frequencies=list(frequencies))
     out.attrs["parameters_hash"] = ", ".join(f"×{sc:g}: {h}" for sc, h in
                                              sorted({(scales[r.path], r.hash) for r in runs}))
+    out.attrs["builder"] = "sensitivity"  # drawn by `myofiber figure sensitivity` under any figure name
     return out
 
 
@@ -1268,6 +1269,7 @@ FIGURES.update({
     "figS3": (figS3_data, sensitivity_plot),
     "figS4": (figS4_data, sensitivity_plot),
     "figS5": (figS5_data, sensitivity_plot),
+    "sensitivity": (sensitivity_data, sensitivity_plot),  # any scaled parameter, named by the `figure` option
     "figS6": (figS6_data, figS6),
     "audit": (audit_data, audit),
 })

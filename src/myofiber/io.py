@@ -192,7 +192,7 @@ def read_checked(path: str | Path, kinds: str | tuple[str, ...] = (), variables=
             raise InputError(f"{path}: attribute 'protocol' is not a JSON object") from None
         if kind not in kinds:
             raise InputError(f"{path}: expected a file of kind {'/'.join(kinds)}, got kind {kind or 'none'!r}")
-    if figure is not None and ds.attrs.get("figure") != figure:
+    if figure is not None and figure not in (ds.attrs.get("figure"), ds.attrs.get("builder")):
         got = ds.attrs.get("figure") or json.loads(ds.attrs.get("protocol", "{}") or "{}").get("kind", "?")
         raise InputError(f"{path}: expected the dataset of {figure}, got {got!r}")
     missing = [v for v in variables if v not in ds.variables]
