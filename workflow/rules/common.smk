@@ -109,10 +109,14 @@ def _build_conditions(cfg):
 
     att = cfg["studies"]["attribution"]
     paper = need(att["paper"], "studies.attribution.paper")
-    ref = need(att["reference"], "studies.attribution.reference")
+    need(att["reference"], "studies.attribution.reference")
     reps, loads = att["replicates"], att["loads_TB"]
     add("attr-paper", paper, "studies.attribution", reps, loads)
-    add("attr-reference", ref, "studies.attribution", reps, loads)
+    # the composition of every factor on the paper condition (checked below to
+    # be the reference condition), so that a what-if override of the paper
+    # condition moves every variant alike
+    composed = dict(paper, overlays=paper["overlays"] + list(att["factors"]))
+    add("attr-reference", composed, "studies.attribution", reps, loads)
     for f in att["factors"]:
         add(
             f"attr-in-{f}",
@@ -210,17 +214,18 @@ def wildcards_json(w):
 
 # the attribution's reference variant must be the composition of its factors
 def _check_attribution_factors(cfg):
+    """The factors, applied to the paper condition's set and overlays, must
+    give exactly the reference condition's set and overlays (overrides are
+    left out on both sides: the variants all carry the paper condition's)."""
     att = cfg["studies"]["attribution"]
-    full = resolve(
-        "paper",
-        condition("attr-paper")["overlays"] + list(att["factors"]),
-        condition("attr-paper")["overrides"],
-        base_dir=PARAMS_DIR,
-    )
-    if full.canonical_json() != resolved("attr-reference").canonical_json():
-        diff = sorted(
-            k for k in full.values if full[k] != resolved("attr-reference")[k]
-        )
+    paper, ref = condition(att["paper"]), condition(att["reference"])
+    try:
+        full = resolve(paper["set"], paper["overlays"] + list(att["factors"]), base_dir=PARAMS_DIR)
+        want = resolve(ref["set"], ref["overlays"], base_dir=PARAMS_DIR)
+    except ParameterError as exc:
+        config_error(f"studies.attribution: {exc}")
+    if full.canonical_json() != want.canonical_json():
+        diff = sorted(k for k in full.values if full[k] != want[k])
         config_error(
             f"studies.attribution.factors do not compose condition {att['reference']!r}: they differ in {diff}"
         )
