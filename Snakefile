@@ -41,9 +41,9 @@ include: "workflow/rules/attribution.smk"
 
 
 rule all:
-    default_target: True
     """Every figure of every figure set, the audit figure, the validation
     report and the attribution study."""
+    default_target: True
     input:
         figure_outputs(),
         rules.plot_audit.output,

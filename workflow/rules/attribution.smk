@@ -3,6 +3,7 @@
 
 
 rule attribution:
+    """Targets of paper, reference and every one-in / one-out variant."""
     input:
         ATTRIBUTION_INPUTS,
     output:
@@ -24,7 +25,6 @@ rule attribution:
         other=[out(f"attribution/attribution.{ext}") for ext in FORMATS if ext != "png"],
     log:
         log_file("attribution/attribution.log"),
-    """Targets of paper, reference and every one-in / one-out variant."""
     localrule: True
     conda:
         ENV

@@ -220,7 +220,9 @@ def _check_attribution_factors(cfg):
     att = cfg["studies"]["attribution"]
     paper, ref = condition(att["paper"]), condition(att["reference"])
     try:
-        full = resolve(paper["set"], paper["overlays"] + list(att["factors"]), base_dir=PARAMS_DIR)
+        full = resolve(
+            paper["set"], paper["overlays"] + list(att["factors"]), base_dir=PARAMS_DIR
+        )
         want = resolve(ref["set"], ref["overlays"], base_dir=PARAMS_DIR)
     except ParameterError as exc:
         config_error(f"studies.attribution: {exc}")

@@ -4,13 +4,13 @@
 
 
 rule figure_data:
+    """One figure's dataset for one figure set, from its simulation files."""
     input:
         lambda w: figure_spec(w)["inputs"],
     output:
         out("figures/{figset}/{fig}.nc"),
     log:
         log_file("figures/{figset}/{fig}.log"),
-    """One figure's dataset for one figure set, from its simulation files."""
     localrule: True
     conda:
         ENV
@@ -26,6 +26,8 @@ rule figure_data:
 for _fig in FIGURE_NAMES:
 
     rule:
+        """One figure of one figure set, drawn from its dataset (the PNG goes
+        into the report)."""
         name:
             f"plot_{_fig}"
         input:
@@ -56,13 +58,13 @@ for _fig in FIGURE_NAMES:
 
 
 rule audit_data:
+    """The audit figure's dataset: the figure sets side by side."""
     input:
         AUDIT_INPUTS,
     output:
         out("figures/audit.nc"),
     log:
         log_file("figures/audit.log"),
-    """The audit figure's dataset: the figure sets side by side."""
     localrule: True
     conda:
         ENV
@@ -75,6 +77,7 @@ rule audit_data:
 
 
 rule plot_audit:
+    """The audit figure: paper set against the authors' program."""
     input:
         out("figures/audit.nc"),
     output:
@@ -88,7 +91,6 @@ rule plot_audit:
         other=[out(f"figures/audit.{ext}") for ext in FORMATS if ext != "png"],
     log:
         log_file("figures/audit.plot.log"),
-    """The audit figure: paper set against the authors' program."""
     localrule: True
     conda:
         ENV

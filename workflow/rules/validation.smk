@@ -2,6 +2,7 @@
 
 
 rule validation:
+    """The validation report against the paper's numbers (MODEL.md §12)."""
     input:
         files=VALIDATION_INPUTS,
         targets=config["validation"]["targets"],
@@ -16,7 +17,6 @@ rule validation:
         json=out("validation/report.json"),
     log:
         log_file("validation/report.log"),
-    """The validation report against the paper's numbers (MODEL.md §12)."""
     localrule: True
     conda:
         ENV
