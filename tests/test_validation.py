@@ -344,3 +344,51 @@ def test_cli_validate_missing_or_broken_file(tmp_path, capsys, content):
                      "--out-json", str(out)]) == 2
     err = capsys.readouterr().err
     assert "x.nc: cannot read it as NetCDF" in err and "Traceback" not in err and not out.exists()
+
+
+def _spec(tid, **kw):
+    return {"id": tid, "label": tid, "unit": "1", "paper": "", "where": "", "role": "base"} | kw
+
+
+def test_motor_unit_ratio_and_its_bound(tmp_path):
+    loads = np.array([50.0, 100, 150, 200, 240, 260])
+    f40 = write(tmp_path, "a.nc", fv_ds("c", 40.0, loads=loads, v=B * (200 - loads) / (loads + A), noise=0.0))
+    # 100 Hz: still shortening at the largest load -> T1 is a lower bound, the ratio an upper bound
+    f100 = write(tmp_path, "b.nc", fv_ds("c", 100.0, loads=loads, v=B * (300 - loads) / (loads + A), noise=0.0))
+    t = _spec("mu", statistic="motor_unit", fibres=50, frequency=40, t1={"frequency": 100, "scale": 100},
+              band={"center": 0.45, "rel": 0.2})
+    rep = validation.build([f40, f100], targets_doc(t), {"paper": {"base": "c"}})
+    row = _row(rep, "paper", "mu")
+    assert row.value == pytest.approx(50 * 200 / (100 * 260)) and row.bound == "upper"
+    assert row.status == "not decided (upper bound)"          # 0.385 <= the band's top: undecided
+    assert "≤ 0.385, not bracketed" in validation.to_markdown(rep)
+
+
+def test_power_ratio_reads_the_load_at_tb(tmp_path):
+    loads = np.array([50.0, 100, 150])                        # TB 0.2, 0.4, 0.6
+    a = write(tmp_path, "a.nc", fv_ds("c", 80.0, loads=loads, v=[600, 400, 200], noise=0.0))
+    b = write(tmp_path, "b.nc", fv_ds("c", 40.0, loads=loads, v=[500, 200, 100], noise=0.0))
+    doc = targets_doc(_spec("r", statistic="power_ratio", frequencies=[80, 40], tb=0.4, band={"center": 1.74, "rel": 0.15}),
+                      _spec("r2", statistic="power_ratio", frequencies=[80, 40], tb=0.08))
+    rep = validation.build([a, b], doc, {"paper": {"base": "c"}})
+    assert _row(rep, "paper", "r").value == pytest.approx(2.0) and _row(rep, "paper", "r").status == "pass"
+    r2 = _row(rep, "paper", "r2")
+    assert r2.status == "not run" and "not on the load grid" in r2.note
+
+
+def test_efficiency_gap_and_check_rows(tmp_path):
+    v = B * (T0 - LOADS) / (LOADS + A)
+    fs = {20.0: 0.20, 60.0: 0.30, 100.0: 0.31}
+    files = [write(tmp_path, f"f{f:g}.nc", fv_ds("c", f, v=v, noise=0.0, eta=peak * (1 - ((v - 600) / 800) ** 2)))
+             for f, peak in fs.items()]
+    doc = targets_doc(_spec("gap", statistic="efficiency_gap", frequencies=[100, 60], band={"hi": 0.05}),
+                      _spec("evf", statistic="efficiency_vs_frequency", plateau_from=60, tolerance=0.03, check="x"),
+                      _spec("fenn", statistic="fenn", check="x"))
+    rep = validation.build(files, doc, {"paper": {"base": "c"}})
+    gap = _row(rep, "paper", "gap")
+    assert gap.value == pytest.approx(0.01, abs=2e-3) and gap.status == "pass"
+    evf = _row(rep, "paper", "evf")
+    assert evf.status == "pass" and evf.value == pytest.approx(0.11, abs=3e-3)
+    # one frequency only: the check cannot be made
+    rep = validation.build(files[:1], doc, {"paper": {"base": "c"}})
+    assert _row(rep, "paper", "fenn").status == "not run"

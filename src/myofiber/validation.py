@@ -702,7 +702,9 @@ def score(target: dict, est: dict) -> str:
     v = est["value"]
     lim = band_limits(target.get("band"))
     if lim is None:
-        if "check" in est and target.get("check"):
+        if target.get("check"):
+            if "check" not in est or not math.isfinite(v):
+                return "miss (undefined)"
             return "pass" if est["check"] else "miss"
         return "reported"
     if not math.isfinite(v):
