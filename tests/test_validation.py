@@ -392,3 +392,9 @@ def test_efficiency_gap_and_check_rows(tmp_path):
     # one frequency only: the check cannot be made
     rep = validation.build(files[:1], doc, {"paper": {"base": "c"}})
     assert _row(rep, "paper", "fenn").status == "not run"
+
+
+def test_cli_validate_output_is_a_directory(tmp_path, fv_files, capsys):
+    assert cli.main(["validate", *fv_files, "--targets", str(TARGETS), "--columns", '{"paper": {"base": "setA"}}',
+                     "--out-md", str(tmp_path)]) == 2
+    assert f"output {tmp_path} is a directory" in capsys.readouterr().err

@@ -151,6 +151,25 @@ def _json_option(name: str, text: str):
         raise UsageError(f"{name} is not valid JSON: {exc}") from None
 
 
+def _check_outputs(*paths) -> None:
+    """Before computing: each output is not a directory and its nearest
+    existing parent directory is writable."""
+    import os
+    from pathlib import Path
+
+    for p in paths:
+        if not p:
+            continue
+        path = Path(p)
+        if path.is_dir():
+            raise UsageError(f"output {path} is a directory")
+        parent = path.parent
+        while not parent.exists() and parent != parent.parent:
+            parent = parent.parent
+        if not parent.is_dir() or not os.access(parent, os.W_OK):
+            raise UsageError(f"output {path}: {parent} is not a writable directory")
+
+
 def _write_texts(outputs) -> None:
     """Write [(path, text)] atomically (temp name with the PID, then rename),
     after checking every directory first: all or nothing."""
@@ -158,9 +177,7 @@ def _write_texts(outputs) -> None:
     from pathlib import Path
 
     outputs = [(Path(p), t) for p, t in outputs if p]
-    for path, _ in outputs:
-        if path.is_dir():
-            raise UsageError(f"output {path} is a directory")
+    _check_outputs(*(p for p, _ in outputs))
     for path, text in outputs:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
@@ -175,6 +192,7 @@ def _write_texts(outputs) -> None:
 def cmd_validate(args) -> int:
     from . import io, validation
 
+    _check_outputs(args.out_md, args.out_json)
     columns = _json_option("--columns", args.columns)
     try:
         validation.check_columns(columns)
@@ -196,6 +214,7 @@ def cmd_attribution(args) -> int:
 
     from . import attribution, io
 
+    _check_outputs(args.out_json, args.out_md, *args.out_figure)
     variants = _json_option("--variants", args.variants)
     factors = _json_option("--factors", args.factors)
     for name, fs in (("--fv-frequencies", args.fv_frequencies), ("--clamp-frequencies", args.clamp_frequencies)):
