@@ -12,11 +12,14 @@ what the model gives:
   the recorded value ± 3 combined sem; a recorded miss must be a known miss
   of the targets file (pointer to the study that explains it).
 
-N replicates: chosen so that a set takes ~2 min today (the engine issue
-makes it ~3x faster); the intervals it gives are in the recorded file."""
+Replicates: the recorded run uses RECORD_N (offline, `--record`); the CI
+run N (~1.3 min per set today, ~3x less once the engine issue lands;
+MYOFIBER_CI_TWITCH_N overrides it).  The guard combines both runs' sems,
+so the two counts need not match."""
 
 import json
 import math
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -28,7 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RECORDED = ROOT / "tests" / "data" / "twitch_recorded.json"
 TARGETS = ROOT / "config" / "validation_targets.yaml"
 SETS = ("paper", "reference")
-N = 400
+N = int(os.environ.get("MYOFIBER_CI_TWITCH_N", "400"))
+RECORD_N = 1000
 CI_SEED = 1
 RECORD_SEED = 20260101          # the pipeline's seed: the CI seed differs, a real statistical check
 METRICS = ("twitch_time_to_peak", "twitch_t50", "twitch_return")
@@ -68,14 +72,14 @@ def _evaluate(files, setname, seed, paired=False):
     return {r.id: r for r in rep["columns"][setname]["rows"]}, doc
 
 
-def record(sets=SETS):
+def record(sets=SETS, n=RECORD_N):
     """Write tests/data/twitch_recorded.json (plain and paired-control metrics)."""
-    out = json.loads(RECORDED.read_text()) if RECORDED.exists() else {"n": N, "seed": RECORD_SEED, "sets": {}}
-    if out.get("n") != N or out.get("seed") != RECORD_SEED:
-        out = {"n": N, "seed": RECORD_SEED, "sets": {}}
+    out = json.loads(RECORDED.read_text()) if RECORDED.exists() else {}
+    if out.get("n") != n or out.get("seed") != RECORD_SEED:
+        out = {"n": n, "seed": RECORD_SEED, "sets": {}}
     for s in sets:
         with tempfile.TemporaryDirectory() as tmp:
-            rows, _ = _evaluate(_twitch_files(s, N, RECORD_SEED, tmp, control=True), s, 0, paired=True)
+            rows, _ = _evaluate(_twitch_files(s, n, RECORD_SEED, tmp, control=True), s, 0, paired=True)
         out["sets"][s] = {k: {"value": r.value, "sem": r.sem, "interval": list(r.interval), "status": r.status,
                               "undefined_fraction": r.extra.get("undefined", 0.0)} for k, r in rows.items()}
         RECORDED.parent.mkdir(parents=True, exist_ok=True)
@@ -95,9 +99,7 @@ def test_twitch_timing(ci_run, metric):
     from myofiber import validation
 
     s, rows, targets = ci_run
-    rec = json.loads(RECORDED.read_text())
-    assert rec["n"] == N, "the recorded file is for another replicate count: rerun --record"
-    rec = rec["sets"][s][metric]
+    rec = json.loads(RECORDED.read_text())["sets"][s][metric]
     row, target = rows[metric], targets[metric]
     v = row.value
     if not math.isfinite(v):
@@ -124,4 +126,5 @@ def test_twitch_timing(ci_run, metric):
 
 if __name__ == "__main__":
     if "--record" in sys.argv:
-        record([a for a in sys.argv[1:] if a in SETS] or SETS)
+        n = int(sys.argv[sys.argv.index("--n") + 1]) if "--n" in sys.argv else RECORD_N
+        record([a for a in sys.argv[1:] if a in SETS] or SETS, n)
