@@ -226,9 +226,13 @@ def test_one_replicate_gives_na_sem(tmp_path):
 
 def test_ignored_inputs_are_listed(tmp_path, fv_files):
     stray = write(tmp_path, "stray.nc", clamp_ds("unused_condition", 40.0))
-    rep = validation.build(fv_files + [stray], targets_doc(ZVL), {"paper": {"base": "setA"}})
+    other = xr.Dataset({"V": (("time",), np.zeros(3))}, coords={"time": np.arange(3.0)})
+    other.attrs["protocol"] = json.dumps({"kind": "excitation", "frequency_hz": 40})
+    exc = write(tmp_path, "exc.nc", other)
+    rep = validation.build(fv_files + [stray, exc], targets_doc(ZVL), {"paper": {"base": "setA"}})
     ignored = {Path(x["file"]).name: x["reason"] for x in rep["ignored"]}
     assert "stray.nc" in ignored and "unused_condition" in ignored["stray.nc"]
+    assert "'excitation' is not read" in ignored["exc.nc"]
     assert any(Path(k).name.startswith("fv_setB") for k in ignored)
     md = validation.to_markdown(rep)
     assert "## Ignored inputs" in md and "stray.nc" in md

@@ -27,7 +27,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import io
 from . import observables as obs
 
 N_BOOT = 400
@@ -113,6 +112,20 @@ def _freq(f):
     return None if f is None else float(f)
 
 
+def _read(path):
+    """The variables the statistics read, loaded; the rest left on disk (a
+    twitch file of 1000 replicates holds ~150 MB of traces, most unused)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        try:
+            kind = _kind(json.loads(ds.attrs.get("protocol", "{}")))
+        except json.JSONDecodeError:
+            kind = ""
+        keep = [v for v in NEEDS.get(kind, ()) if v in ds.data_vars]
+        return ds[keep].load() if kind in NEEDS else ds.isel({d: slice(0, 0) for d in ds.dims})[[]].load()
+
+
 def index(paths, columns):
     """({column: {role: {(kind, frequency or None): Dataset}}}, ignored),
     ignored = [{"file", "reason"}] for inputs no target of any column reads."""
@@ -124,7 +137,7 @@ def index(paths, columns):
     ignored = []
     for p in paths:
         try:
-            ds = io.read_netcdf(p)
+            ds = _read(p)
         except (OSError, ValueError) as exc:  # missing, truncated, not NetCDF
             raise ValueError(f"{p}: cannot read it as NetCDF ({exc.__class__.__name__}: {exc})") from None
         if "protocol" not in ds.attrs:
