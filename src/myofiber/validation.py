@@ -349,22 +349,37 @@ class Prepared:
     note: str = ""
 
 
+TWITCH_BASELINE_MS = 50.0  # MODEL.md §8: the baseline is the mean force over the 50 ms before the spike
+
+
+def _twitch_window(ds):
+    """(time, force (time, replicate)) from the start of the baseline window
+    on: the earlier pre-stimulation samples enter no twitch metric, and the
+    bootstrap resamples every kept sample."""
+    time = ds["time"].values
+    keep = time >= -TWITCH_BASELINE_MS - 1e-9
+    return time[keep], ds["force"].values.T[keep]
+
+
 def _twitch(t, roles):
     ds = _need(roles, t.get("role", "base"), "twitch")
-    time = ds["time"].values
-    arrays = [ds["force"].values.T]  # (time, replicate)
+    time, force = _twitch_window(ds)
+    arrays = [force]
     files = [ds.attrs["_path"]]
     if t.get("paired_control"):
         crole = t.get("control_role") or ("twitch_control" if "twitch_control" in roles else t.get("role", "base"))
         ctrl = _need(roles, crole, "twitch_control")
         _check_paired(ds, ctrl)
-        arrays.append(ctrl["force"].values.T)
+        ctime, cforce = _twitch_window(ctrl)
+        if ctime.shape != time.shape or not np.allclose(ctime, time):
+            raise ValueError(f"paired control {ctrl.attrs['_path']} is not on the time grid of {ds.attrs['_path']}")
+        arrays.append(cforce)
         files.append(ctrl.attrs["_path"])
     metric = t["metric"]
 
     def stat(f, c=None):
         trace = _nanmean(f) if c is None else _nanmean(f - c)  # replicate by replicate
-        m = obs.twitch_metrics(time, trace)
+        m = obs.twitch_metrics(time, trace, TWITCH_BASELINE_MS)
         return {"value": m[metric], "baseline": m["baseline"], "peak_amplitude": m["peak_amplitude"]}
     return Prepared(stat, arrays, files)
 
@@ -382,11 +397,11 @@ def _check_paired(a, b):
 
 def _resting_force(t, roles):
     ds = _need(roles, t.get("role", "base"), "twitch")
-    time = ds["time"].values
+    time, force = _twitch_window(ds)
 
     def stat(f):
-        return {"value": obs.twitch_metrics(time, _nanmean(f))["baseline"]}
-    return Prepared(stat, [ds["force"].values.T], [ds.attrs["_path"]])
+        return {"value": obs.twitch_metrics(time, _nanmean(f), TWITCH_BASELINE_MS)["baseline"]}
+    return Prepared(stat, [force], [ds.attrs["_path"]])
 
 
 def _tetanus_half_time(t, roles):
