@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from myofiber import attribution, cli
-from test_validation import A, B, LOADS, clamp_ds, fv_ds, twitch_ds, write
+from test_validation import A, B, clamp_ds, fv_ds, twitch_ds, write
 
 # stall force of each variant: factor "k" carries 3/4 of the difference, "s" none
 STALL = {"P": 250.0, "R": 210.0, "P+k": 220.0, "P+s": 250.0, "R-k": 240.0, "R-s": 210.0}
