@@ -402,3 +402,22 @@ def test_cli_validate_output_is_a_directory(tmp_path, fv_files, capsys):
     assert cli.main(["validate", *fv_files, "--targets", str(TARGETS), "--columns", '{"paper": {"base": "setA"}}',
                      "--out-md", str(tmp_path)]) == 2
     assert f"output {tmp_path} is a directory" in capsys.readouterr().err
+
+
+def test_known_miss_pointers_exist():
+    for t in validation.load_targets(TARGETS)["targets"]:
+        if "known_miss" in t:
+            assert (ROOT / t["known_miss"]).is_file(), (t["id"], t["known_miss"])
+
+
+def test_validation_code_names_no_condition():
+    """Roles come through --columns: no configured condition name is a
+    string literal of validation.py (issue 9 §2)."""
+    import ast
+
+    import yaml
+
+    conditions = set(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["conditions"])
+    tree = ast.parse((ROOT / "src" / "myofiber" / "validation.py").read_text())
+    literals = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)}
+    assert not conditions & literals
