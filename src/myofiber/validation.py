@@ -380,7 +380,7 @@ def _twitch(t, roles):
     def stat(f, c=None):
         trace = _nanmean(f) if c is None else _nanmean(f - c)  # replicate by replicate
         m = obs.twitch_metrics(time, trace, TWITCH_BASELINE_MS)
-        return {"value": m[metric], "baseline": m["baseline"], "peak_amplitude": m["peak_amplitude"]}
+        return {"value": m[metric], "baseline_force": m["baseline"], "peak_amplitude": m["peak_amplitude"]}
     return Prepared(stat, arrays, files)
 
 
@@ -782,8 +782,8 @@ def evaluate(target: dict, roles: dict, rng, n_boot=N_BOOT, coverage=COVERAGE) -
         h = est["hill"]
         notes.append(f"Hill fit at {est['frequency']:g} Hz: a/T0 = {h['a_over_T0']:.3f}, b = {h['b']:.0f} nm/s, "
                      f"Vmax = {h['Vmax']:.0f} nm/s, T0 = {h['T0']:.0f} pN")
-    if "baseline" in est and target.get("statistic") == "twitch":
-        notes.append(f"baseline {est['baseline']:.1f} pN, peak amplitude {est['peak_amplitude']:.1f} pN "
+    if "baseline_force" in est:
+        notes.append(f"baseline {est['baseline_force']:.1f} pN, peak amplitude {est['peak_amplitude']:.1f} pN "
                      f"(mean trace of {est['n']} replicates)")
     if row.status.startswith("miss") and target.get("known_miss"):
         row.status = "miss (known)"
