@@ -303,6 +303,7 @@ def test_config_dir_option_replaces_the_environment_variable(tmp_path, capsys):
     out = tmp_path / "x.nc"
     assert cli.main(EXC[:1] + ["--config-dir", str(cfg), "--overlay", "mine"] + EXC[1:] + ["--out", str(out)]) == 0
     assert json.loads(xr.open_dataset(out).attrs["parameters"])["V0"] == -70.0
+    capsys.readouterr()  # the success's own summary line
     _fails(capsys, EXC + ["--overlay", "mine", "--out", str(tmp_path / "y.nc")], "unknown overlay 'mine'")
     _fails(capsys, EXC + ["--config-dir", str(tmp_path / "nope"), "--out", str(tmp_path / "y.nc")],
            f"--config-dir {tmp_path / 'nope'}: no params/paper.yaml there")

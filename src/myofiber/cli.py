@@ -281,7 +281,8 @@ def cmd_aggregate(args) -> int:
         from . import ensemble
         from .observables import ISOTONIC
 
-        need = FV_VARIABLES + tuple(ISOTONIC) + tuple(f"{v}_{s}" for v in ISOTONIC for s in ("mean", "sem"))
+        summarised = [v for v in ISOTONIC if v != "TB"]  # TB is a coordinate on load
+        need = FV_VARIABLES + ("TB",) + tuple(summarised) + tuple(f"{v}_{s}" for v in summarised for s in ("mean", "sem"))
         data = [io.read_checked(p, kinds="isotonic", variables=need) for p in args.inputs]
         ds = ensemble.concat_loads(data)
         # the aggregate's own provenance; parameters and seeds stay the inputs'
@@ -354,6 +355,15 @@ def _json_option(name: str, text: str):
         raise UsageError(f"{name} is not valid JSON: {exc}") from None
 
 
+def _check_outputs(*paths) -> None:
+    """Before computing: every output can be written (io.check_writable)."""
+    from . import io
+
+    for p in paths:
+        if p:
+            io.check_writable(p, "output")
+
+
 def _write_texts(outputs) -> None:
     """Write [(path, text)] atomically (temp name with the PID, then rename),
     after checking every directory first: all or nothing."""
@@ -363,8 +373,7 @@ def _write_texts(outputs) -> None:
     from . import io
 
     outputs = [(Path(p), t) for p, t in outputs if p]
-    for path, _ in outputs:
-        io.check_writable(path, "output")
+    _check_outputs(*(p for p, _ in outputs))
     for path, text in outputs:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = io.temp_path(path)
@@ -379,6 +388,7 @@ def _write_texts(outputs) -> None:
 def cmd_validate(args) -> int:
     from . import io, validation
 
+    _check_outputs(args.out_md, args.out_json)
     columns = _json_option("--columns", args.columns)
     try:
         validation.check_columns(columns)
@@ -400,6 +410,7 @@ def cmd_attribution(args) -> int:
 
     from . import attribution, io
 
+    _check_outputs(args.out_json, args.out_md, *args.out_figure)
     variants = _json_option("--variants", args.variants)
     factors = _json_option("--factors", args.factors)
     for name, fs in (("--fv-frequencies", args.fv_frequencies), ("--clamp-frequencies", args.clamp_frequencies)):

@@ -1269,7 +1269,7 @@ FIGURES.update({
     "figS3": (figS3_data, sensitivity_plot),
     "figS4": (figS4_data, sensitivity_plot),
     "figS5": (figS5_data, sensitivity_plot),
-    "sensitivity": (sensitivity_data, sensitivity_plot),  # any scaled parameter, named by the `figure` option
+    "sensitivity": (_requires("parameter", "frequencies", "figure")(sensitivity_data), sensitivity_plot),  # any scaled parameter, named by the `figure` option
     "figS6": (figS6_data, figS6),
     "audit": (audit_data, audit),
 })

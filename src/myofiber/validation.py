@@ -27,7 +27,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import io
 from . import observables as obs
 
 N_BOOT = 400
@@ -71,12 +70,13 @@ def load_targets(path) -> dict:
     """The targets file, checked against its schema (ValueError naming the
     file and the offending entry)."""
     import jsonschema
-    import yaml
+
+    from .yamlio import YAMLInputError, load_strict
 
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
+        doc = load_strict(path)  # a duplicate key is an error, not the last one winning
+    except (OSError, YAMLInputError) as exc:
         raise ValueError(f"targets file {path}: {exc}") from None
     try:
         jsonschema.validate(doc, _schema("validation_targets.schema.yaml"))
@@ -113,6 +113,20 @@ def _freq(f):
     return None if f is None else float(f)
 
 
+def _read(path):
+    """The variables the statistics read, loaded; the rest left on disk (a
+    twitch file of 1000 replicates holds ~150 MB of traces, most unused)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        try:
+            kind = _kind(json.loads(ds.attrs.get("protocol", "{}")))
+        except json.JSONDecodeError:
+            kind = ""
+        keep = [v for v in NEEDS.get(kind, ()) if v in ds.data_vars]
+        return ds[keep].load() if kind in NEEDS else ds.isel({d: slice(0, 0) for d in ds.dims})[[]].load()
+
+
 def index(paths, columns):
     """({column: {role: {(kind, frequency or None): Dataset}}}, ignored),
     ignored = [{"file", "reason"}] for inputs no target of any column reads."""
@@ -124,7 +138,7 @@ def index(paths, columns):
     ignored = []
     for p in paths:
         try:
-            ds = io.read_netcdf(p)
+            ds = _read(p)
         except (OSError, ValueError) as exc:  # missing, truncated, not NetCDF
             raise ValueError(f"{p}: cannot read it as NetCDF ({exc.__class__.__name__}: {exc})") from None
         if "protocol" not in ds.attrs:
@@ -336,23 +350,38 @@ class Prepared:
     note: str = ""
 
 
+TWITCH_BASELINE_MS = 50.0  # MODEL.md §8: the baseline is the mean force over the 50 ms before the spike
+
+
+def _twitch_window(ds):
+    """(time, force (time, replicate)) from the start of the baseline window
+    on: the earlier pre-stimulation samples enter no twitch metric, and the
+    bootstrap resamples every kept sample."""
+    time = ds["time"].values
+    keep = time >= -TWITCH_BASELINE_MS - 1e-9
+    return time[keep], ds["force"].values.T[keep]
+
+
 def _twitch(t, roles):
     ds = _need(roles, t.get("role", "base"), "twitch")
-    time = ds["time"].values
-    arrays = [ds["force"].values.T]  # (time, replicate)
+    time, force = _twitch_window(ds)
+    arrays = [force]
     files = [ds.attrs["_path"]]
     if t.get("paired_control"):
         crole = t.get("control_role") or ("twitch_control" if "twitch_control" in roles else t.get("role", "base"))
         ctrl = _need(roles, crole, "twitch_control")
         _check_paired(ds, ctrl)
-        arrays.append(ctrl["force"].values.T)
+        ctime, cforce = _twitch_window(ctrl)
+        if ctime.shape != time.shape or not np.allclose(ctime, time):
+            raise ValueError(f"paired control {ctrl.attrs['_path']} is not on the time grid of {ds.attrs['_path']}")
+        arrays.append(cforce)
         files.append(ctrl.attrs["_path"])
     metric = t["metric"]
 
     def stat(f, c=None):
         trace = _nanmean(f) if c is None else _nanmean(f - c)  # replicate by replicate
-        m = obs.twitch_metrics(time, trace)
-        return {"value": m[metric], "baseline": m["baseline"], "peak_amplitude": m["peak_amplitude"]}
+        m = obs.twitch_metrics(time, trace, TWITCH_BASELINE_MS)
+        return {"value": m[metric], "baseline_force": m["baseline"], "peak_amplitude": m["peak_amplitude"]}
     return Prepared(stat, arrays, files)
 
 
@@ -369,11 +398,11 @@ def _check_paired(a, b):
 
 def _resting_force(t, roles):
     ds = _need(roles, t.get("role", "base"), "twitch")
-    time = ds["time"].values
+    time, force = _twitch_window(ds)
 
     def stat(f):
-        return {"value": obs.twitch_metrics(time, _nanmean(f))["baseline"]}
-    return Prepared(stat, [ds["force"].values.T], [ds.attrs["_path"]])
+        return {"value": obs.twitch_metrics(time, _nanmean(f), TWITCH_BASELINE_MS)["baseline"]}
+    return Prepared(stat, [force], [ds.attrs["_path"]])
 
 
 def _tetanus_half_time(t, roles):
@@ -702,7 +731,9 @@ def score(target: dict, est: dict) -> str:
     v = est["value"]
     lim = band_limits(target.get("band"))
     if lim is None:
-        if "check" in est and target.get("check"):
+        if target.get("check"):
+            if "check" not in est or not math.isfinite(v):
+                return "miss (undefined)"
             return "pass" if est["check"] else "miss"
         return "reported"
     if not math.isfinite(v):
@@ -752,8 +783,8 @@ def evaluate(target: dict, roles: dict, rng, n_boot=N_BOOT, coverage=COVERAGE) -
         h = est["hill"]
         notes.append(f"Hill fit at {est['frequency']:g} Hz: a/T0 = {h['a_over_T0']:.3f}, b = {h['b']:.0f} nm/s, "
                      f"Vmax = {h['Vmax']:.0f} nm/s, T0 = {h['T0']:.0f} pN")
-    if "baseline" in est and target.get("statistic") == "twitch":
-        notes.append(f"baseline {est['baseline']:.1f} pN, peak amplitude {est['peak_amplitude']:.1f} pN "
+    if "baseline_force" in est:
+        notes.append(f"baseline {est['baseline_force']:.1f} pN, peak amplitude {est['peak_amplitude']:.1f} pN "
                      f"(mean trace of {est['n']} replicates)")
     if row.status.startswith("miss") and target.get("known_miss"):
         row.status = "miss (known)"
