@@ -227,6 +227,22 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
     return ds
 
 
+def _clamp_vars(rows) -> dict:
+    """The per-replicate traces and counts every length-clamp ensemble keeps."""
+    return {
+        "force": (("replicate", "time"), np.stack([r["force"] for r in rows]),
+                  {"units": "pN", "long_name": "thin-filament force (length clamp reaction)"}),
+        "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]),
+                     {"units": "1", "long_name": "fraction of active regulatory units"}),
+        "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]),
+                       {"units": "1", "long_name": "number of attached motors"}),
+        "n_events": (("replicate",), np.array([r["n_events"] for r in rows], np.int64),
+                     {"units": "1", "long_name": "stochastic motor events"}),
+        "d2_clamps": (("replicate",), np.array([r["d2_clamps"] for r in rows], np.int64),
+                      {"units": "1", "long_name": "D2 clamps of the regulatory-unit update"}),
+    }
+
+
 def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int = 0,
                        jobs: int = 1, progress=None) -> xr.Dataset:
     _check_replicates(replicates)
@@ -237,17 +253,8 @@ def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int 
     t = rows[0]["t"] * 1e3
     ds = xr.Dataset(
         {
-            "force": (("replicate", "time"), np.stack([r["force"] for r in rows]),
-                      {"units": "pN", "long_name": "thin-filament force (length clamp reaction)"}),
-            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]),
-                         {"units": "1", "long_name": "fraction of active regulatory units"}),
-            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]),
-                           {"units": "1", "long_name": "number of attached motors"}),
+            **_clamp_vars(rows),
             "isometric_force": _var(("replicate",), [r["isometric_force"] for r in rows], "isometric_force"),
-            "n_events": (("replicate",), np.array([r["n_events"] for r in rows], np.int64),
-                         {"units": "1", "long_name": "stochastic motor events"}),
-            "d2_clamps": (("replicate",), np.array([r["d2_clamps"] for r in rows], np.int64),
-                          {"units": "1", "long_name": "D2 clamps of the regulatory-unit update"}),
         },
         coords={"time": ("time", t, {"units": "ms", "long_name": "time from the start of the length clamp"}),
                 "replicate": _replicate_coord(replicates)})
@@ -280,18 +287,9 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
     t = rows[0]["t_ms"]
     ds = xr.Dataset(
         {
-            "force": (("replicate", "time"), np.stack([r["force"] for r in rows]),
-                      {"units": "pN", "long_name": "thin-filament force (length clamp reaction)"}),
-            "R_active": (("replicate", "time"), np.stack([r["R_active"] for r in rows]),
-                         {"units": "1", "long_name": "fraction of active regulatory units"}),
-            "n_attached": (("replicate", "time"), np.stack([r["n_attached"] for r in rows]),
-                           {"units": "1", "long_name": "number of attached motors"}),
+            **_clamp_vars(rows),
             "n_active": (("replicate", "time"), np.stack([r["n_active"] for r in rows]),
                          {"units": "1", "long_name": "motors out of SRX"}),
-            "n_events": (("replicate",), np.array([r["n_events"] for r in rows], np.int64),
-                         {"units": "1", "long_name": "stochastic motor events"}),
-            "d2_clamps": (("replicate",), np.array([r["d2_clamps"] for r in rows], np.int64),
-                          {"units": "1", "long_name": "D2 clamps of the regulatory-unit update"}),
         },
         coords={"time": ("time", t, {"units": "ms", "long_name": "time from the stimulus onset"}),
                 "replicate": _replicate_coord(replicates)})
