@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from myofiber import engine
+from myofiber import benchmark
 from myofiber import excitation as ex
 from myofiber import protocols
 from myofiber.params import resolve
@@ -28,26 +28,20 @@ from myofiber.params import resolve
 
 def activation(ps, f_hz=40.0):
     """The isotonic protocol's activation phase (myofiber.protocols)."""
-    act = protocols.activation(ps, f_hz, ps["loading_duration"])
-    return act.y.copy(), act.t_ms, act.spikes, act.t_off_ms
+    return protocols.activation(ps, f_hz, ps["loading_duration"])
 
 
 def timed(ps, act, load, seed, **kw):
-    y, t_act, spikes, t_off = act
-    t = time.perf_counter()
-    res = engine.run_phase(ps, y, t_act, ps["loading_duration"], spikes, t_off, "force", load,
-                           seed=seed, **kw)
-    return res, time.perf_counter() - t
+    return benchmark.timed_loading(ps, act, load, seed, **kw)
 
 
 def ode_only(ps, act):
     """The excitation ODE over the loading phase on the same step schedule."""
-    y, t_act, spikes, t_off = act
     rec = ps.to_record()
-    y = y.copy()
+    y = act.y.copy()
     ws = ex.make_workspace(rec)
     t = time.perf_counter()
-    n = ex.advance(y, t_act, t_off, rec, spikes, t_off, ws)
+    n = ex.advance(y, act.t_ms, act.t_off_ms, rec, act.spikes, act.t_off_ms, ws)
     return n, time.perf_counter() - t
 
 

@@ -165,9 +165,15 @@ def cmd_validate(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from . import engine
+    from . import benchmark
 
-    return engine.bench_main(args.rest) or 0
+    for name in ("frequency", "load"):
+        if not getattr(args, name) > 0:
+            raise ParameterError(f"--{name} must be > 0, got {getattr(args, name)!r}")
+    if args.repeat < 1:
+        raise ParameterError(f"--repeat must be >= 1, got {args.repeat!r}")
+    benchmark.run(resolve(args.set), args.frequency, args.load, args.seed, args.repeat)
+    return 0
 
 
 def cmd_provenance(args) -> int:
@@ -239,8 +245,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--command-note", default=None, help="command to record in the report (default: this one)")
     sp.set_defaults(func=cmd_validate)
 
-    sp = sub.add_parser("bench", help="engine benchmark: one isotonic replicate")
-    sp.add_argument("rest", nargs=argparse.REMAINDER)
+    sp = sub.add_parser("bench", help="engine benchmark: events/s of isotonic replicates, "
+                        "whole and motors alone")
+    sp.add_argument("--set", default="paper", help="parameter set (default paper)")
+    sp.add_argument("--frequency", type=float, default=40.0, help="Hz (default 40)")
+    sp.add_argument("--load", type=float, default=100.0, help="pN (default 100)")
+    sp.add_argument("--seed", type=int, default=1, help="seed of the first replicate")
+    sp.add_argument("--repeat", type=int, default=3, help="replicates (default 3)")
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("provenance", help="print a file's lineage")

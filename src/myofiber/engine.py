@@ -1,9 +1,10 @@
 """Stochastic cross-bridge engine: the exact event loop of MODEL.md §7.
 
-The motors (§6) form a continuous-time Markov chain whose rates depend on
-the quasi-static mechanics (§5) and on the activation R_active of the
-excitation ODE (§1-4).  Rates are frozen between *updates*; an update
-happens after every event and at every step of the excitation grid.
+The motors (§6, `motors`) form a continuous-time Markov chain whose rates
+depend on the quasi-static mechanics (§5, `mechanics`) and on the
+activation R_active of the excitation ODE (§1-4, `excitation`).  Rates are
+frozen between *updates*; an update happens after every event and at every
+step of the excitation grid.
 
 Event selection: Gillespie's direct method on the frozen rates (one
 exponential for the total rate a0, one uniform to pick the reaction).  It
@@ -38,17 +39,15 @@ Slip (§7, force control): loaded node moved more than slip_distance in +x
 since the phase start, or no motor attached at an update: the run stops
 and is flagged (never raises).
 
-Storage: motors live in two flat 2-D arrays (`mint` int64, `mflt` float64,
-rows named below), the site owners in `owner`; the mechanics in
-mechanics.MechWork (mi, mf, band).  Clock: the kernel runs on the
-excitation clock (ms); motor rates are s^-1.
+Storage: motors live in the packed arrays of `motors` (`mint`, `mflt`),
+the site owners in `owner`; the mechanics in mechanics.MechWork (mi, mf,
+band); the records in `recf`/`reci` and the cycles in `cyc` (rows below).
+Clock: the kernel runs on the excitation clock (ms); motor rates are s^-1.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,20 +56,22 @@ from numba import njit
 from . import excitation as ex
 from . import mechanics as mech
 from . import motors as mo
-from .motors import AMDPI, MADPPI, MATP, N_EVENTS, N_STATES, SRX, SRXDPI
+from .motors import (ATT, CNTS, CONST, CYC, D, FRC, G_ATT, G_BIND, JS, KS, MADPPI, N_EVENTS,
+                     N_GROUPS, N_MFLT, N_MINT, N_STATES, NODE, R0, R1, R2, SITE, SRX, SRXDPI,
+                     STATE, THYD)
 
-__all__ = ["PhaseResult", "run_phase", "run_phase_retry", "bench_main", "benchmark_case",
-           "make_seed", "bind_bound"]
+__all__ = ["PhaseResult", "run_phase", "run_phase_retry", "make_seed", "bind_bound"]
 
-# reaction groups of the direct method
-G_SRX_ON, G_DPI_ON, G_SRX_OFF, G_HYD, G_DPI_SRX, G_BIND, G_ATT = range(7)
-N_GROUPS = 7
-# rows of mint (int64)
-NODE, STATE, SITE, CONST, CYC, JS, CNTS = range(7)   # CNTS: n_in[0:7], n_nc[7:14]
-N_MINT = 7
-# rows of mflt (float64)
-D, THYD, FRC, ATT, R0, R1, R2, KS = range(8)
-N_MFLT = 8
+# rows of the records: recf (float64) and reci (int64), one column per record time
+RX, RF, RR, RCA, RFM = range(5)
+N_RECF = 5
+RNA, RNACT, RATP = range(3)
+N_RECI = 3
+# rows of the per-cycle array: start, end (s from the phase start), swing (nm)
+C_T0, C_T1, C_SW = range(3)
+# scalar inputs of the kernel (ctl, float64)
+K_T0, K_TOFF, K_LOADMAX, K_RFIXED, K_XHOLD = range(5)
+N_CTL = 5
 # integer / float diagnostics
 (I_EVENTS, I_UPDATES, I_CLAMPS, I_SLIPPED, I_NCYC, I_REFACT, I_MECHFAIL, I_GRID, I_ODE_PART,
  I_HYD, I_VIOL, I_NULL, I_BOUND) = range(13)
@@ -80,19 +81,6 @@ N_FDIAG = 3
 
 
 # ---- helpers -----------------------------------------------------------------
-@njit(cache=True)
-def _set_state(mint, i, s_new):
-    """Change motor i's state, keeping the per-state counts (all motors and
-    the non-constitutive ones, which alone may enter SRX)."""
-    s_old = mint[STATE, i]
-    mint[CNTS, s_old] -= 1
-    mint[CNTS, s_new] += 1
-    if mint[CONST, i] == 0:
-        mint[CNTS, N_STATES + s_old] -= 1
-        mint[CNTS, N_STATES + s_new] += 1
-    mint[STATE, i] = s_new
-
-
 @njit(cache=True)
 def _bind_sites(p, m, mi, mf, owner, beta, pref, mint, mflt):
     """Free sites within bind_cutoff_U of motor node m (deformed positions),
@@ -161,15 +149,6 @@ def bind_bound(p, beta, sum_abs_f):
 
 
 @njit(cache=True)
-def _att_rates_one(p, i, mint, mflt, gfac):
-    r0, r1, r2 = mo.attached_rates(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p)
-    mflt[R0, i] = r0
-    mflt[R1, i] = r1
-    mflt[R2, i] = r2
-    mflt[ATT, i] = r0 + r1 + r2
-
-
-@njit(cache=True)
 def _att_rates_all(p, mint, mflt, mi, mf, gfac):
     """Forces and channel rates of every attached motor; returns
     (F_thick, sum |f|, sum of the attached motors' rates)."""
@@ -182,7 +161,7 @@ def _att_rates_all(p, mint, mflt, mi, mf, gfac):
             mflt[FRC, i] = fi
             F += fi
             sabs += abs(fi)
-            _att_rates_one(p, i, mint, mflt, gfac)
+            mo.attached_rates_of(mint, mflt, i, gfac, p)
             att += mflt[ATT, i]
     return F, sabs, att
 
@@ -199,40 +178,15 @@ def _att_sum(mint, mflt):
 @njit(cache=True)
 def _group_rates(p, mint, F, gfac, R, bind_each, att, grp, each):
     """Totals per reaction group.  All members of a detached group share one
-    rate (`each`); binding is thinned at the bounding rate R gfac bind_each
-    per M.ADP.Pi motor; each[N_GROUPS] = R gfac (factor of the site rates)."""
-    each[G_SRX_ON] = mo.srx_on_rate(F, p)
-    each[G_DPI_ON] = each[G_SRX_ON]
-    each[G_SRX_OFF] = mo.srx_off_rate(F, p)
-    each[G_HYD] = p.kh * gfac
-    each[G_DPI_SRX] = mo.madppi_srx_rate(F, p)
+    rate (`each`, motors.detached_rates); binding is thinned at the bounding
+    rate R gfac bind_each per M.ADP.Pi motor; each[N_GROUPS] = R gfac
+    (factor of the site rates)."""
+    mo.detached_rates(F, gfac, p, each)
     each[G_BIND] = R * gfac * bind_each
     each[N_GROUPS] = R * gfac
-    grp[G_SRX_ON] = mint[CNTS, SRX] * each[G_SRX_ON]
-    grp[G_DPI_ON] = mint[CNTS, SRXDPI] * each[G_DPI_ON]
-    grp[G_SRX_OFF] = mint[CNTS, N_STATES + MATP] * each[G_SRX_OFF]
-    grp[G_HYD] = mint[CNTS, MATP] * each[G_HYD]
-    grp[G_DPI_SRX] = mint[CNTS, N_STATES + MADPPI] * each[G_DPI_SRX]
-    grp[G_BIND] = mint[CNTS, MADPPI] * each[G_BIND]
+    for g in range(G_ATT):
+        grp[g] = mo.group_members(mint, g) * each[g]
     grp[G_ATT] = att
-
-
-@njit(cache=True)
-def _eligible(mint, i, g):
-    s = mint[STATE, i]
-    if g == G_SRX_ON:
-        return s == SRX
-    if g == G_DPI_ON:
-        return s == SRXDPI
-    if g == G_SRX_OFF:
-        return s == MATP and mint[CONST, i] == 0
-    if g == G_HYD:
-        return s == MATP
-    if g == G_DPI_SRX:
-        return s == MADPPI and mint[CONST, i] == 0
-    if g == G_BIND:
-        return s == MADPPI
-    return False
 
 
 @njit(cache=True)
@@ -258,7 +212,7 @@ def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag
         r -= k * each[g]
         sel = -1
         for i in range(nm):
-            if _eligible(mint, i, g):
+            if mo.eligible(mint, i, g):
                 sel = i
                 if k == 0:
                     break
@@ -305,7 +259,7 @@ def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
     bg, bi, bc = -1, -1, -1
     for i in range(nm):
         for g in range(G_BIND):
-            if _eligible(mint, i, g) and each[g] > 0.0:
+            if mo.eligible(mint, i, g) and each[g] > 0.0:
                 tau = rng.standard_exponential() / each[g]
                 if tau < best:
                     best, bg, bi, bc = tau, g, i, 0
@@ -386,8 +340,8 @@ def _load(p, t_phase_ms, load_max):
 
 @njit(cache=True)
 def _grow(a):
-    b = np.empty(2 * a.shape[0] + 16)
-    b[: a.shape[0]] = a
+    b = np.empty((a.shape[0], 2 * a.shape[1] + 16))
+    b[:, : a.shape[1]] = a
     return b
 
 
@@ -404,86 +358,147 @@ def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     return 0.0
 
 
+@njit(cache=True)
+def _refresh(p, mint, mflt, mi, mf, n_att, beta):
+    """Rate refresh after a mechanical change: guard factor, forces and rates
+    of the attached motors, binding bound, loaded node's displacement.
+    Returns (gfac, F_thick, sum of attached rates, bound B, x_load)."""
+    gfac = p.guard_factor if n_att < p.guard_n else 1.0
+    F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
+    return gfac, F, att, bind_bound(p, beta, sabs), mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)
+
+
+@njit(cache=True)
+def _total(grp):
+    a0 = 0.0
+    for g in range(grp.shape[0]):
+        a0 += grp[g]
+    return a0
+
+
+@njit(cache=True)
+def _slip(p, force_ctl, n_att, x_cur, x_ref):
+    """Slip test of §7 (force control): no motor attached, or the loaded node
+    moved more than slip_distance in +x since the phase start."""
+    return force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance)
+
+
+@njit(cache=True)
+def _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, n_atp, fm):
+    """Record write at grid time k (a record point)."""
+    recf[RX, k] = x_cur
+    recf[RF, k] = F
+    recf[RR, k] = R
+    recf[RCA, k] = _ca_mp(y, p)
+    recf[RFM, k] = fm
+    reci[RNA, k] = n_att
+    reci[RNACT, k] = mo.n_motors(mint) - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
+    reci[RATP, k] = n_atp
+
+
+@njit(cache=True)
+def _blank_after_slip(recf, reci, k):
+    """Grid records after a slip: NaN (ints -1)."""
+    for kk in range(k + 1, recf.shape[1]):
+        for r in range(N_RECF):
+            recf[r, kk] = np.nan
+        for r in range(N_RECI):
+            reci[r, kk] = -1
+
+
+@njit(cache=True)
+def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entries):
+    """Apply the selected event (group g, motor i, channel or site c) at t
+    (ms) through the §6 transitions of `motors`; closes an ATP cycle into
+    cyc.  Returns (binding or detachment, d moved, n_cyc, cyc)."""
+    s_old = mint[STATE, i]
+    refactor = False
+    moved = False
+    if g == G_BIND:
+        ev = mo.bind(mint, i, c, owner)
+        refactor = True
+    elif g < G_BIND:
+        ev = mo.detached_transition(mint, mflt, i, g, t)
+    else:
+        ev, moved, refactor, closed, sw = mo.attached_event(mint, mflt, i, c, owner, p)
+        if closed:
+            if n_cyc == cyc.shape[1]:
+                cyc = _grow(cyc)
+            cyc[C_T0, n_cyc] = (mflt[THYD, i] - t0) * 1e-3
+            cyc[C_T1, n_cyc] = (t - t0) * 1e-3
+            cyc[C_SW, n_cyc] = sw
+            n_cyc += 1
+    ev_count[ev] += 1
+    if mint[STATE, i] != s_old:
+        st_entries[mint[STATE, i]] += 1
+    return refactor, moved, n_cyc, cyc
+
+
+@njit(cache=True)
+def _next_grid(p, t, t_ode, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
+    """End of the current excitation step (with R_active fixed: h_max steps
+    while the load ramps, else the record time)."""
+    if not fixed:
+        return ex.next_step_end(t_ode, t_rec, p, spikes, t_off)
+    if force_ctl and T < load_max:
+        t_grid = t + p.h_max
+        if t_grid > t_rec or t_rec - t_grid < 1e-9:
+            t_grid = t_rec
+        return t_grid
+    return t_rec
+
+
 # ---- the event loop ------------------------------------------------------------
 @njit(cache=True)
-def run_kernel(p, rng, y, t0, n_rec, spikes, t_off, force_ctl, load_max, r_fixed, method,
-               x_hold, mint, mflt, owner, mi, mf, band,
-               rx, rf, rr, rca, rna, rnact, ratp, rfm,
-               cyc_t0, cyc_t1, cyc_sw, ev_count, st_time, st_entries, idiag, fdiag):
-    """Run one mechanical phase from excitation time t0 (ms) over n_rec - 1
-    record intervals of record_dt.  Fills the record arrays in place; the
-    per-cycle arrays are grown if needed and returned with the end time and
-    the loaded node's final displacement."""
+def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi, mf, band,
+               recf, reci, cyc, ev_count, st_time, st_entries, idiag, fdiag):
+    """Run one mechanical phase from excitation time ctl[K_T0] (ms) over the
+    record grid of recf (record_dt apart).  Fills the records in place;
+    returns the per-cycle array (grown if needed), the end time and the
+    loaded node's final displacement."""
+    t0, t_off, load_max, r_fixed, x_hold = ctl[K_T0], ctl[K_TOFF], ctl[K_LOADMAX], ctl[K_RFIXED], ctl[K_XHOLD]
+    n_rec = recf.shape[1]
     rec_ms = p.record_dt * 1e3
-    nm = mint[CNTS, 2 * N_STATES]
-    ns = owner.shape[0]
-    node = mint[NODE]
-    site = mint[SITE]
-    dd = mflt[D]
     beta, pref = mo.bind_constants(p)
     grp = np.zeros(N_GROUPS)
     each = np.zeros(N_GROUPS + 1)
     ws = ex.make_workspace(p)
     fixed = r_fixed >= 0.0
     sync_all = p.ode_sync_every_event > 0.5
-
     n_att = 0
-    for i in range(nm):
-        if site[i] >= 0:
+    for i in range(mo.n_motors(mint)):
+        if mint[SITE, i] >= 0:
             n_att += 1
     if not fixed:
         _sync_A(y, p, n_att, idiag)
     T = _load(p, 0.0, load_max) if force_ctl else 0.0
     val = T if force_ctl else x_hold
-    ok = mech.mech_build(p, force_ctl, node, site, dd, x_hold, mi, mf, band)
+    ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_hold, mi, mf, band)
     idiag[I_REFACT] += 1
     if ok:
         mech.mech_combine(val, mi, mf)
     R = _r_active(y, p, r_fixed)
-    gfac = p.guard_factor if n_att < p.guard_n else 1.0
-    F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-    bnd = bind_bound(p, beta, sabs)
+    gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
+    if not ok:
+        x_cur = x_hold
     _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
-    x_cur = mech.disp_thin(ns - 1, mi, mf) if ok else x_hold
     x_ref = x_cur
     t = t0
     t_ode = t0
     n_cyc = 0
-    n_hyd = 0
     fm_acc = 0.0
-    slipped = False
-    t_slip = np.nan
-    if force_ctl and (n_att == 0 or not ok):
-        slipped = True
-        t_slip = 0.0
-    rx[0] = x_cur
-    rf[0] = F
-    rr[0] = R
-    rca[0] = _ca_mp(y, p)
-    rna[0] = n_att
-    rnact[0] = nm - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
-    ratp[0] = 0
+    slipped = force_ctl and (n_att == 0 or not ok)
+    t_slip = 0.0 if slipped else np.nan
+    _record(recf, reci, 0, x_cur, F, R, y, p, mint, n_att, 0, 0.0)
     k = 0
     while k < n_rec - 1 and not slipped:
         t_rec = t0 + (k + 1) * rec_ms
-        if not fixed:
-            t_grid = ex.next_step_end(t_ode, t_rec, p, spikes, t_off)
-        elif force_ctl and T < load_max:
-            t_grid = t + p.h_max
-            if t_grid > t_rec or t_rec - t_grid < 1e-9:
-                t_grid = t_rec
-        else:
-            t_grid = t_rec
+        t_grid = _next_grid(p, t, t_ode, t_rec, fixed, force_ctl, T, load_max, spikes, t_off)
         # ---- events within the grid step (rates frozen between updates)
         while True:
-            a0 = 0.0
-            for g in range(N_GROUPS):
-                a0 += grp[g]
             if method == 0:
-                if a0 > 0.0:
-                    dt = rng.standard_exponential() / a0 * 1e3
-                else:
-                    dt = np.inf
+                a0 = _total(grp)
+                dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
                 if not (t + dt < t_grid):
                     break
                 g, i, c = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
@@ -499,59 +514,8 @@ def run_kernel(p, rng, y, t0, n_rec, spikes, t_off, force_ctl, load_max, r_fixed
                 idiag[I_NULL] += 1  # rejected binding proposal: nothing changes
                 continue
             idiag[I_EVENTS] += 1
-            # ---- apply the event
-            refactor = False
-            moved = False
-            s_old = mint[STATE, i]
-            if g == G_SRX_ON:
-                _set_state(mint, i, MATP)
-                ev = mo.EV_SRX_ON
-            elif g == G_DPI_ON:
-                _set_state(mint, i, MADPPI)
-                ev = mo.EV_DPI_ON
-            elif g == G_SRX_OFF:
-                _set_state(mint, i, SRX)
-                ev = mo.EV_SRX_OFF
-            elif g == G_HYD:
-                _set_state(mint, i, MADPPI)
-                dd[i] = 0.0
-                mint[CYC, i] = 1
-                mflt[THYD, i] = t
-                n_hyd += 1
-                ev = mo.EV_HYD
-            elif g == G_DPI_SRX:
-                _set_state(mint, i, SRXDPI)
-                ev = mo.EV_DPI_SRX
-            elif g == G_BIND:
-                _set_state(mint, i, AMDPI)
-                site[i] = c
-                owner[c] = i
-                refactor = True
-                ev = mo.EV_BIND
-            else:
-                s_new, d_new, ev = mo.attached_transition(s_old, c, mflt[FRC, i], dd[i], p)
-                if s_new == MATP and mint[CYC, i] == 1:
-                    # end of an ATP cycle (hydrolysis -> return to M.ATP)
-                    if n_cyc == cyc_t1.shape[0]:
-                        cyc_t0 = _grow(cyc_t0)
-                        cyc_t1 = _grow(cyc_t1)
-                        cyc_sw = _grow(cyc_sw)
-                    cyc_t0[n_cyc] = (mflt[THYD, i] - t0) * 1e-3
-                    cyc_t1[n_cyc] = (t - t0) * 1e-3
-                    cyc_sw[n_cyc] = dd[i]
-                    n_cyc += 1
-                    mint[CYC, i] = 0
-                moved = d_new != dd[i]
-                dd[i] = d_new
-                if s_new != s_old:
-                    _set_state(mint, i, s_new)
-                if not mo.is_attached(s_new):
-                    owner[site[i]] = -1
-                    site[i] = -1
-                    refactor = True
-            ev_count[ev] += 1
-            if mint[STATE, i] != s_old:
-                st_entries[mint[STATE, i]] += 1
+            refactor, moved, n_cyc, cyc = _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc,
+                                                 ev_count, st_entries)
             # ---- update (§7): the ODE at the event time, A follows the motors
             if not fixed and t > t_ode and (refactor or sync_all):
                 ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
@@ -561,42 +525,34 @@ def run_kernel(p, rng, y, t0, n_rec, spikes, t_off, force_ctl, load_max, r_fixed
                 n_att += 1 if g == G_BIND else -1
                 if not fixed:
                     _sync_A(y, p, n_att, idiag)
-                ok = mech.mech_build(p, force_ctl, node, site, dd, x_cur, mi, mf, band)
+                ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
                 idiag[I_VIOL] += _site_violations(mint, owner)
-                if mi[mech.CNT, 1] > fdiag[F_MAXBW]:
-                    fdiag[F_MAXBW] = mi[mech.CNT, 1]
+                fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
                 if not ok:
-                    if not force_ctl:
-                        idiag[I_MECHFAIL] += 1
+                    idiag[I_MECHFAIL] += 0 if force_ctl else 1
                     slipped = True
                     t_slip = (t - t0) * 1e-3
                     break
             elif moved:
                 # a swing changes only the right-hand side: reuse the factor
-                mech.mech_solve_pre(p, node, site, dd, mi, mf, band)
-            if force_ctl and T < load_max:
+                mech.mech_solve_pre(p, mint[NODE], mint[SITE], mflt[D], mi, mf, band)
+            if force_ctl and T < load_max and _load(p, t - t0, load_max) != T:
                 # the load ramp is refreshed at every update too
-                T_new = _load(p, t - t0, load_max)
-                if T_new != T:
-                    T = T_new
-                    val = T
-                    moved = True
+                T = _load(p, t - t0, load_max)
+                val = T
+                moved = True
             if refactor or moved:
                 mech.mech_combine(val, mi, mf)
-            R = _r_active(y, p, r_fixed)
-            if refactor or moved:
-                gfac = p.guard_factor if n_att < p.guard_n else 1.0
-                F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-                bnd = bind_bound(p, beta, sabs)
-                x_cur = mech.disp_thin(ns - 1, mi, mf)
-            elif site[i] >= 0:
+                gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
+            elif mint[SITE, i] >= 0:
                 # no mechanical change: only this motor's own rates change
-                _att_rates_one(p, i, mint, mflt, gfac)
+                mo.attached_rates_of(mint, mflt, i, gfac, p)
                 att = _att_sum(mint, mflt)
+            R = _r_active(y, p, r_fixed)
             _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
             idiag[I_UPDATES] += 1
-            if force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance):
+            if _slip(p, force_ctl, n_att, x_cur, x_ref):
                 slipped = True
                 t_slip = (t - t0) * 1e-3
                 break
@@ -610,48 +566,29 @@ def run_kernel(p, rng, y, t0, n_rec, spikes, t_off, force_ctl, load_max, r_fixed
             t_ode = t_grid
         idiag[I_GRID] += 1
         R = _r_active(y, p, r_fixed)
-        if force_ctl:
-            T_new = _load(p, t - t0, load_max)
-            if T_new != T:
-                # a load change only rescales the boundary solution
-                T = T_new
-                val = T
-                mech.mech_combine(val, mi, mf)
-                F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-                bnd = bind_bound(p, beta, sabs)
-                x_cur = mech.disp_thin(ns - 1, mi, mf)
+        if force_ctl and _load(p, t - t0, load_max) != T:
+            # a load change only rescales the boundary solution
+            T = _load(p, t - t0, load_max)
+            val = T
+            mech.mech_combine(val, mi, mf)
+            gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
         _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
         idiag[I_UPDATES] += 1
-        if force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance):
+        if _slip(p, force_ctl, n_att, x_cur, x_ref):
             slipped = True
             t_slip = (t - t0) * 1e-3
             break
         if t_grid == t_rec:
             k += 1
-            rx[k] = x_cur
-            rf[k] = F
-            rr[k] = R
-            rca[k] = _ca_mp(y, p)
-            rna[k] = n_att
-            rnact[k] = nm - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
-            ratp[k] = n_hyd
-            rfm[k] = fm_acc
+            _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, ev_count[mo.EV_HYD], fm_acc)
             fm_acc = 0.0
     if slipped:
-        for kk in range(k + 1, n_rec):
-            rx[kk] = np.nan
-            rf[kk] = np.nan
-            rr[kk] = np.nan
-            rca[kk] = np.nan
-            rfm[kk] = np.nan
-            rna[kk] = -1
-            rnact[kk] = -1
-            ratp[kk] = -1
+        _blank_after_slip(recf, reci, k)
     idiag[I_SLIPPED] = 1 if slipped else 0
     idiag[I_NCYC] = n_cyc
-    idiag[I_HYD] = n_hyd
+    idiag[I_HYD] = ev_count[mo.EV_HYD]
     fdiag[F_TSLIP] = t_slip
-    return cyc_t0, cyc_t1, cyc_sw, t, x_cur
+    return cyc, t, x_cur
 
 
 # ---- Python API ----------------------------------------------------------------
@@ -774,21 +711,21 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
         _count_states(mint)
     mw = mech.make_mech_work(nm, n_sites, n_thick)
     n_rec = int(round(duration_s / ps["record_dt"])) + 1
-    rx, rf, rr, rca, rfm = (np.zeros(n_rec) for _ in range(5))
-    rna, rnact, ratp = (np.zeros(n_rec, np.int64) for _ in range(3))
-    cap = int(motor_node.shape[0] * duration_s * 100) + 64
-    c0, c1, csw = np.zeros(cap), np.zeros(cap), np.zeros(cap)
+    recf = np.zeros((N_RECF, n_rec))
+    reci = np.zeros((N_RECI, n_rec), np.int64)
+    cyc = np.zeros((3, int(motor_node.shape[0] * duration_s * 100) + 64))
     ev_count = np.zeros(N_EVENTS, np.int64)
     st_time = np.zeros(N_STATES)
     st_entries = np.zeros(N_STATES, np.int64)
     idiag = np.zeros(N_IDIAG, np.int64)
     fdiag = np.zeros(N_FDIAG)
     spikes = np.ascontiguousarray(spikes_ms, dtype=float)
-    r_fixed = -1.0 if r_active_fixed is None else float(r_active_fixed)
-    c0, c1, csw, t_end, x_end = run_kernel(
-        rec, rng, y, float(t0_ms), n_rec, spikes, float(t_off_ms), force_ctl, float(load_max_pN),
-        r_fixed, 0 if method == "direct" else 1, x_hold, mint, mflt, owner, mw.mi, mw.mf, mw.band,
-        rx, rf, rr, rca, rna, rnact, ratp, rfm, c0, c1, csw, ev_count, st_time, st_entries, idiag, fdiag)
+    ctl = np.zeros(N_CTL)
+    ctl[K_T0], ctl[K_TOFF], ctl[K_LOADMAX], ctl[K_XHOLD] = t0_ms, t_off_ms, load_max_pN, x_hold
+    ctl[K_RFIXED] = -1.0 if r_active_fixed is None else float(r_active_fixed)
+    cyc, t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, force_ctl, 0 if method == "direct" else 1,
+                                   mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
+                                   ev_count, st_time, st_entries, idiag, fdiag)
     n_cyc = int(idiag[I_NCYC])
     diagnostics = {
         "n_events": int(idiag[I_EVENTS]),
@@ -816,11 +753,12 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
         "t_hyd_ms": mflt[THYD, :nm].copy(), "x_load": float(x_end), "t_end_ms": float(t_end),
     }
     return PhaseResult(
-        t=np.arange(n_rec) * ps["record_dt"], x_load=rx, force=rf, R_active=rr, Ca_MP=rca,
-        n_attached=rna, n_active=rnact, atp_cum=ratp, f_mean_int=rfm,
-        cycle_t_end=c1[:n_cyc].copy(), cycle_swing=csw[:n_cyc].copy(), slipped=slipped,
+        t=np.arange(n_rec) * ps["record_dt"], x_load=recf[RX], force=recf[RF], R_active=recf[RR],
+        Ca_MP=recf[RCA], n_attached=reci[RNA], n_active=reci[RNACT], atp_cum=reci[RATP],
+        f_mean_int=recf[RFM], cycle_t_end=cyc[C_T1, :n_cyc].copy(),
+        cycle_swing=cyc[C_SW, :n_cyc].copy(), slipped=slipped,
         t_slip=float(fdiag[F_TSLIP]) if slipped else float("nan"), diagnostics=diagnostics,
-        y_exc_end=y, motor_state_end=state_end, cycle_t_start=c0[:n_cyc].copy(),
+        y_exc_end=y, motor_state_end=state_end, cycle_t_start=cyc[C_T0, :n_cyc].copy(),
     )
 
 
@@ -844,52 +782,3 @@ def run_phase_retry(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control,
         n += 1
     res.diagnostics["early_slip_retries"] = n
     return res, n
-
-
-# ---- benchmark entry -----------------------------------------------------------
-def benchmark_case(ps, frequency_hz=40.0, load_pN=100.0, seed=1):
-    """The isotonic benchmark replicate: activation (0.5 s ODE-only train
-    from rest), then loading (force control, train continuing).  Returns
-    (PhaseResult, wall seconds of the loading phase)."""
-    from . import protocols  # the protocols layer stands on this module
-
-    act = protocols.activation(ps, frequency_hz, ps["loading_duration"])
-    t1 = time.perf_counter()
-    res = run_phase(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes, act.t_off_ms, "force",
-                    load_pN, seed=seed)
-    return res, time.perf_counter() - t1
-
-
-def bench_main(argv=None) -> int:
-    """`myofiber bench`: one isotonic replicate (40 Hz, 100 pN, paper set)
-    after a warm-up compilation; prints events, events/s and wall time."""
-    import argparse
-
-    from .params import resolve
-
-    ap = argparse.ArgumentParser(prog="myofiber bench", description=bench_main.__doc__)
-    ap.add_argument("--set", default="paper")
-    ap.add_argument("--frequency", type=float, default=40.0)
-    ap.add_argument("--load", type=float, default=100.0)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--repeat", type=int, default=3)
-    args = ap.parse_args(argv)
-    ps = resolve(args.set)
-    t_c = time.perf_counter()
-    rec = ps.to_record()
-    y = ex.rest_state(ps, rec)
-    run_phase(ps, y, 0.0, 0.01, np.empty(0), 0.0, "force", 50.0, seed=0)  # warm-up / compile
-    print(f"warm-up (compile/load cache): {time.perf_counter() - t_c:.2f} s")
-    best = None
-    for r in range(args.repeat):
-        res, wall = benchmark_case(ps, args.frequency, args.load, args.seed + r)
-        ne = res.diagnostics["n_events"]
-        print(f"replicate {r}: events {ne}  updates {res.diagnostics['n_updates']}  "
-              f"wall {wall:.3f} s  events/s {ne / wall:,.0f}  slipped {res.slipped}")
-        best = wall if best is None else min(best, wall)
-    print(f"best wall time of one 0.5 s loading replicate: {best:.3f} s")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(bench_main(sys.argv[1:]))

@@ -7,8 +7,8 @@ the parameter record `p` comes from `ParamSet.to_record()`.  `A` (units with
 a motor bound) has no dynamics here: it is an input set from outside.
 
 Integrator: ROS2, the two-stage L-stable Rosenbrock method of Verwer et al.
-(1999), with the analytic Jacobian and the explicit time derivative of the
-action potential.  Rosenbrock stages solve with the exact Jacobian, so every
+(1999; stages and sparse LU in `numerics`), with the analytic Jacobian and
+the explicit time derivative of the action potential.  Rosenbrock stages solve with the exact Jacobian, so every
 linear conservation law of the model is kept to round-off.  The Jacobian is
 block lower triangular (the RyR states feed the Ca balance through J_rel and
 nothing feeds back), so the RyR block (10) and the rest (25) are factorised
@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from . import numerics as nu
 
 # ---- state layout --------------------------------------------------------
 N_RYR = 10  # C0..C4, O0..O4
@@ -352,15 +354,14 @@ def jacobian(t, y, p, spikes, t_off, Jfull):
         Jfull[TSR_CA, m] = -drel / p.Vol_TSR
 
 
-# ---- sparse LU with a static plan -------------------------------------------
+# ---- sparse plan of the ROS2 matrix ------------------------------------------
 # W = I - g h J is 35x35 but sparse (each species meets a few others; the RyR
 # block feeds the Ca balance through J_rel only, nothing feeds back), and its
-# pattern never changes for a given parameter record.  A fill-reducing order
-# and the symbolic elimination are computed once per workspace; each step
-# then factorises along that plan without pivoting (W is dominated by its
-# diagonal: I minus h times rate matrices whose columns lose mass).
+# pattern never changes for a given parameter record; numerics.sparse_plan
+# turns the pattern into a static LU plan.
 @njit(cache=True)
 def sparse_plan(p):
+    """Static LU plan (numerics.sparse_plan) of the excitation Jacobian's pattern."""
     n = N_STATE
     y = np.empty(N_STATE)
     for i in range(N_STATE):
@@ -371,131 +372,11 @@ def sparse_plan(p):
     for i in range(n):
         for j in range(n):
             P[i, j] = J[i, j] != 0.0 or i == j
-    # greedy minimum-degree order on the symmetrised pattern
-    G = P | P.T
-    done = np.zeros(n, np.bool_)
-    order = np.empty(n, np.int64)
-    for step in range(n):
-        best, best_deg = -1, n + 1
-        for v in range(n):
-            if not done[v]:
-                deg = 0
-                for u in range(n):
-                    if u != v and not done[u] and G[v, u]:
-                        deg += 1
-                if deg < best_deg:
-                    best, best_deg = v, deg
-        order[step] = best
-        done[best] = True
-        for a in range(n):
-            if not done[a] and G[best, a]:
-                for b in range(n):
-                    if not done[b] and G[best, b]:
-                        G[a, b] = True
-    Q = np.zeros((n, n), np.bool_)
-    for a in range(n):
-        for b in range(n):
-            Q[a, b] = P[order[a], order[b]]
-    for k in range(n):  # symbolic elimination: fill-in
-        for i in range(k + 1, n):
-            if Q[i, k]:
-                for j in range(k + 1, n):
-                    if Q[k, j]:
-                        Q[i, j] = True
-    l_ptr = np.zeros(n + 1, np.int64)
-    u_ptr = np.zeros(n + 1, np.int64)
-    for k in range(n):
-        l_ptr[k + 1] = l_ptr[k] + np.sum(Q[k + 1:, k])
-        u_ptr[k + 1] = u_ptr[k] + np.sum(Q[k, k + 1:])
-    l_idx = np.empty(l_ptr[n], np.int64)
-    u_idx = np.empty(u_ptr[n], np.int64)
-    for k in range(n):
-        c = l_ptr[k]
-        for i in range(k + 1, n):
-            if Q[i, k]:
-                l_idx[c] = i
-                c += 1
-        c = u_ptr[k]
-        for j in range(k + 1, n):
-            if Q[k, j]:
-                u_idx[c] = j
-                c += 1
-    # flat storage: the factor's entries in row-major pattern order, and every
-    # index the factorisation and the solves need, so the per-step work is
-    # straight loops over short integer lists
-    nnz = np.sum(Q)
-    pos = np.full((n, n), -1, np.int64)
-    src = np.empty(nnz, np.int64)   # flat index of the entry in the full Jacobian
-    dia = np.zeros(nnz)             # 1 on the diagonal (W = I - g h J)
-    c = 0
-    for a in range(n):
-        for b in range(n):
-            if Q[a, b]:
-                pos[a, b] = c
-                src[c] = order[a] * n + order[b]
-                dia[c] = 1.0 if a == b else 0.0
-                c += 1
-    dpos = np.empty(n, np.int64)
-    lpos = np.empty(l_ptr[n], np.int64)
-    upos = np.empty(u_ptr[n], np.int64)
-    upd_ptr = np.zeros(n + 1, np.int64)
-    for k in range(n):
-        dpos[k] = pos[k, k]
-        for q in range(l_ptr[k], l_ptr[k + 1]):
-            lpos[q] = pos[l_idx[q], k]
-        for q in range(u_ptr[k], u_ptr[k + 1]):
-            upos[q] = pos[k, u_idx[q]]
-        upd_ptr[k + 1] = upd_ptr[k] + (l_ptr[k + 1] - l_ptr[k]) * (u_ptr[k + 1] - u_ptr[k])
-    upd_t = np.empty(upd_ptr[n], np.int64)  # W[i, j] -= W[i, k] * W[k, j]
-    upd_l = np.empty(upd_ptr[n], np.int64)
-    upd_u = np.empty(upd_ptr[n], np.int64)
-    c = 0
-    for k in range(n):
-        for qa in range(l_ptr[k], l_ptr[k + 1]):
-            for qb in range(u_ptr[k], u_ptr[k + 1]):
-                upd_t[c] = pos[l_idx[qa], u_idx[qb]]
-                upd_l[c] = lpos[qa]
-                upd_u[c] = upos[qb]
-                c += 1
-    return order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos, upd_ptr, upd_t, upd_l, upd_u, src, dia
+    return nu.sparse_plan(P)
 
 
-@njit(cache=True, inline="always")
-def sparse_factor(w, plan):
-    """LU factorisation in place on the flat entries w (no pivoting)."""
-    (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
-     upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
-    for k in range(order.shape[0]):
-        inv = 1.0 / w[dpos[k]]
-        for q in range(l_ptr[k], l_ptr[k + 1]):
-            w[lpos[q]] *= inv
-        for q in range(upd_ptr[k], upd_ptr[k + 1]):
-            w[upd_t[q]] -= w[upd_l[q]] * w[upd_u[q]]
-
-
-@njit(cache=True, inline="always")
-def sparse_solve(w, plan, b, bp):
-    """Solve with the factor w in place on b (original order); bp is scratch."""
-    (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
-     upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
-    n = order.shape[0]
-    for a in range(n):
-        bp[a] = b[order[a]]
-    for k in range(n):
-        x = bp[k]
-        for q in range(l_ptr[k], l_ptr[k + 1]):
-            bp[l_idx[q]] -= w[lpos[q]] * x
-    for k in range(n - 1, -1, -1):
-        t = bp[k]
-        for q in range(u_ptr[k], u_ptr[k + 1]):
-            t -= w[upos[q]] * bp[u_idx[q]]
-        bp[k] = t / w[dpos[k]]
-    for a in range(n):
-        b[order[a]] = bp[a]
-
-
-# ---- ROS2 step -------------------------------------------------------------
-GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
+# ---- ROS2 step (stages in numerics) ------------------------------------------
+GAMMA_ROS2 = nu.GAMMA_ROS2
 
 
 @njit(cache=True)
@@ -513,7 +394,6 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
     Jf, dM, w, wk, plan = ws
     f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
-    src, dia = plan[12], plan[13]
     M = Jf[:N_RYR, :N_RYR]
     g = GAMMA_ROS2
     gh = g * h
@@ -536,17 +416,9 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     for m in range(5, 10):  # J_rel coupling of the open states
         Jf[TMP + CA, m] = drel / p.Vol_TMP
         Jf[TSR_CA, m] = -drel / p.Vol_TSR
-    jflat = Jf.reshape(N_STATE * N_STATE)
-    for c in range(src.shape[0]):
-        w[c] = dia[c] - gh * jflat[src[c]]
-    sparse_factor(w, plan)
-    # stage 1: W k1 = f(t, y) + g h f_t
-    for i in range(N_STATE):
-        k1[i] = f0[i] + gh * ft[i]
-    sparse_solve(w, plan, k1, scratch)
-    # stage 2: W k2 = f(t + h, y + h k1) - 2 k1 - g h f_t
-    for i in range(N_STATE):
-        ytmp[i] = y[i] + h * k1[i]
+    nu.ros2_factor(w, Jf.reshape(N_STATE * N_STATE), gh, plan)
+    nu.ros2_stage1(k1, f0, ft, gh, w, plan, scratch)
+    nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
     ryr_matrix(V1, p, dM)
     for i in range(10):
@@ -555,11 +427,8 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
             s += dM[i, j] * ytmp[j]
         f1[i] = s
     rhs_calcium(ytmp, p, f1)
-    for i in range(N_STATE):
-        k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
-    sparse_solve(w, plan, k2, scratch)
-    for i in range(N_STATE):
-        y[i] += h * (1.5 * k1[i] + 0.5 * k2[i])
+    nu.ros2_stage2(k2, f1, k1, ft, gh, w, plan, scratch)
+    nu.ros2_update(y, h, k1, k2)
 
 
 # ---- step schedule ---------------------------------------------------------

@@ -4,6 +4,13 @@ SRX.ADP.Pi, §11) as small pure Numba functions of the flat parameter record.
 Rates are in s^-1, forces in pN, lengths in nm.  The guard of §7 enters as
 two factors chosen by the engine: `gb` multiplies binding and hydrolysis,
 `gr` divides every rupture rate (both 1 when the guard is off).
+
+This module owns the whole cycle: the state table, the rate laws, the
+reaction groups of the detached motors (each member of a group has the
+same rate), the transitions (detached, hydrolysis, attached) and the packed
+motor storage (`mint` int64, `mflt` float64, rows named below) on which the
+transitions act.  Where a motor binds (the site search) and the event
+selection belong to the engine (§7).
 """
 
 from __future__ import annotations
@@ -42,6 +49,27 @@ N_EVENTS = 13
 EVENT_NAMES = ("srx_on", "srx_off", "hydrolysis", "binding", "pi_release", "pi_rebinding",
                "swing", "rupture1", "rupture2", "adp_release", "madppi_srx", "srx_madppi",
                "full_stroke_rupture")
+
+# ---- reaction groups (MODEL.md §6): detached groups share one rate per member
+G_SRX_ON = 0    # SRX -> M.ATP
+G_DPI_ON = 1    # reference: SRX.ADP.Pi -> M.ADP.Pi
+G_SRX_OFF = 2   # non-constitutive M.ATP -> SRX
+G_HYD = 3       # M.ATP -> M.ADP.Pi
+G_DPI_SRX = 4   # reference: non-constitutive M.ADP.Pi -> SRX.ADP.Pi
+G_BIND = 5      # M.ADP.Pi -> AM*ADP.Pi (rate per site: the engine's site search)
+G_ATT = 6       # the channels of the attached motors
+N_GROUPS = 7
+
+# ---- packed motor storage ---------------------------------------------------
+# rows of mint (int64); CNTS holds the per-state counts n_in[0:7] and those of
+# the non-constitutive motors n_nc[7:14] (only they may enter SRX), and the
+# number of motors at [2 N_STATES]; JS is the engine's scratch of candidate sites
+NODE, STATE, SITE, CONST, CYC, JS, CNTS = range(7)
+N_MINT = 7
+# rows of mflt (float64): swing memory, hydrolysis time (ms), force, total
+# attached rate, channel rates, scratch site rates of the engine
+D, THYD, FRC, ATT, R0, R1, R2, KS = range(8)
+N_MFLT = 8
 
 # exp() argument cap: a floating-point guard (double overflows above ~709),
 # not a model parameter; forces that large never occur in a valid run.
@@ -227,3 +255,134 @@ def init_motors(p, motor_node, u, w, state, d, site, owner, const_active):
             state[i] = AMDPI
             site[i] = best
             owner[best] = i
+
+
+# ---- transitions on the packed storage (MODEL.md §6) --------------------------
+@njit(cache=True)
+def n_motors(mint):
+    return mint[CNTS, 2 * N_STATES]
+
+
+@njit(cache=True)
+def set_state(mint, i, s_new):
+    """Change motor i's state, keeping the per-state counts (all motors and
+    the non-constitutive ones, which alone may enter SRX)."""
+    s_old = mint[STATE, i]
+    mint[CNTS, s_old] -= 1
+    mint[CNTS, s_new] += 1
+    if mint[CONST, i] == 0:
+        mint[CNTS, N_STATES + s_old] -= 1
+        mint[CNTS, N_STATES + s_new] += 1
+    mint[STATE, i] = s_new
+
+
+@njit(cache=True)
+def group_members(mint, g):
+    """Number of motors in detached group g."""
+    if g == G_SRX_ON:
+        return mint[CNTS, SRX]
+    if g == G_DPI_ON:
+        return mint[CNTS, SRXDPI]
+    if g == G_SRX_OFF:
+        return mint[CNTS, N_STATES + MATP]
+    if g == G_HYD:
+        return mint[CNTS, MATP]
+    if g == G_DPI_SRX:
+        return mint[CNTS, N_STATES + MADPPI]
+    if g == G_BIND:
+        return mint[CNTS, MADPPI]
+    return 0
+
+
+@njit(cache=True)
+def eligible(mint, i, g):
+    """Is motor i a member of detached group g?"""
+    s = mint[STATE, i]
+    if g == G_SRX_ON:
+        return s == SRX
+    if g == G_DPI_ON:
+        return s == SRXDPI
+    if g == G_SRX_OFF:
+        return s == MATP and mint[CONST, i] == 0
+    if g == G_HYD:
+        return s == MATP
+    if g == G_DPI_SRX:
+        return s == MADPPI and mint[CONST, i] == 0
+    if g == G_BIND:
+        return s == MADPPI
+    return False
+
+
+@njit(cache=True)
+def detached_rates(F, gb, p, each):
+    """Per-member rates of the detached groups but binding (thick-filament
+    tension F, guard factor gb on hydrolysis) into each[G_SRX_ON..G_DPI_SRX]."""
+    each[G_SRX_ON] = srx_on_rate(F, p)
+    each[G_DPI_ON] = each[G_SRX_ON]
+    each[G_SRX_OFF] = srx_off_rate(F, p)
+    each[G_HYD] = p.kh * gb
+    each[G_DPI_SRX] = madppi_srx_rate(F, p)
+
+
+@njit(cache=True)
+def detached_transition(mint, mflt, i, g, t_ms):
+    """Apply a transition of detached group g (not binding) to motor i at
+    time t_ms; returns the event type.  Hydrolysis spends one ATP, resets the
+    swing memory (d := 0) and opens a new cycle, stamped with its time."""
+    if g == G_SRX_ON:
+        set_state(mint, i, MATP)
+        return EV_SRX_ON
+    if g == G_DPI_ON:
+        set_state(mint, i, MADPPI)
+        return EV_DPI_ON
+    if g == G_SRX_OFF:
+        set_state(mint, i, SRX)
+        return EV_SRX_OFF
+    if g == G_HYD:
+        set_state(mint, i, MADPPI)
+        mflt[D, i] = 0.0
+        mint[CYC, i] = 1
+        mflt[THYD, i] = t_ms
+        return EV_HYD
+    set_state(mint, i, SRXDPI)
+    return EV_DPI_SRX
+
+
+@njit(cache=True)
+def bind(mint, i, j, owner):
+    """M.ADP.Pi motor i binds site j (AM*ADP.Pi, d kept)."""
+    set_state(mint, i, AMDPI)
+    mint[SITE, i] = j
+    owner[j] = i
+    return EV_BIND
+
+
+@njit(cache=True)
+def attached_rates_of(mint, mflt, i, gr, p):
+    """Channel rates of attached motor i from its stored force into mflt."""
+    r0, r1, r2 = attached_rates(mint[STATE, i], mflt[FRC, i], mflt[D, i], gr, p)
+    mflt[R0, i] = r0
+    mflt[R1, i] = r1
+    mflt[R2, i] = r2
+    mflt[ATT, i] = r0 + r1 + r2
+
+
+@njit(cache=True)
+def attached_event(mint, mflt, i, ch, owner, p):
+    """Apply channel ch to attached motor i.  Returns (event type, d moved,
+    detached, cycle closed, swing of the closed cycle): a return to M.ATP
+    after a hydrolysis closes the ATP cycle, its swing is d before the reset."""
+    s_old = mint[STATE, i]
+    d_old = mflt[D, i]
+    s_new, d_new, ev = attached_transition(s_old, ch, mflt[FRC, i], d_old, p)
+    closed = s_new == MATP and mint[CYC, i] == 1
+    if closed:
+        mint[CYC, i] = 0
+    mflt[D, i] = d_new
+    if s_new != s_old:
+        set_state(mint, i, s_new)
+    detached = not is_attached(s_new)
+    if detached:
+        owner[mint[SITE, i]] = -1
+        mint[SITE, i] = -1
+    return ev, d_new != d_old, detached, closed, d_old
