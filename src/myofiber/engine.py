@@ -21,18 +21,27 @@ proposal is accepted with probability (true rate)/(bounding rate), the site
 chosen in proportion to its rate; a rejected proposal changes nothing.  So
 an update needs no per-site exponentials, only a proposal does.
 
-At an update:
-  * the ODE is advanced (partial ROS2 step, within the current step of the
-    excitation grid, whose schedule is not changed) to the event time; A
-    and D2 follow the attached count after a binding or detachment (§4).
-    With `ode_sync_every_event = false` the partial step is taken only at a
-    binding or detachment (R_active then frozen over each grid step; the
-    h_max/2 check in benchmarks/check_hmax.py covers that approximation);
+Binding's rate depends on R_active(t), which varies within an excitation
+step; it is sampled by thinning (§7, allowed variant): proposals come at
+the rate with R_hi, a bound of R_active over the step (`_r_bound`, checked
+at run time, failures counted as `r_bound_violations`), and one that
+passes the site test is accepted with probability R_active(t) / R_hi.  So
+the ODE advances by whole grid steps and takes a partial ROS2 step (within
+the step, whose schedule is not changed) only at a binding or detachment
+(A and D2 then follow the attached count, §4) and at a proposal that needs
+R_active(t).  Swings, Pi release, hydrolysis and SRX flips cost no ODE work.
+
+At an update (after every event and at every grid point):
   * the load T(t) is refreshed (force control), the mechanics re-solved and
     rates recomputed; record times are grid points;
   * the mechanics is refactorised only on binding/detachment; a swing only
     changes the right-hand side; a load change only rescales a solution;
-    an event without a mechanical change recomputes only its motor's rates.
+    an event without a mechanical change recomputes only its motor's rates;
+  * group totals come from the per-state member counts and an attached
+    rate sum kept incrementally; a detached group's k-th member and the
+    attached walk use member lists (`motors`, mechanics' attached list),
+    so an event costs O(n_attached), not O(Nm).
+The parameter `ode_sync_every_event` of the previous engine has no effect.
 Guard (§7): while fewer than guard_n motors are attached, binding and
 hydrolysis rates are x guard_factor and rupture rates / guard_factor.
 Slip (§7, force control): loaded node moved more than slip_distance in +x
@@ -74,8 +83,12 @@ K_T0, K_TOFF, K_LOADMAX, K_RFIXED, K_XHOLD = range(5)
 N_CTL = 5
 # integer / float diagnostics
 (I_EVENTS, I_UPDATES, I_CLAMPS, I_SLIPPED, I_NCYC, I_REFACT, I_MECHFAIL, I_GRID, I_ODE_PART,
- I_HYD, I_VIOL, I_NULL, I_BOUND) = range(13)
-N_IDIAG = 13
+ I_HYD, I_VIOL, I_NULL, I_BOUND, I_RVIOL, I_RREJ) = range(15)
+N_IDIAG = 15
+# absolute slack of the bound of R_active over an excitation step (`_r_bound`):
+# an algorithmic constant, not a model parameter; it costs R_SLACK / R_active
+# extra (rejected) binding proposals
+R_SLACK = 1e-3
 F_TSLIP, F_GUARD_TIME, F_MAXBW = range(3)
 N_FDIAG = 3
 
@@ -150,51 +163,71 @@ def bind_bound(p, beta, sum_abs_f):
 
 @njit(cache=True)
 def _att_rates_all(p, mint, mflt, mi, mf, gfac):
-    """Forces and channel rates of every attached motor; returns
-    (F_thick, sum |f|, sum of the attached motors' rates)."""
+    """Forces and channel rates of every attached motor (the mechanics'
+    attached list: O(n_attached)); returns (F_thick, sum |f|, sum of the
+    attached motors' rates)."""
     F = 0.0
     sabs = 0.0
     att = 0.0
-    for i in range(mint[CNTS, 2 * N_STATES]):
-        if mint[SITE, i] >= 0:
-            fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
-            mflt[FRC, i] = fi
-            F += fi
-            sabs += abs(fi)
-            mo.attached_rates_of(mint, mflt, i, gfac, p)
-            att += mflt[ATT, i]
+    for a in range(mi[mech.CNT, 7]):
+        i = mi[mech.AIDX, a]
+        fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
+        mflt[FRC, i] = fi
+        F += fi
+        sabs += abs(fi)
+        mo.attached_rates_of(mint, mflt, i, gfac, p)
+        att += mflt[ATT, i]
     return F, sabs, att
 
 
 @njit(cache=True)
-def _att_sum(mint, mflt):
-    att = 0.0
-    for i in range(mint[CNTS, 2 * N_STATES]):
-        if mint[SITE, i] >= 0:
-            att += mflt[ATT, i]
-    return att
+def _group_rates(p, F, gfac, R_hi, bind_each, each):
+    """Per-member rates of the groups (`each`, motors.detached_rates);
+    binding is thinned at the bounding rate R_hi gfac bind_each per M.ADP.Pi
+    motor (R_hi: bound of R_active over the current segment of the
+    excitation step); each[N_GROUPS] = R_hi gfac (factor of the site rates)."""
+    mo.detached_rates(F, gfac, p, each)
+    each[G_BIND] = R_hi * gfac * bind_each
+    each[N_GROUPS] = R_hi * gfac
 
 
 @njit(cache=True)
-def _group_rates(p, mint, F, gfac, R, bind_each, att, grp, each):
-    """Totals per reaction group.  All members of a detached group share one
-    rate (`each`, motors.detached_rates); binding is thinned at the bounding
-    rate R gfac bind_each per M.ADP.Pi motor; each[N_GROUPS] = R gfac
-    (factor of the site rates)."""
-    mo.detached_rates(F, gfac, p, each)
-    each[G_BIND] = R * gfac * bind_each
-    each[N_GROUPS] = R * gfac
+def _totals(mint, each, att, grp):
+    """Group totals and their sum a0: O(1), from the member counts."""
+    a0 = 0.0
     for g in range(G_ATT):
         grp[g] = mo.group_members(mint, g) * each[g]
+        a0 += grp[g]
     grp[G_ATT] = att
+    return a0 + att
+
+
+@njit(cache=True)
+def _select_attached(r, mint, mflt, mi):
+    """The attached motor and channel at r in [0, sum of their rates):
+    a walk over the attached list, O(n_attached)."""
+    i = -1
+    for a in range(mi[mech.CNT, 7]):
+        ii = mi[mech.AIDX, a]
+        if mflt[ATT, ii] > 0.0:
+            i = ii
+            if r < mflt[ATT, ii]:
+                break
+            r -= mflt[ATT, ii]
+    if r < mflt[R0, i] or (mflt[R1, i] <= 0.0 and mflt[R2, i] <= 0.0):
+        return i, 0
+    r -= mflt[R0, i]
+    if (r < mflt[R1, i] and mflt[R1, i] > 0.0) or mflt[R2, i] <= 0.0:
+        return i, 1
+    return i, 2
 
 
 @njit(cache=True)
 def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
-    """Gillespie direct method, r uniform in [0, a0): returns
-    (group, motor, channel-or-site); group -1 is a rejected binding
-    proposal of the thinning."""
-    nm = mint[CNTS, 2 * N_STATES]
+    """Gillespie direct method, r uniform in [0, a0): returns (group, motor,
+    channel-or-site, u); group -1 is a proposal rejected by the site
+    thinning; for binding, u in [0, 1) is the uniform left over for the
+    thinning of R_active (the position of r within the chosen site's rate)."""
     g = 0
     while g < N_GROUPS - 1 and (r >= grp[g] or grp[g] <= 0.0):
         if grp[g] > 0.0:
@@ -206,55 +239,37 @@ def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag
                 g = gg
                 r = grp[gg] * (1.0 - 1e-12)
                 break
-    if g <= G_BIND:
-        # members share one rate: the k-th member; r - k each is uniform again
-        k = int(r / each[g])
-        r -= k * each[g]
-        sel = -1
-        for i in range(nm):
-            if mo.eligible(mint, i, g):
-                sel = i
-                if k == 0:
-                    break
-                k -= 1
-        if g < G_BIND:
-            return g, sel, 0
-        # thinning: accept with probability (true rate) / (bounding rate)
-        rb = r / each[N_GROUPS]
-        n = _bind_sites(p, mint[NODE, sel], mi, mf, owner, beta, pref, mint, mflt)
-        tot = 0.0
-        for kk in range(n):
-            tot += mflt[KS, kk]
-        if tot > each[G_BIND] / each[N_GROUPS] * (1.0 + 1e-12):
-            idiag[I_BOUND] += 1  # the bound failed (never expected)
-        for kk in range(n):
-            if rb < mflt[KS, kk]:
-                return g, sel, mint[JS, kk]
-            rb -= mflt[KS, kk]
-        return -1, sel, 0
-    # attached motors
-    last = -1
-    for i in range(nm):
-        if mint[SITE, i] >= 0 and mflt[ATT, i] > 0.0:
-            last = i
-            if r < mflt[ATT, i]:
-                break
-            r -= mflt[ATT, i]
-    i = last
-    if r < mflt[R0, i] or (mflt[R1, i] <= 0.0 and mflt[R2, i] <= 0.0):
-        return g, i, 0
-    r -= mflt[R0, i]
-    if (r < mflt[R1, i] and mflt[R1, i] > 0.0) or mflt[R2, i] <= 0.0:
-        return g, i, 1
-    return g, i, 2
+    if g == G_ATT:
+        i, c = _select_attached(r, mint, mflt, mi)
+        return g, i, c, 0.0
+    # members of a detached group share one rate: the k-th member; r - k each is uniform again
+    k = min(int(r / each[g]), mo.group_members(mint, g) - 1)
+    r -= k * each[g]
+    sel = mo.group_member(mint, g, k)
+    if g < G_BIND:
+        return g, sel, 0, 0.0
+    # thinning of the sites: accept with probability (sum of site rates) / bound
+    rb = r / each[N_GROUPS]
+    n = _bind_sites(p, mint[NODE, sel], mi, mf, owner, beta, pref, mint, mflt)
+    tot = 0.0
+    for kk in range(n):
+        tot += mflt[KS, kk]
+    if tot > each[G_BIND] / each[N_GROUPS] * (1.0 + 1e-12):
+        idiag[I_BOUND] += 1  # the bound failed (never expected)
+    for kk in range(n):
+        if rb < mflt[KS, kk]:
+            return g, sel, mint[JS, kk], rb / mflt[KS, kk]
+        rb -= mflt[KS, kk]
+    return -1, sel, 0, 0.0
 
 
 @njit(cache=True)
 def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
     """Plain First Reaction Method: one exponential waiting time (s) per
-    possible reaction (every free site of every M.ADP.Pi motor at its exact
-    rate, no thinning), the smallest fires.  Returns (tau_s, g, i, c)."""
-    nm = mint[CNTS, 2 * N_STATES]
+    possible reaction (every free site of every M.ADP.Pi motor at its rate
+    with R_active at its bound R_hi, no site thinning), the smallest fires.
+    Returns (tau_s, g, i, c, u), u a fresh uniform for the thinning of R_active."""
+    nm = mo.n_motors(mint)
     best = np.inf
     bg, bi, bc = -1, -1, -1
     for i in range(nm):
@@ -278,7 +293,7 @@ def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
                     tau = rng.standard_exponential() / rate
                     if tau < best:
                         best, bg, bi, bc = tau, G_ATT, i, c
-    return best, bg, bi, bc
+    return best, bg, bi, bc, rng.random() if bg == G_BIND else 0.0
 
 
 @njit(cache=True)
@@ -369,14 +384,6 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
 
 
 @njit(cache=True)
-def _total(grp):
-    a0 = 0.0
-    for g in range(grp.shape[0]):
-        a0 += grp[g]
-    return a0
-
-
-@njit(cache=True)
 def _slip(p, force_ctl, n_att, x_cur, x_ref):
     """Slip test of §7 (force control): no motor attached, or the loaded node
     moved more than slip_distance in +x since the phase start."""
@@ -404,6 +411,16 @@ def _blank_after_slip(recf, reci, k):
             recf[r, kk] = np.nan
         for r in range(N_RECI):
             reci[r, kk] = -1
+
+
+@njit(cache=True)
+def _site_ok(mint, owner, i, j_old):
+    """O(1) occupancy check of the motor an event changed: bound motors own
+    their site, a detached motor's old site is free."""
+    j = mint[SITE, i]
+    if j >= 0:
+        return owner[j] == i and mo.is_attached(mint[STATE, i])
+    return not mo.is_attached(mint[STATE, i]) and (j_old < 0 or owner[j_old] < 0)
 
 
 @njit(cache=True)
@@ -435,17 +452,29 @@ def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entrie
 
 
 @njit(cache=True)
-def _next_grid(p, t, t_ode, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
-    """End of the current excitation step (with R_active fixed: h_max steps
-    while the load ramps, else the record time)."""
+def _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
+    """End of the excitation step that starts at t (with R_active fixed:
+    h_max steps while the load ramps, else the record time)."""
     if not fixed:
-        return ex.next_step_end(t_ode, t_rec, p, spikes, t_off)
+        return ex.next_step_end(t, t_rec, p, spikes, t_off)
     if force_ctl and T < load_max:
         t_grid = t + p.h_max
         if t_grid > t_rec or t_rec - t_grid < 1e-9:
             t_grid = t_rec
         return t_grid
     return t_rec
+
+
+@njit(cache=True)
+def _r_bound(R, slope, h):
+    """Bound of R_active over the next step of length h (ms), from its value
+    R at the step start and its slope over the previous step: the
+    extrapolation with twice the slope (the rise may steepen), plus half
+    the step's change and an absolute slack of R_SLACK.  Checked wherever
+    the ODE is evaluated (grid points, proposals, bindings, detachments);
+    a failure is counted (`r_bound_violations`)."""
+    d = slope * h
+    return R + (2.0 * d if d > 0.0 else 0.0) + 0.5 * abs(d) + R_SLACK
 
 
 # ---- the event loop ------------------------------------------------------------
@@ -455,79 +484,96 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     """Run one mechanical phase from excitation time ctl[K_T0] (ms) over the
     record grid of recf (record_dt apart).  Fills the records in place;
     returns the per-cycle array (grown if needed), the end time and the
-    loaded node's final displacement."""
+    loaded node's final displacement.  The ODE (at t_ode <= t) is advanced
+    only to grid points, to bindings and detachments (A changes, §4) and to
+    binding proposals that passed the site thinning, where R_active(t) is
+    needed for the thinning of R_active (§7) against R_hi, the bound over
+    the current step (`_r_bound`, checked at every ODE point)."""
     t0, t_off, load_max, r_fixed, x_hold = ctl[K_T0], ctl[K_TOFF], ctl[K_LOADMAX], ctl[K_RFIXED], ctl[K_XHOLD]
-    n_rec = recf.shape[1]
     rec_ms = p.record_dt * 1e3
     beta, pref = mo.bind_constants(p)
     grp = np.zeros(N_GROUPS)
     each = np.zeros(N_GROUPS + 1)
     ws = ex.make_workspace(p)
     fixed = r_fixed >= 0.0
-    sync_all = p.ode_sync_every_event > 0.5
     n_att = 0
     for i in range(mo.n_motors(mint)):
-        if mint[SITE, i] >= 0:
-            n_att += 1
+        n_att += 1 if mint[SITE, i] >= 0 else 0
     if not fixed:
         _sync_A(y, p, n_att, idiag)
-    T = _load(p, 0.0, load_max) if force_ctl else 0.0
-    val = T if force_ctl else x_hold
     ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_hold, mi, mf, band)
     idiag[I_REFACT] += 1
+    T = _load(p, 0.0, load_max) if force_ctl else 0.0
+    val = T if force_ctl else x_hold
     if ok:
         mech.mech_combine(val, mi, mf)
     R = _r_active(y, p, r_fixed)
     gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
-    if not ok:
-        x_cur = x_hold
-    _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+    x_cur = x_cur if ok else x_hold
     x_ref = x_cur
     t = t0
     t_ode = t0
+    t_grid0, R_grid, slope = t0, R, 0.0  # last grid point, its R_active, the slope before it
+    if not fixed:
+        dy = np.empty_like(y)
+        ex.rhs(t0, y, p, spikes, t_off, dy)
+        slope = dy[ex.D2] / p.Tn_tot  # A has no dynamics of its own
     n_cyc = 0
     fm_acc = 0.0
     slipped = force_ctl and (n_att == 0 or not ok)
     t_slip = 0.0 if slipped else np.nan
     _record(recf, reci, 0, x_cur, F, R, y, p, mint, n_att, 0, 0.0)
     k = 0
-    while k < n_rec - 1 and not slipped:
+    while k < recf.shape[1] - 1 and not slipped:
         t_rec = t0 + (k + 1) * rec_ms
-        t_grid = _next_grid(p, t, t_ode, t_rec, fixed, force_ctl, T, load_max, spikes, t_off)
-        # ---- events within the grid step (rates frozen between updates)
+        t_grid = _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off)
+        R_hi = R if fixed else _r_bound(R, slope, t_grid - t)
+        _group_rates(p, F, gfac, R_hi, pref * bnd, each)
         while True:
+            a0 = _totals(mint, each, att, grp)
             if method == 0:
-                a0 = _total(grp)
                 dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
                 if not (t + dt < t_grid):
                     break
-                g, i, c = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
-                                         beta, pref, grp, each, idiag)
+                g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
+                                            beta, pref, grp, each, idiag)
             else:
-                tau, g, i, c = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
+                tau, g, i, c, u = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
                 dt = tau * 1e3
                 if g < 0 or not (t + dt < t_grid):
                     break
             fm_acc += _accumulate(mint, st_time, dt * 1e-3, F, n_att, gfac, fdiag)
             t += dt
+            if g == G_BIND and not fixed:
+                # thinning of R_active(t) (§7): the ODE to t, accept with probability R(t) / R_hi
+                ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
+                t_ode = t
+                idiag[I_ODE_PART] += 1
+                R = _r_active(y, p, r_fixed)
+                idiag[I_RVIOL] += 1 if R > R_hi else 0
+                if not u * R_hi < R:
+                    g = -1
+                    idiag[I_RREJ] += 1
             if g < 0:
                 idiag[I_NULL] += 1  # rejected binding proposal: nothing changes
                 continue
             idiag[I_EVENTS] += 1
+            j_old = mint[SITE, i]
             refactor, moved, n_cyc, cyc = _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc,
                                                  ev_count, st_entries)
-            # ---- update (§7): the ODE at the event time, A follows the motors
-            if not fixed and t > t_ode and (refactor or sync_all):
-                ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
-                idiag[I_ODE_PART] += 1
-                t_ode = t
+            idiag[I_VIOL] += 0 if _site_ok(mint, owner, i, j_old) else 1
             if refactor:
                 n_att += 1 if g == G_BIND else -1
                 if not fixed:
+                    # A changes: the ODE at t (a binding is there already), A synced
+                    if t > t_ode:
+                        ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
+                        t_ode = t
+                        idiag[I_ODE_PART] += 1
+                        idiag[I_RVIOL] += 1 if _r_active(y, p, r_fixed) > R_hi else 0
                     _sync_A(y, p, n_att, idiag)
                 ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
-                idiag[I_VIOL] += _site_violations(mint, owner)
                 fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
                 if not ok:
                     idiag[I_MECHFAIL] += 0 if force_ctl else 1
@@ -545,12 +591,12 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             if refactor or moved:
                 mech.mech_combine(val, mi, mf)
                 gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
+                _group_rates(p, F, gfac, R_hi, pref * bnd, each)
             elif mint[SITE, i] >= 0:
                 # no mechanical change: only this motor's own rates change
+                att -= mflt[ATT, i]
                 mo.attached_rates_of(mint, mflt, i, gfac, p)
-                att = _att_sum(mint, mflt)
-            R = _r_active(y, p, r_fixed)
-            _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+                att += mflt[ATT, i]
             idiag[I_UPDATES] += 1
             if _slip(p, force_ctl, n_att, x_cur, x_ref):
                 slipped = True
@@ -558,12 +604,16 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                 break
         if slipped:
             break
-        # ---- grid point: ODE at the current time, new load, new rates
+        # ---- grid point: the ODE at the segment's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
         t = t_grid
         if not fixed:
             ex.ros2_step(t_ode, y, t_grid - t_ode, p, spikes, t_off, ws)
             t_ode = t_grid
+        R_new = _r_active(y, p, r_fixed)
+        idiag[I_RVIOL] += 1 if R_new > R_hi else 0
+        slope = (R_new - R_grid) / (t_grid - t_grid0)
+        t_grid0, R_grid, R = t_grid, R_new, R_new
         idiag[I_GRID] += 1
         R = _r_active(y, p, r_fixed)
         if force_ctl and _load(p, t - t0, load_max) != T:
@@ -572,7 +622,6 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             val = T
             mech.mech_combine(val, mi, mf)
             gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
-        _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
         idiag[I_UPDATES] += 1
         if _slip(p, force_ctl, n_att, x_cur, x_ref):
             slipped = True
@@ -584,6 +633,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             fm_acc = 0.0
     if slipped:
         _blank_after_slip(recf, reci, k)
+    idiag[I_VIOL] += _site_violations(mint, owner)
     idiag[I_SLIPPED] = 1 if slipped else 0
     idiag[I_NCYC] = n_cyc
     idiag[I_HYD] = ev_count[mo.EV_HYD]
@@ -631,6 +681,7 @@ def _fresh_motors(rec, motor_node, n_sites):
     mo.init_motors(rec, motor_node, np.zeros(n_sites), np.zeros(n_thick), mint[STATE], mflt[D],
                    mint[SITE], owner, mint[CONST])
     _count_states(mint)
+    mo.build_lists(mint)
     return mint, mflt, owner
 
 
@@ -709,6 +760,7 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
                 owner[s] = i
         x_hold = float(motor_state0["x_load"])
         _count_states(mint)
+        mo.build_lists(mint)
     mw = mech.make_mech_work(nm, n_sites, n_thick)
     n_rec = int(round(duration_s / ps["record_dt"])) + 1
     recf = np.zeros((N_RECF, n_rec))
@@ -731,6 +783,8 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
         "n_events": int(idiag[I_EVENTS]),
         "n_null_events": int(idiag[I_NULL]),
         "bind_bound_violations": int(idiag[I_BOUND]),
+        "r_bound_violations": int(idiag[I_RVIOL]),
+        "n_r_rejections": int(idiag[I_RREJ]),
         "n_updates": int(idiag[I_UPDATES]),
         "n_grid_steps": int(idiag[I_GRID]),
         "n_refactor": int(idiag[I_REFACT]),

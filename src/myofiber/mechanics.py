@@ -64,8 +64,9 @@ DTN = 4      # DOF of each active thin node (-1: fixed)
 DTH = 5      # DOF of each active thick node (-1: fixed)
 POS_TN = 6   # per motor: index into ATN of its site (-1: detached)
 POS_TH = 7   # per motor: index into ATH of its node
-CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick]
-N_MI = 9
+CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick, n_attached]
+AIDX = 9     # the attached motors' indices, increasing (n_attached of them)
+N_MI = 10
 # rows of mf (float64)
 Z = 0        # z_pre + val z_bc
 ZPRE = 1
@@ -180,6 +181,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         mi[POS_TH, i] = -1
         mi[POS_TN, i] = -1
         if site[i] >= 0:
+            mi[AIDX, n_att] = i
             m = motor_node[i]
             if m == 0:
                 mi[POS_TH, i] = 0
@@ -196,6 +198,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
             mi[ATN, k] = s
             n_att += 1
     ntn = n_att
+    mi[CNT, 7] = n_att
     if ntn == 0 or mi[ATN, ntn - 1] != ns - 1:
         mi[ATN, ntn] = ns - 1
         ntn += 1
@@ -327,16 +330,16 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
     for k in range(nd):
         mf[RHS, k] = 0.0
     q = p.q
-    for i in range(motor_node.shape[0]):
-        if site[i] >= 0:
-            c = site[i] * p.la - motor_node[i] * p.lm + d[i]  # extension at zero displacement
-            ia = mi[DTN, mi[POS_TN, i]]
-            ib = mi[DTH, mi[POS_TH, i]]
-            # dE/dxA = q (xA - xB + c), dE/dxB = -q (...): q c moves to the RHS
-            if ia >= 0:
-                mf[RHS, ia] -= q * c
-            if ib >= 0:
-                mf[RHS, ib] += q * c
+    for a in range(mi[CNT, 7]):  # the attached motors only: O(n_attached)
+        i = mi[AIDX, a]
+        c = site[i] * p.la - motor_node[i] * p.lm + d[i]  # extension at zero displacement
+        ia = mi[DTN, mi[POS_TN, i]]
+        ib = mi[DTH, mi[POS_TH, i]]
+        # dE/dxA = q (xA - xB + c), dE/dxB = -q (...): q c moves to the RHS
+        if ia >= 0:
+            mf[RHS, ia] -= q * c
+        if ib >= 0:
+            mf[RHS, ib] += q * c
     band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[ZPRE])
 
 

@@ -63,9 +63,13 @@ N_GROUPS = 7
 # ---- packed motor storage ---------------------------------------------------
 # rows of mint (int64); CNTS holds the per-state counts n_in[0:7] and those of
 # the non-constitutive motors n_nc[7:14] (only they may enter SRX), and the
-# number of motors at [2 N_STATES]; JS is the engine's scratch of candidate sites
-NODE, STATE, SITE, CONST, CYC, JS, CNTS = range(7)
-N_MINT = 7
+# number of motors at [2 N_STATES]; JS is the engine's scratch of candidate
+# sites.  Member lists: list L = 2 s + const holds the motors in state s of
+# that kind (non-constitutive first), in row SL + L, LN[L] long; LPOS is each
+# motor's place in its list.  A group's k-th member is then O(1).
+NODE, STATE, SITE, CONST, CYC, JS, CNTS, LPOS, LN = range(9)
+SL = 9
+N_MINT = SL + 2 * N_STATES
 # rows of mflt (float64): swing memory, hydrolysis time (ms), force, total
 # attached rate, channel rates, scratch site rates of the engine
 D, THYD, FRC, ATT, R0, R1, R2, KS = range(8)
@@ -264,16 +268,72 @@ def n_motors(mint):
 
 
 @njit(cache=True)
+def _list_add(mint, L, i):
+    n = mint[LN, L]
+    mint[SL + L, n] = i
+    mint[LPOS, i] = n
+    mint[LN, L] = n + 1
+
+
+@njit(cache=True)
+def _list_remove(mint, L, i):
+    """Swap-remove motor i from list L."""
+    n = mint[LN, L] - 1
+    pos = mint[LPOS, i]
+    last = mint[SL + L, n]
+    mint[SL + L, pos] = last
+    mint[LPOS, last] = pos
+    mint[LN, L] = n
+
+
+@njit(cache=True)
+def build_lists(mint):
+    """Member lists from the states (after the counts are set)."""
+    for L in range(2 * N_STATES):
+        mint[LN, L] = 0
+    for i in range(n_motors(mint)):
+        _list_add(mint, 2 * mint[STATE, i] + mint[CONST, i], i)
+
+
+@njit(cache=True)
 def set_state(mint, i, s_new):
     """Change motor i's state, keeping the per-state counts (all motors and
-    the non-constitutive ones, which alone may enter SRX)."""
+    the non-constitutive ones, which alone may enter SRX) and the lists."""
     s_old = mint[STATE, i]
+    c = mint[CONST, i]
     mint[CNTS, s_old] -= 1
     mint[CNTS, s_new] += 1
-    if mint[CONST, i] == 0:
+    if c == 0:
         mint[CNTS, N_STATES + s_old] -= 1
         mint[CNTS, N_STATES + s_new] += 1
+    _list_remove(mint, 2 * s_old + c, i)
+    _list_add(mint, 2 * s_new + c, i)
     mint[STATE, i] = s_new
+
+
+@njit(cache=True)
+def group_state(g):
+    """The state whose motors form detached group g (constitutive ones only
+    where the group admits them, see group_members)."""
+    if g == G_SRX_ON:
+        return SRX
+    if g == G_DPI_ON:
+        return SRXDPI
+    if g == G_SRX_OFF or g == G_HYD:
+        return MATP
+    return MADPPI
+
+
+@njit(cache=True)
+def group_member(mint, g, k):
+    """The k-th member (0-based, k < group_members) of detached group g: the
+    non-constitutive list of the group's state first, then the constitutive
+    one (groups of non-constitutive motors only stop at the first)."""
+    L = 2 * group_state(g)
+    n0 = mint[LN, L]
+    if k < n0:
+        return mint[SL + L, k]
+    return mint[SL + L + 1, k - n0]
 
 
 @njit(cache=True)

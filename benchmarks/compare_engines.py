@@ -1,0 +1,106 @@
+"""Does the engine sample the same process as the engine of commit b1752cd
+(issue 10)?  Isotonic ensembles (paper set, 40 Hz, loads 30, 100, 200 pN,
+128 replicates each, §8 protocol) with whichever `myofiber` is importable:
+
+    # the old engine, from an export of that commit
+    mkdir -p /tmp/old && git archive b1752cd src | tar -x -C /tmp/old
+    PYTHONPATH=/tmp/old/src python benchmarks/compare_engines.py run /tmp/old.json
+    # this engine
+    PYTHONPATH=src python benchmarks/compare_engines.py run /tmp/new.json
+    python benchmarks/compare_engines.py compare /tmp/old.json /tmp/new.json
+
+Criterion: for velocity, ATP rate and efficiency (MODEL.md §9, over the
+analysis window), |mean_new - mean_old| < 4 sqrt(sem_old^2 + sem_new^2) at
+every load.  Slipped runs have NaN observables; they are excluded from the
+means and their counts are compared too (printed, not a criterion).
+Output kept in NOTES-engine.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+
+import numpy as np
+
+NAMES = ("velocity", "atp_rate", "efficiency")
+
+
+def run(out, set_name, freq, loads, reps, seed):
+    from myofiber import observables as obs
+    from myofiber import protocols
+    from myofiber.params import resolve
+
+    ps = resolve(set_name)
+    act = protocols.activation(ps, freq, ps["loading_duration"])
+    data = {"set": set_name, "frequency_hz": freq, "replicates": reps, "seed": seed, "loads": {}}
+    t_start = time.perf_counter()
+    for load in loads:
+        rows = {k: [] for k in NAMES}
+        slips = 0
+        for child in np.random.SeedSequence([seed, int(load)]).spawn(reps):
+            res, _ = protocols.isotonic(ps, act, load, child)
+            slips += int(res.slipped)
+            o = obs.isotonic(res, load, ps)
+            for k in NAMES:
+                rows[k].append(float(o[k]))
+        data["loads"][str(load)] = {"slipped": slips, **rows}
+    data["wall_s"] = time.perf_counter() - t_start
+    with open(out, "w") as fh:
+        json.dump(data, fh)
+    print(f"{out}: {len(loads)} loads x {reps} replicates in {data['wall_s']:.1f} s")
+
+
+def _stat(x):
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    return x.mean(), x.std(ddof=1) / math.sqrt(len(x)), len(x)
+
+
+def compare(old_file, new_file, k_sem=4.0):
+    old, new = (json.load(open(f)) for f in (old_file, new_file))
+    ok = True
+    print(f"{new['set']}, {new['frequency_hz']:g} Hz, {new['replicates']} replicates per load; "
+          f"pass if |new - old| < {k_sem:g} combined sem")
+    print(f"{'load':>6} {'observable':>11} {'old':>22} {'new':>22} {'z':>6}")
+    for load, o in old["loads"].items():
+        n = new["loads"][load]
+        for k in NAMES:
+            (m1, s1, n1), (m2, s2, n2) = _stat(o[k]), _stat(n[k])
+            z = (m2 - m1) / math.hypot(s1, s2)
+            good = abs(z) < k_sem
+            ok &= good
+            print(f"{float(load):6.0f} {k:>11} {m1:12.4g} +- {s1:7.3g} {m2:12.4g} +- {s2:7.3g} "
+                  f"{z:+6.2f} {'PASS' if good else 'FAIL'}")
+        print(f"{'':6} {'slipped':>11} {o['slipped']:>22d} {n['slipped']:>22d}")
+    print(f"wall: old {old['wall_s']:.1f} s, new {new['wall_s']:.1f} s (same machine, not "
+          f"necessarily the same load)")
+    print("overall:", "PASS" if ok else "FAIL")
+    return 0 if ok else 1
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("out")
+    r.add_argument("--set", default="paper")
+    r.add_argument("--freq", type=float, default=40.0)
+    r.add_argument("--loads", type=float, nargs="+", default=[30.0, 100.0, 200.0])
+    r.add_argument("--reps", type=int, default=128)
+    r.add_argument("--seed", type=int, default=20261215)
+    c = sub.add_parser("compare")
+    c.add_argument("old")
+    c.add_argument("new")
+    args = ap.parse_args(argv)
+    if args.cmd == "run":
+        run(args.out, args.set, args.freq, args.loads, args.reps, args.seed)
+        return 0
+    return compare(args.old, args.new)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
