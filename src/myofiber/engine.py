@@ -427,10 +427,11 @@ def _site_ok(mint, owner, i, j_old):
 def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entries):
     """Apply the selected event (group g, motor i, channel or site c) at t
     (ms) through the §6 transitions of `motors`; closes an ATP cycle into
-    cyc.  Returns (binding or detachment, d moved, n_cyc, cyc)."""
+    cyc.  Returns (binding or detachment, d moved, change of d, n_cyc, cyc)."""
     s_old = mint[STATE, i]
     refactor = False
     moved = False
+    dd = 0.0
     if g == G_BIND:
         ev = mo.bind(mint, i, c, owner)
         refactor = True
@@ -438,6 +439,7 @@ def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entrie
         ev = mo.detached_transition(mint, mflt, i, g, t)
     else:
         ev, moved, refactor, closed, sw = mo.attached_event(mint, mflt, i, c, owner, p)
+        dd = mflt[D, i] - sw
         if closed:
             if n_cyc == cyc.shape[1]:
                 cyc = _grow(cyc)
@@ -448,7 +450,7 @@ def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entrie
     ev_count[ev] += 1
     if mint[STATE, i] != s_old:
         st_entries[mint[STATE, i]] += 1
-    return refactor, moved, n_cyc, cyc
+    return refactor, moved, dd, n_cyc, cyc
 
 
 @njit(cache=True)
@@ -559,8 +561,8 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                 continue
             idiag[I_EVENTS] += 1
             j_old = mint[SITE, i]
-            refactor, moved, n_cyc, cyc = _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc,
-                                                 ev_count, st_entries)
+            refactor, moved, dd, n_cyc, cyc = _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc,
+                                                     n_cyc, ev_count, st_entries)
             idiag[I_VIOL] += 0 if _site_ok(mint, owner, i, j_old) else 1
             if refactor:
                 n_att += 1 if g == G_BIND else -1
@@ -582,7 +584,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                     break
             elif moved:
                 # a swing changes only the right-hand side: reuse the factor
-                mech.mech_solve_pre(p, mint[NODE], mint[SITE], mflt[D], mi, mf, band)
+                mech.mech_swing(p, i, dd, mi, mf, band)
             if force_ctl and T < load_max and _load(p, t - t0, load_max) != T:
                 # the load ramp is refreshed at every update too
                 T = _load(p, t - t0, load_max)

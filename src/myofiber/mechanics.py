@@ -50,7 +50,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_combine",
+    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_swing", "mech_combine",
     "disp_thin", "disp_thick", "attached_force", "mech_fill", "motor_force",
     "n_dof", "bandwidth", "dense_system", "equilibrium_dense",
 ]
@@ -121,7 +121,8 @@ def _band_add(band, w, bw, a, b, v):
 
 @njit(cache=True)
 def band_cholesky(band, n, bw):
-    """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]).
+    """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]); the
+    diagonal keeps 1 / L_ii (the solves multiply instead of dividing).
     Returns False on a non-positive pivot (singular: no equilibrium)."""
     w = bw + 1
     for i in range(n):
@@ -134,31 +135,37 @@ def band_cholesky(band, n, bw):
             for k in range(k0, j):
                 s -= band[ri + k] * band[rj + k]
             if j < i:
-                band[ri + j] = s / band[rj + j]
+                band[ri + j] = s * band[rj + j]
             else:
                 if not s > 0.0:
                     return False
-                band[ri + i] = np.sqrt(s)
+                band[ri + i] = 1.0 / np.sqrt(s)
     return True
 
 
 @njit(cache=True)
 def band_solve(band, n, bw, b, x):
-    """Solve L L^T x = b with the banded factor (x may alias b)."""
+    """Solve L L^T x = b with the banded factor (x may alias b).  The forward
+    pass starts at b's first non-zero entry (a swing or a unit load touches
+    one or two entries)."""
     w = bw + 1
-    for i in range(n):
+    i0 = 0
+    while i0 < n and b[i0] == 0.0:
+        x[i0] = 0.0
+        i0 += 1
+    for i in range(i0, n):
         ri = i * w + bw - i
         s = b[i]
-        k0 = i - bw if i > bw else 0
+        k0 = i - bw if i - bw > i0 else i0
         for k in range(k0, i):
             s -= band[ri + k] * x[k]
-        x[i] = s / band[ri + i]
+        x[i] = s * band[ri + i]
     for i in range(n - 1, -1, -1):
         s = x[i]
         k1 = i + bw + 1 if i + bw + 1 < n else n
         for k in range(i + 1, k1):
             s -= band[k * w + bw - k + i] * x[k]
-        x[i] = s / band[i * w + bw]
+        x[i] = s * band[i * w + bw]
 
 
 # ---- reduced system ---------------------------------------------------------
@@ -341,6 +348,25 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
         if ib >= 0:
             mf[RHS, ib] += q * c
     band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[ZPRE])
+
+
+@njit(cache=True)
+def mech_swing(p, i, dd, mi, mf, band):
+    """Motor i's swing memory grew by dd: its pre-strain term changes at its
+    two DOFs only, so z_pre changes by the solve of that two-entry vector
+    (linearity; the factor is reused).  Cheaper than mech_solve_pre."""
+    nd = mi[CNT, 0]
+    for k in range(nd):
+        mf[RHS, k] = 0.0
+    ia = mi[DTN, mi[POS_TN, i]]
+    ib = mi[DTH, mi[POS_TH, i]]
+    if ia >= 0:
+        mf[RHS, ia] = -p.q * dd
+    if ib >= 0:
+        mf[RHS, ib] = p.q * dd
+    band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[RHS])
+    for k in range(nd):
+        mf[ZPRE, k] += mf[RHS, k]
 
 
 @njit(cache=True)
