@@ -5,6 +5,9 @@ on the same equations in the same process.
 Target: under 0.1 s wall and at least 50x faster than LSODA.
 
     python benchmarks/bench_excitation.py [--repeat N]
+
+Best of N runs for ROS2, best of N // 3 for LSODA (the machine is shared:
+a disturbed run only ever looks slower).
 """
 
 import argparse
@@ -40,7 +43,7 @@ def lsoda_run(rec, y0, spikes, t_end):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
     ps = P.resolve("paper")
     rec = ps.to_record()
@@ -55,9 +58,11 @@ def main():
         t = time.perf_counter()
         nsteps, y_nb = numba_run(rec, y0, spikes, t_end, ws)
         best = min(best, time.perf_counter() - t)
-    t = time.perf_counter()
-    nfev, y_ls = lsoda_run(rec, y0, spikes, t_end)
-    t_ls = time.perf_counter() - t
+    t_ls = np.inf
+    for _ in range(max(1, args.repeat // 3)):  # best of a few: the machine is shared
+        t = time.perf_counter()
+        nfev, y_ls = lsoda_run(rec, y0, spikes, t_end)
+        t_ls = min(t_ls, time.perf_counter() - t)
     d_nb = E.derived_outputs(y_nb[None], ps)["R_active"][0]
     d_ls = E.derived_outputs(y_ls[None], ps)["R_active"][0]
     print(f"ROS2 (numba): 0.5 s of 100 Hz in {best * 1e3:.1f} ms wall, {nsteps} steps "

@@ -399,15 +399,19 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     gh = g * h
     V, dVdt = membrane_potential(t, p, spikes, t_off)
     ryr_matrix(V, p, M)
-    ryr_dmatrix_dV(V, p, dM)
     for i in range(10):
         s = 0.0
-        st = 0.0
         for j in range(10):
             s += M[i, j] * y[j]
-            st += dM[i, j] * y[j]
         f0[i] = s
-        ft[i] = st * dVdt
+        ft[i] = 0.0
+    if dVdt != 0.0:  # explicit time dependence only while an AP is on
+        ryr_dmatrix_dV(V, p, dM)
+        for i in range(10):
+            st = 0.0
+            for j in range(10):
+                st += dM[i, j] * y[j]
+            ft[i] = st * dVdt
     rhs_calcium(y, p, f0)
     for i in range(10, N_STATE):
         ft[i] = 0.0
@@ -420,11 +424,14 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     nu.ros2_stage1(k1, f0, ft, gh, w, plan, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
-    ryr_matrix(V1, p, dM)
+    M1 = M
+    if V1 != V:  # the generator at t + h differs only if V moved
+        ryr_matrix(V1, p, dM)
+        M1 = dM
     for i in range(10):
         s = 0.0
         for j in range(10):
-            s += dM[i, j] * ytmp[j]
+            s += M1[i, j] * ytmp[j]
         f1[i] = s
     rhs_calcium(ytmp, p, f1)
     nu.ros2_stage2(k2, f1, k1, ft, gh, w, plan, scratch)

@@ -129,11 +129,13 @@ def sparse_plan(P):
 
 @njit(cache=True, inline="always")
 def sparse_factor(w, plan):
-    """LU factorisation in place on the flat entries w (no pivoting)."""
+    """LU factorisation in place on the flat entries w (no pivoting); the
+    diagonal keeps the pivots' reciprocals (the solves multiply)."""
     (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
      upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
     for k in range(order.shape[0]):
         inv = 1.0 / w[dpos[k]]
+        w[dpos[k]] = inv
         for q in range(l_ptr[k], l_ptr[k + 1]):
             w[lpos[q]] *= inv
         for q in range(upd_ptr[k], upd_ptr[k + 1]):
@@ -156,7 +158,7 @@ def sparse_solve(w, plan, b, bp):
         t = bp[k]
         for q in range(u_ptr[k], u_ptr[k + 1]):
             t -= w[upos[q]] * bp[u_idx[q]]
-        bp[k] = t / w[dpos[k]]
+        bp[k] = t * w[dpos[k]]
     for a in range(n):
         b[order[a]] = bp[a]
 
