@@ -31,8 +31,8 @@ def activation(ps, f_hz=40.0):
     return protocols.activation(ps, f_hz, ps["loading_duration"])
 
 
-def timed(ps, act, load, seed, **kw):
-    return benchmark.timed_loading(ps, act, load, seed, **kw)
+def timed(ps, act, load, seed, cpu=False, **kw):
+    return benchmark.timed_loading(ps, act, load, seed, cpu=cpu, **kw)
 
 
 def ode_only(ps, act):
@@ -50,42 +50,35 @@ def main(argv=None):
     ap.add_argument("--reps", type=int, default=5)
     args = ap.parse_args(argv)
     print(f"python {platform.python_version()}, {platform.processor() or platform.machine()}, one core")
+    print("times are CPU seconds of this thread (the machine is shared; wall in parentheses)")
     ps = resolve("paper")
     act = activation(ps)
     timed(ps, act, 100.0, 0)  # compile / load the cache
     timed(ps, act, 100.0, 0, r_active_fixed=0.45)
     rows = []
     for r in range(args.reps):
-        res, wall = timed(ps, act, 100.0, 1 + r)
-        rows.append((res.diagnostics["n_events"], res.diagnostics["n_null_events"], wall, res.slipped,
-                     np.nanmean(res.R_active)))
-    ev = np.array([x[0] for x in rows])
-    walls = np.array([x[2] for x in rows])
+        res, (wall, cpu) = timed(ps, act, 100.0, 1 + r, cpu=True)
+        dg = res.diagnostics
+        rows.append((dg["n_events"], dg["n_null_events"], cpu, wall, np.nanmean(res.R_active),
+                     dg["n_grid_steps"], dg["n_ode_partial_steps"]))
+    ev, cpu, wall = (np.array([x[k] for x in rows]) for k in (0, 2, 3))
     r_mean = float(np.mean([x[4] for x in rows]))
     n_ode, t_ode = min((ode_only(ps, act) for _ in range(3)), key=lambda x: x[1])
     print("\n== benchmark case: paper, 40 Hz, 100 pN, 0.5 s loading ==")
     print(f"events per replicate     {ev.mean():.0f}  (rejected binding proposals {np.mean([x[1] for x in rows]):.0f})")
-    print(f"wall per replicate       median {np.median(walls):.4f} s, min {walls.min():.4f} s")
-    print(f"events per second        {np.median(ev / walls):,.0f}")
-    print(f"  ODE alone (grid only)  {t_ode:.4f} s for {n_ode} steps ({t_ode / n_ode * 1e6:.2f} us/step)")
-    ps_lazy = ps.with_overrides("ode_sync_every_event=false")
-    w2 = []
-    e2 = []
+    print(f"ODE steps per replicate  grid {np.mean([x[5] for x in rows]):.0f}, partial {np.mean([x[6] for x in rows]):.0f}")
+    print(f"time per replicate       median {np.median(cpu):.4f} s ({np.median(wall):.4f} s wall)")
+    print(f"events per second        {np.median(ev / cpu):,.0f} ({np.median(ev / wall):,.0f} per wall s)")
+    print(f"  ODE alone (grid only)  {t_ode:.4f} s wall for {n_ode} steps ({t_ode / n_ode * 1e6:.2f} us/step)")
+    c3, e3 = [], []
     for r in range(args.reps):
-        res, wall = timed(ps_lazy, act, 100.0, 1 + r)
-        w2.append(wall)
-        e2.append(res.diagnostics["n_events"])
-    print(f"  ode_sync_every_event=false: median {np.median(w2):.4f} s, {np.median(np.array(e2) / np.array(w2)):,.0f} events/s")
-    w3 = []
-    e3 = []
-    for r in range(args.reps):
-        res, wall = timed(ps, act, 100.0, 1 + r, r_active_fixed=r_mean)
-        w3.append(wall)
+        res, (wall, c) = timed(ps, act, 100.0, 1 + r, cpu=True, r_active_fixed=r_mean)
+        c3.append(c)
         e3.append(res.diagnostics["n_events"])
-    print(f"  motors alone (R_active frozen at {r_mean:.3f}, no ODE): median {np.median(w3):.4f} s, "
-          f"{np.median(np.array(e3) / np.array(w3)):,.0f} events/s")
+    print(f"  motors alone (R_active frozen at {r_mean:.3f}, no ODE): median {np.median(c3):.4f} s, "
+          f"{np.median(np.array(e3) / np.array(c3)):,.0f} events/s")
 
-    print("\n== cost per event vs Nm (N_sites and load scaled with Nm) ==")
+    print("\n== cost per event vs Nm (N_sites and load scaled with Nm; CPU time) ==")
     print(f"{'Nm':>5} {'N_sites':>8} {'load':>7} {'events':>8} {'us/event motors':>16} {'us/event with ODE':>18}")
     base = None
     for nm in (38, 76, 152, 304):
@@ -96,14 +89,14 @@ def main(argv=None):
         timed(psn, actn, load, 0, r_active_fixed=r_mean)
         cm, cw, evs = [], [], []
         for r in range(args.reps):
-            res, wall = timed(psn, actn, load, 10 + r, r_active_fixed=r_mean)
+            res, (_, c) = timed(psn, actn, load, 10 + r, cpu=True, r_active_fixed=r_mean)
             if res.slipped:
                 continue
-            cm.append(wall / res.diagnostics["n_events"])
+            cm.append(c / res.diagnostics["n_events"])
             evs.append(res.diagnostics["n_events"])
-            res, wall = timed(psn, actn, load, 10 + r)
+            res, (_, c) = timed(psn, actn, load, 10 + r, cpu=True)
             if not res.slipped:
-                cw.append(wall / res.diagnostics["n_events"])
+                cw.append(c / res.diagnostics["n_events"])
         cmu = np.median(cm) * 1e6
         base = cmu if nm == 38 else base
         print(f"{nm:5d} {ns:8d} {load:7.1f} {np.median(evs):8.0f} {cmu:16.3f} {np.median(cw) * 1e6:18.3f}"

@@ -205,3 +205,15 @@ def test_ode_advanced_only_where_needed(paper, activated):
     assert dg["n_ode_partial_steps"] < dg["n_events"] / 3
     assert dg["r_bound_violations"] == 0
     assert 0 < dg["n_r_rejections"] < dg["n_null_events"]
+
+
+def test_bench_cli_options(capsys):
+    """`myofiber bench` takes its options directly; bad values exit 2 with a
+    one-line error naming the option, before any simulation."""
+    from myofiber import cli
+
+    assert cli.main(["bench", "--repeat", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "--repeat" in err and err.count("\n") == 1
+    assert cli.main(["bench", "--load", "-5", "--repeat", "1"]) == 2
+    assert "--load" in capsys.readouterr().err

@@ -479,6 +479,59 @@ def _r_bound(R, slope, h):
     return R + (2.0 * d if d > 0.0 else 0.0) + 0.5 * abs(d) + R_SLACK
 
 
+@njit(cache=True)
+def _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold, mint, mflt, mi, mf,
+           band, idiag):
+    """Phase start: A synced to the attached motors, the mechanics built and
+    combined with the initial load.  Returns (n_attached, mechanics ok,
+    T(0), R_active, its slope dR/dt from the right-hand side; A has no
+    dynamics of its own, so it is dD2/dt / Tn_tot)."""
+    n_att = 0
+    for i in range(mo.n_motors(mint)):
+        n_att += 1 if mint[SITE, i] >= 0 else 0
+    slope = 0.0
+    if r_fixed < 0.0:
+        _sync_A(y, p, n_att, idiag)
+        dy = np.empty_like(y)
+        ex.rhs(t0, y, p, spikes, t_off, dy)
+        slope = dy[ex.D2] / p.Tn_tot
+    ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_hold, mi, mf, band)
+    idiag[I_REFACT] += 1
+    T = _load(p, 0.0, load_max) if force_ctl else 0.0
+    if ok:
+        mech.mech_combine(T if force_ctl else x_hold, mi, mf)
+    return n_att, ok, T, _r_active(y, p, r_fixed), slope
+
+
+@njit(cache=True)
+def _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag):
+    """Advance the ODE from t_ode to t (a partial step if t is inside the
+    grid step) and return R_active(t), counting a failure of the bound R_hi."""
+    if t > t_ode:
+        ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
+    R = _r_active(y, p, r_fixed)
+    idiag[I_RVIOL] += 1 if R > R_hi else 0
+    return R
+
+
+@njit(cache=True)
+def _draw(method, rng, a0, t_left, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
+    """The next reaction within t_left ms, by the direct method (a0: total
+    rate) or the plain FRM: (dt ms, group, motor, channel or site, u);
+    dt = inf if none comes before the grid point."""
+    if method == 0:
+        dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
+        if not dt < t_left:
+            return np.inf, -1, -1, 0, 0.0
+        g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf, beta, pref,
+                                    grp, each, idiag)
+        return dt, g, i, c, u
+    tau, g, i, c, u = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
+    if g < 0 or not tau * 1e3 < t_left:
+        return np.inf, -1, -1, 0, 0.0
+    return tau * 1e3, g, i, c, u
+
+
 # ---- the event loop ------------------------------------------------------------
 @njit(cache=True)
 def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi, mf, band,
@@ -498,28 +551,15 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     each = np.zeros(N_GROUPS + 1)
     ws = ex.make_workspace(p)
     fixed = r_fixed >= 0.0
-    n_att = 0
-    for i in range(mo.n_motors(mint)):
-        n_att += 1 if mint[SITE, i] >= 0 else 0
-    if not fixed:
-        _sync_A(y, p, n_att, idiag)
-    ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_hold, mi, mf, band)
-    idiag[I_REFACT] += 1
-    T = _load(p, 0.0, load_max) if force_ctl else 0.0
+    n_att, ok, T, R, slope = _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold,
+                                    mint, mflt, mi, mf, band, idiag)
     val = T if force_ctl else x_hold
-    if ok:
-        mech.mech_combine(val, mi, mf)
-    R = _r_active(y, p, r_fixed)
     gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
     x_cur = x_cur if ok else x_hold
     x_ref = x_cur
     t = t0
     t_ode = t0
-    t_grid0, R_grid, slope = t0, R, 0.0  # last grid point, its R_active, the slope before it
-    if not fixed:
-        dy = np.empty_like(y)
-        ex.rhs(t0, y, p, spikes, t_off, dy)
-        slope = dy[ex.D2] / p.Tn_tot  # A has no dynamics of its own
+    t_grid0, R_grid = t0, R  # the last grid point and its R_active (slope: before it)
     n_cyc = 0
     fm_acc = 0.0
     slipped = force_ctl and (n_att == 0 or not ok)
@@ -533,26 +573,17 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
         _group_rates(p, F, gfac, R_hi, pref * bnd, each)
         while True:
             a0 = _totals(mint, each, att, grp)
-            if method == 0:
-                dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
-                if not (t + dt < t_grid):
-                    break
-                g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
-                                            beta, pref, grp, each, idiag)
-            else:
-                tau, g, i, c, u = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
-                dt = tau * 1e3
-                if g < 0 or not (t + dt < t_grid):
-                    break
+            dt, g, i, c, u = _draw(method, rng, a0, t_grid - t, p, mint, mflt, owner, mi, mf, beta,
+                                   pref, grp, each, idiag)
+            if not (t + dt < t_grid):
+                break
             fm_acc += _accumulate(mint, st_time, dt * 1e-3, F, n_att, gfac, fdiag)
             t += dt
             if g == G_BIND and not fixed:
                 # thinning of R_active(t) (§7): the ODE to t, accept with probability R(t) / R_hi
-                ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
+                R = _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag)
                 t_ode = t
                 idiag[I_ODE_PART] += 1
-                R = _r_active(y, p, r_fixed)
-                idiag[I_RVIOL] += 1 if R > R_hi else 0
                 if not u * R_hi < R:
                     g = -1
                     idiag[I_RREJ] += 1
@@ -568,11 +599,9 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                 n_att += 1 if g == G_BIND else -1
                 if not fixed:
                     # A changes: the ODE at t (a binding is there already), A synced
-                    if t > t_ode:
-                        ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
-                        t_ode = t
-                        idiag[I_ODE_PART] += 1
-                        idiag[I_RVIOL] += 1 if _r_active(y, p, r_fixed) > R_hi else 0
+                    idiag[I_ODE_PART] += 1 if t > t_ode else 0
+                    _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag)
+                    t_ode = t
                     _sync_A(y, p, n_att, idiag)
                 ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
@@ -606,18 +635,14 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                 break
         if slipped:
             break
-        # ---- grid point: the ODE at the segment's end, new load, new rates
+        # ---- grid point: the ODE at the step's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
         t = t_grid
-        if not fixed:
-            ex.ros2_step(t_ode, y, t_grid - t_ode, p, spikes, t_off, ws)
-            t_ode = t_grid
-        R_new = _r_active(y, p, r_fixed)
-        idiag[I_RVIOL] += 1 if R_new > R_hi else 0
-        slope = (R_new - R_grid) / (t_grid - t_grid0)
-        t_grid0, R_grid, R = t_grid, R_new, R_new
+        R = _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag) if not fixed else R
+        t_ode = t
+        slope = (R - R_grid) / (t_grid - t_grid0)
+        t_grid0, R_grid = t_grid, R
         idiag[I_GRID] += 1
-        R = _r_active(y, p, r_fixed)
         if force_ctl and _load(p, t - t0, load_max) != T:
             # a load change only rescales the boundary solution
             T = _load(p, t - t0, load_max)
