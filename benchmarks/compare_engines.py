@@ -8,6 +8,8 @@
     # this engine
     PYTHONPATH=src python benchmarks/compare_engines.py run /tmp/new.json
     python benchmarks/compare_engines.py compare /tmp/old.json /tmp/new.json
+    # speed of either engine in the same session (events per CPU second)
+    PYTHONPATH=/tmp/old/src python benchmarks/compare_engines.py speed
 
 Criterion: for velocity, ATP rate and efficiency (MODEL.md §9, over the
 analysis window), |mean_new - mean_old| < 4 sqrt(sem_old^2 + sem_new^2) at
@@ -30,13 +32,15 @@ NAMES = ("velocity", "atp_rate", "efficiency")
 
 
 def run(out, set_name, freq, loads, reps, seed):
+    import myofiber
     from myofiber import observables as obs
     from myofiber import protocols
     from myofiber.params import resolve
 
     ps = resolve(set_name)
     act = protocols.activation(ps, freq, ps["loading_duration"])
-    data = {"set": set_name, "frequency_hz": freq, "replicates": reps, "seed": seed, "loads": {}}
+    data = {"set": set_name, "frequency_hz": freq, "replicates": reps, "seed": seed,
+            "package": myofiber.__file__, "loads": {}}
     t_start = time.perf_counter()
     for load in loads:
         rows = {k: [] for k in NAMES}
@@ -54,6 +58,29 @@ def run(out, set_name, freq, loads, reps, seed):
     print(f"{out}: {len(loads)} loads x {reps} replicates in {data['wall_s']:.1f} s")
 
 
+def speed(reps, r_fixed=0.458):
+    """Events per CPU second of the benchmark replicate (paper, 40 Hz, 100 pN),
+    whole and motors alone, with whichever engine is importable."""
+    import time
+
+    from myofiber import engine, protocols
+    from myofiber.params import resolve
+
+    ps = resolve("paper")
+    act = protocols.activation(ps, 40.0, ps["loading_duration"])
+
+    def one(seed, **kw):
+        c = time.thread_time()
+        r = engine.run_phase(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes, act.t_off_ms,
+                             "force", 100.0, seed=seed, **kw)
+        return r.diagnostics["n_events"] / (time.thread_time() - c)
+
+    one(0), one(0, r_active_fixed=r_fixed)  # compile / load the cache
+    w = np.median([one(1 + r) for r in range(reps)])
+    m = np.median([one(1 + r, r_active_fixed=r_fixed) for r in range(reps)])
+    print(f"{engine.__file__}: whole {w:,.0f}  motors alone {m:,.0f} events per CPU s  ratio {w / m:.2f}")
+
+
 def _stat(x):
     x = np.asarray(x, float)
     x = x[np.isfinite(x)]
@@ -63,6 +90,7 @@ def _stat(x):
 def compare(old_file, new_file, k_sem=4.0):
     old, new = (json.load(open(f)) for f in (old_file, new_file))
     ok = True
+    print(f"old: {old.get('package')}\nnew: {new.get('package')}")
     print(f"{new['set']}, {new['frequency_hz']:g} Hz, {new['replicates']} replicates per load; "
           f"pass if |new - old| < {k_sem:g} combined sem")
     print(f"{'load':>6} {'observable':>11} {'old':>22} {'new':>22} {'z':>6}")
@@ -95,7 +123,12 @@ def main(argv=None):
     c = sub.add_parser("compare")
     c.add_argument("old")
     c.add_argument("new")
+    sp = sub.add_parser("speed")
+    sp.add_argument("--reps", type=int, default=7)
     args = ap.parse_args(argv)
+    if args.cmd == "speed":
+        speed(args.reps)
+        return 0
     if args.cmd == "run":
         run(args.out, args.set, args.freq, args.loads, args.reps, args.seed)
         return 0

@@ -514,24 +514,6 @@ def _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag):
     return R
 
 
-@njit(cache=True)
-def _draw(method, rng, a0, t_left, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
-    """The next reaction within t_left ms, by the direct method (a0: total
-    rate) or the plain FRM: (dt ms, group, motor, channel or site, u);
-    dt = inf if none comes before the grid point."""
-    if method == 0:
-        dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
-        if not dt < t_left:
-            return np.inf, -1, -1, 0, 0.0
-        g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf, beta, pref,
-                                    grp, each, idiag)
-        return dt, g, i, c, u
-    tau, g, i, c, u = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
-    if g < 0 or not tau * 1e3 < t_left:
-        return np.inf, -1, -1, 0, 0.0
-    return tau * 1e3, g, i, c, u
-
-
 # ---- the event loop ------------------------------------------------------------
 @njit(cache=True)
 def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi, mf, band,
@@ -573,10 +555,17 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
         _group_rates(p, F, gfac, R_hi, pref * bnd, each)
         while True:
             a0 = _totals(mint, each, att, grp)
-            dt, g, i, c, u = _draw(method, rng, a0, t_grid - t, p, mint, mflt, owner, mi, mf, beta,
-                                   pref, grp, each, idiag)
-            if not (t + dt < t_grid):
-                break
+            if method == 0:
+                dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
+                if not (t + dt < t_grid):
+                    break
+                g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
+                                            beta, pref, grp, each, idiag)
+            else:
+                tau, g, i, c, u = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
+                dt = tau * 1e3
+                if g < 0 or not (t + dt < t_grid):
+                    break
             fm_acc += _accumulate(mint, st_time, dt * 1e-3, F, n_att, gfac, fdiag)
             t += dt
             if g == G_BIND and not fixed:
@@ -638,7 +627,10 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
         # ---- grid point: the ODE at the step's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
         t = t_grid
-        R = _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag) if not fixed else R
+        if not fixed:
+            ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
+            R = _r_active(y, p, r_fixed)
+            idiag[I_RVIOL] += 1 if R > R_hi else 0
         t_ode = t
         slope = (R - R_grid) / (t_grid - t_grid0)
         t_grid0, R_grid = t_grid, R

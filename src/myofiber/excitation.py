@@ -382,17 +382,19 @@ GAMMA_ROS2 = nu.GAMMA_ROS2
 @njit(cache=True)
 def make_workspace(p):
     """Scratch arrays and the sparse plan of one integration (per record p):
-    (Jf: full 35x35 Jacobian, dM: RyR scratch, w: flat factor, wk: vectors, plan).
-    Jf's off-diagonal blocks stay zero but for the J_rel coupling."""
-    plan = sparse_plan(p)
-    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros(plan[12].shape[0]),
-            np.empty((7, N_STATE)), plan)
+    (Jf: full 35x35 Jacobian, dM: RyR scratch, w: flat factor, wk: vectors,
+    ip and dia: the packed plan of numerics.sparse_plan).  Six arrays: each
+    array in a Numba call's arguments costs reference counting.  Jf's
+    off-diagonal blocks stay zero but for the J_rel coupling."""
+    ip, dia = sparse_plan(p)
+    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros(dia.shape[0]),
+            np.empty((7, N_STATE)), ip, dia)
 
 
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
-    Jf, dM, w, wk, plan = ws
+    Jf, dM, w, wk, ip, dia = ws
     f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
     M = Jf[:N_RYR, :N_RYR]
     g = GAMMA_ROS2
@@ -420,8 +422,8 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     for m in range(5, 10):  # J_rel coupling of the open states
         Jf[TMP + CA, m] = drel / p.Vol_TMP
         Jf[TSR_CA, m] = -drel / p.Vol_TSR
-    nu.ros2_factor(w, Jf.reshape(N_STATE * N_STATE), gh, plan)
-    nu.ros2_stage1(k1, f0, ft, gh, w, plan, scratch)
+    nu.ros2_factor(w, Jf.reshape(N_STATE * N_STATE), gh, ip, dia)
+    nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
     M1 = M
@@ -434,7 +436,7 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
             s += M1[i, j] * ytmp[j]
         f1[i] = s
     rhs_calcium(ytmp, p, f1)
-    nu.ros2_stage2(k2, f1, k1, ft, gh, w, plan, scratch)
+    nu.ros2_stage2(k2, f1, k1, ft, gh, w, ip, scratch)
     nu.ros2_update(y, h, k1, k2)
 
 

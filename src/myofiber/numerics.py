@@ -31,15 +31,22 @@ GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 # fill-reducing order and the symbolic elimination are computed once; each
 # step then factorises along that plan without pivoting (valid when W is
 # dominated by its diagonal, as for I minus h times a rate matrix).
+# the plan is one int64 array `ip` (header: n, then the offset of each part)
+# and the float array `dia`: a kernel that takes it passes two arrays, not 14
+# (every array argument of a Numba call costs reference counting)
+(P_ORDER, P_LPTR, P_LIDX, P_UPTR, P_UIDX, P_LPOS, P_UPOS, P_DPOS, P_UPDPTR, P_UPDT, P_UPDL,
+ P_UPDU, P_SRC) = range(1, 14)
+N_HEAD = 14
+
+
 @njit(cache=True)
 def sparse_plan(P):
     """Static LU plan of the n x n boolean pattern P (diagonal included).
-    Returns (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos, upd_ptr,
-    upd_t, upd_l, upd_u, src, dia): a greedy minimum-degree order, the
-    factor's pattern, and flat storage of the factor's entries in row-major
-    pattern order (`src`: flat index of each entry in the full matrix, `dia`:
-    1 on the diagonal), with every index the factorisation and the solves
-    need, so the per-step work is straight loops over short integer lists."""
+    Returns (ip, dia): a greedy minimum-degree order, the factor's pattern,
+    and flat storage of the factor's entries in row-major pattern order
+    (part P_SRC: flat index of each entry in the full matrix; `dia`: 1 on
+    the diagonal), with every index the factorisation and the solves need,
+    so the per-step work is straight loops over short integer lists."""
     n = P.shape[0]
     # greedy minimum-degree order on the symmetrised pattern
     G = P | P.T
@@ -124,61 +131,82 @@ def sparse_plan(P):
                 upd_l[c] = lpos[qa]
                 upd_u[c] = upos[qb]
                 c += 1
-    return order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos, upd_ptr, upd_t, upd_l, upd_u, src, dia
+    return _pack((order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos, upd_ptr, upd_t, upd_l,
+                  upd_u, src)), dia
+
+
+@njit(cache=True)
+def _pack(parts):
+    """One int64 array: [n, offsets of the 13 parts..., the parts]."""
+    total = N_HEAD
+    for a in parts:
+        total += a.shape[0]
+    ip = np.empty(total, np.int64)
+    ip[0] = parts[0].shape[0]
+    o = N_HEAD
+    k = 1
+    for a in parts:
+        ip[k] = o
+        ip[o:o + a.shape[0]] = a
+        o += a.shape[0]
+        k += 1
+    return ip
 
 
 @njit(cache=True, inline="always")
-def sparse_factor(w, plan):
+def sparse_factor(w, ip):
     """LU factorisation in place on the flat entries w (no pivoting); the
     diagonal keeps the pivots' reciprocals (the solves multiply)."""
-    (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
-     upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
-    for k in range(order.shape[0]):
-        inv = 1.0 / w[dpos[k]]
-        w[dpos[k]] = inv
-        for q in range(l_ptr[k], l_ptr[k + 1]):
-            w[lpos[q]] *= inv
-        for q in range(upd_ptr[k], upd_ptr[k + 1]):
-            w[upd_t[q]] -= w[upd_l[q]] * w[upd_u[q]]
+    n = ip[0]
+    o_lptr, o_lpos, o_dpos = ip[P_LPTR], ip[P_LPOS], ip[P_DPOS]
+    o_uptr, o_updt, o_updl, o_updu = ip[P_UPDPTR], ip[P_UPDT], ip[P_UPDL], ip[P_UPDU]
+    for k in range(n):
+        dk = ip[o_dpos + k]
+        inv = 1.0 / w[dk]
+        w[dk] = inv
+        for q in range(ip[o_lptr + k], ip[o_lptr + k + 1]):
+            w[ip[o_lpos + q]] *= inv
+        for q in range(ip[o_uptr + k], ip[o_uptr + k + 1]):
+            w[ip[o_updt + q]] -= w[ip[o_updl + q]] * w[ip[o_updu + q]]
 
 
 @njit(cache=True, inline="always")
-def sparse_solve(w, plan, b, bp):
+def sparse_solve(w, ip, b, bp):
     """Solve with the factor w in place on b (original order); bp is scratch."""
-    (order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos,
-     upd_ptr, upd_t, upd_l, upd_u, src, dia) = plan
-    n = order.shape[0]
+    n = ip[0]
+    o_ord, o_lptr, o_lidx, o_lpos = ip[P_ORDER], ip[P_LPTR], ip[P_LIDX], ip[P_LPOS]
+    o_uptr, o_uidx, o_upos, o_dpos = ip[P_UPTR], ip[P_UIDX], ip[P_UPOS], ip[P_DPOS]
     for a in range(n):
-        bp[a] = b[order[a]]
+        bp[a] = b[ip[o_ord + a]]
     for k in range(n):
         x = bp[k]
-        for q in range(l_ptr[k], l_ptr[k + 1]):
-            bp[l_idx[q]] -= w[lpos[q]] * x
+        for q in range(ip[o_lptr + k], ip[o_lptr + k + 1]):
+            bp[ip[o_lidx + q]] -= w[ip[o_lpos + q]] * x
     for k in range(n - 1, -1, -1):
         t = bp[k]
-        for q in range(u_ptr[k], u_ptr[k + 1]):
-            t -= w[upos[q]] * bp[u_idx[q]]
-        bp[k] = t * w[dpos[k]]
+        for q in range(ip[o_uptr + k], ip[o_uptr + k + 1]):
+            t -= w[ip[o_upos + q]] * bp[ip[o_uidx + q]]
+        bp[k] = t * w[ip[o_dpos + k]]
     for a in range(n):
-        b[order[a]] = bp[a]
+        b[ip[o_ord + a]] = bp[a]
 
 
 # ---- ROS2 stages -------------------------------------------------------------
 @njit(cache=True, inline="always")
-def ros2_factor(w, jflat, gh, plan):
+def ros2_factor(w, jflat, gh, ip, dia):
     """W = I - g h J on the plan's entries (J flat, row-major), factorised."""
-    src, dia = plan[12], plan[13]
-    for c in range(src.shape[0]):
-        w[c] = dia[c] - gh * jflat[src[c]]
-    sparse_factor(w, plan)
+    o = ip[P_SRC]
+    for c in range(dia.shape[0]):
+        w[c] = dia[c] - gh * jflat[ip[o + c]]
+    sparse_factor(w, ip)
 
 
 @njit(cache=True, inline="always")
-def ros2_stage1(k1, f0, ft, gh, w, plan, scratch):
+def ros2_stage1(k1, f0, ft, gh, w, ip, scratch):
     """W k1 = f(t, y) + g h f_t."""
     for i in range(k1.shape[0]):
         k1[i] = f0[i] + gh * ft[i]
-    sparse_solve(w, plan, k1, scratch)
+    sparse_solve(w, ip, k1, scratch)
 
 
 @njit(cache=True, inline="always")
@@ -189,11 +217,11 @@ def ros2_predict(ytmp, y, h, k1):
 
 
 @njit(cache=True, inline="always")
-def ros2_stage2(k2, f1, k1, ft, gh, w, plan, scratch):
+def ros2_stage2(k2, f1, k1, ft, gh, w, ip, scratch):
     """W k2 = f(t + h, y + h k1) - 2 k1 - g h f_t."""
     for i in range(k2.shape[0]):
         k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
-    sparse_solve(w, plan, k2, scratch)
+    sparse_solve(w, ip, k2, scratch)
 
 
 @njit(cache=True, inline="always")
