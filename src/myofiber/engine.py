@@ -161,7 +161,7 @@ def bind_bound(p, beta, sum_abs_f):
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _att_rates_all(p, mint, mflt, mi, mf, gfac):
     """Forces and channel rates of every attached motor (the mechanics'
     attached list: O(n_attached)); returns (F_thick, sum |f|, sum of the
@@ -180,7 +180,7 @@ def _att_rates_all(p, mint, mflt, mi, mf, gfac):
     return F, sabs, att
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _group_rates(p, F, gfac, R_hi, bind_each, each):
     """Per-member rates of the groups (`each`, motors.detached_rates);
     binding is thinned at the bounding rate R_hi gfac bind_each per M.ADP.Pi
@@ -191,7 +191,7 @@ def _group_rates(p, F, gfac, R_hi, bind_each, each):
     each[N_GROUPS] = R_hi * gfac
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _totals(mint, each, att, grp):
     """Group totals and their sum a0: O(1), from the member counts."""
     a0 = 0.0
@@ -202,7 +202,7 @@ def _totals(mint, each, att, grp):
     return a0 + att
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _select_attached(r, mint, mflt, mi):
     """The attached motor and channel at r in [0, sum of their rates):
     a walk over the attached list, O(n_attached)."""
@@ -222,7 +222,7 @@ def _select_attached(r, mint, mflt, mi):
     return i, 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
     """Gillespie direct method, r uniform in [0, a0): returns (group, motor,
     channel-or-site, u); group -1 is a proposal rejected by the site
@@ -360,7 +360,7 @@ def _grow(a):
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     """Time integrals over an interval of constant state; returns the
     increment of the integral of the mean force of attached motors."""
@@ -373,7 +373,7 @@ def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     """Rate refresh after a mechanical change: guard factor, forces and rates
     of the attached motors, binding bound, loaded node's displacement.
@@ -383,14 +383,14 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     return gfac, F, att, bind_bound(p, beta, sabs), mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _slip(p, force_ctl, n_att, x_cur, x_ref):
     """Slip test of §7 (force control): no motor attached, or the loaded node
     moved more than slip_distance in +x since the phase start."""
     return force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, n_atp, fm):
     """Record write at grid time k (a record point)."""
     recf[RX, k] = x_cur
@@ -413,7 +413,7 @@ def _blank_after_slip(recf, reci, k):
             reci[r, kk] = -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _site_ok(mint, owner, i, j_old):
     """O(1) occupancy check of the motor an event changed: bound motors own
     their site, a detached motor's old site is free."""
@@ -423,7 +423,7 @@ def _site_ok(mint, owner, i, j_old):
     return not mo.is_attached(mint[STATE, i]) and (j_old < 0 or owner[j_old] < 0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entries):
     """Apply the selected event (group g, motor i, channel or site c) at t
     (ms) through the §6 transitions of `motors`; closes an ATP cycle into
