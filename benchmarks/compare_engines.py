@@ -81,6 +81,51 @@ def speed(reps, r_fixed=0.458):
     print(f"{engine.__file__}: whole {w:,.0f}  motors alone {m:,.0f} events per CPU s  ratio {w / m:.2f}")
 
 
+def twitch(out, reps, seed):
+    """Per-replicate twitch measures (paper, §8 twitch from rest, length
+    control), where R_active moves fastest: baseline force (mean over the
+    50 ms before the stimulus), peak rise above it, time of the peak, and
+    the mean rise over 0-300 ms."""
+    import myofiber
+    from myofiber import protocols
+    from myofiber.params import resolve
+
+    ps = resolve("paper")
+    stim = protocols.twitch_stimulus(ps)
+    rows = {k: [] for k in TWITCH}
+    for child in np.random.SeedSequence([seed, 1]).spawn(reps):
+        res, t = protocols.prestimulated(ps, stim, child)
+        f = res.force
+        base = float(np.mean(f[(t >= -50.0) & (t < 0.0)]))
+        after = t >= 0.0
+        k = int(np.argmax(f[after]))
+        rows["baseline"].append(base)
+        rows["peak_rise"].append(float(f[after][k] - base))
+        rows["time_to_peak"].append(float(t[after][k]))
+        rows["mean_rise_300ms"].append(float(np.mean(f[after & (t <= 300.0)]) - base))
+    data = {"package": myofiber.__file__, "replicates": reps, "seed": seed, "twitch": rows}
+    with open(out, "w") as fh:
+        json.dump(data, fh)
+    print(f"{out}: {reps} twitch replicates")
+
+
+TWITCH = ("baseline", "peak_rise", "time_to_peak", "mean_rise_300ms")
+
+
+def compare_twitch(old_file, new_file, k_sem=4.0):
+    old, new = (json.load(open(f)) for f in (old_file, new_file))
+    print(f"old: {old['package']}\nnew: {new['package']}\ntwitch, {new['replicates']} replicates")
+    ok = True
+    for k in TWITCH:
+        (m1, s1, _), (m2, s2, _) = _stat(old["twitch"][k]), _stat(new["twitch"][k])
+        z = (m2 - m1) / math.hypot(s1, s2)
+        ok &= abs(z) < k_sem
+        print(f"{k:>16} {m1:10.3f} +- {s1:7.3f} {m2:10.3f} +- {s2:7.3f} {z:+6.2f} "
+              f"{'PASS' if abs(z) < k_sem else 'FAIL'}")
+    print("overall:", "PASS" if ok else "FAIL")
+    return 0 if ok else 1
+
+
 def _stat(x):
     x = np.asarray(x, float)
     x = x[np.isfinite(x)]
@@ -123,9 +168,21 @@ def main(argv=None):
     c = sub.add_parser("compare")
     c.add_argument("old")
     c.add_argument("new")
+    tw = sub.add_parser("twitch")
+    tw.add_argument("out")
+    tw.add_argument("--reps", type=int, default=128)
+    tw.add_argument("--seed", type=int, default=20261215)
+    tc = sub.add_parser("compare-twitch")
+    tc.add_argument("old")
+    tc.add_argument("new")
     sp = sub.add_parser("speed")
     sp.add_argument("--reps", type=int, default=7)
     args = ap.parse_args(argv)
+    if args.cmd == "twitch":
+        twitch(args.out, args.reps, args.seed)
+        return 0
+    if args.cmd == "compare-twitch":
+        return compare_twitch(args.old, args.new)
     if args.cmd == "speed":
         speed(args.reps)
         return 0

@@ -202,9 +202,22 @@ def test_ode_advanced_only_where_needed(paper, activated):
     ev = dg["events_by_type"]
     n_att_changes = ev["binding"] + ev["rupture1"] + ev["rupture2"] + ev["adp_release"] + ev["full_stroke_rupture"]
     assert dg["n_ode_partial_steps"] == n_att_changes + dg["n_r_rejections"]
+    assert dg["n_ode_ahead_steps"] == n_att_changes
     assert dg["n_ode_partial_steps"] < dg["n_events"] / 3
     assert dg["r_bound_violations"] == 0
     assert 0 < dg["n_r_rejections"] < dg["n_null_events"]
+
+
+def test_r_active_bound_holds_through_a_twitch(paper):
+    """The bound of R_active over a step must hold where R_active moves
+    fastest: the rise and fall of a twitch from rest (length control)."""
+    from myofiber import protocols
+
+    res, t_ms = protocols.prestimulated(paper, protocols.twitch_stimulus(paper), 3)
+    dg = res.diagnostics
+    assert dg["r_bound_violations"] == 0
+    assert np.nanmax(res.R_active) > 2 * res.R_active[0]  # it did rise
+    assert dg["n_ode_partial_steps"] > 0
 
 
 def test_bench_cli_options(capsys):

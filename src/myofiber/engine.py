@@ -22,14 +22,16 @@ chosen in proportion to its rate; a rejected proposal changes nothing.  So
 an update needs no per-site exponentials, only a proposal does.
 
 Binding's rate depends on R_active(t), which varies within an excitation
-step; it is sampled by thinning (§7, allowed variant): proposals come at
-the rate with R_hi, a bound of R_active over the step (`_r_bound`, checked
-at run time, failures counted as `r_bound_violations`), and one that
-passes the site test is accepted with probability R_active(t) / R_hi.  So
-the ODE advances by whole grid steps and takes a partial ROS2 step (within
-the step, whose schedule is not changed) only at a binding or detachment
-(A and D2 then follow the attached count, §4) and at a proposal that needs
-R_active(t).  Swings, Pi release, hydrolysis and SRX flips cost no ODE work.
+step; it is sampled by thinning (§7, allowed variant).  Each grid step of
+the ODE is taken ahead from its start, and R_hi, a bound of R_active over
+the step, comes from its two ends (`_r_bound`; checked at run time,
+failures counted as `r_bound_violations`).  Proposals come at the rate with
+R_hi; one that passes the site test takes the partial ROS2 step from the
+step's start to t and is accepted with probability R_active(t) / R_hi.  A
+binding or detachment at t (A and D2 then follow the attached count, §4)
+makes t the new start and takes the rest of the step ahead again.  So the
+ODE advances by whole grid steps, the step schedule is never changed, and
+swings, Pi release, hydrolysis and SRX flips cost no ODE work.
 
 At an update (after every event and at every grid point):
   * the load T(t) is refreshed (force control), the mechanics re-solved and
@@ -83,11 +85,11 @@ K_T0, K_TOFF, K_LOADMAX, K_RFIXED, K_XHOLD = range(5)
 N_CTL = 5
 # integer / float diagnostics
 (I_EVENTS, I_UPDATES, I_CLAMPS, I_SLIPPED, I_NCYC, I_REFACT, I_MECHFAIL, I_GRID, I_ODE_PART,
- I_HYD, I_VIOL, I_NULL, I_BOUND, I_RVIOL, I_RREJ) = range(15)
-N_IDIAG = 15
+ I_HYD, I_VIOL, I_NULL, I_BOUND, I_RVIOL, I_RREJ, I_ODE_AHEAD) = range(16)
+N_IDIAG = 16
 # absolute slack of the bound of R_active over an excitation step (`_r_bound`):
-# an algorithmic constant, not a model parameter; it costs R_SLACK / R_active
-# extra (rejected) binding proposals
+# an algorithmic constant, not a model parameter; it costs about
+# R_SLACK / R_active extra (rejected) binding proposals
 R_SLACK = 1e-3
 F_TSLIP, F_GUARD_TIME, F_MAXBW = range(3)
 N_FDIAG = 3
@@ -468,15 +470,14 @@ def _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
 
 
 @njit(cache=True)
-def _r_bound(R, slope, h):
-    """Bound of R_active over the next step of length h (ms), from its value
-    R at the step start and its slope over the previous step: the
-    extrapolation with twice the slope (the rise may steepen), plus half
-    the step's change and an absolute slack of R_SLACK.  Checked wherever
-    the ODE is evaluated (grid points, proposals, bindings, detachments);
-    a failure is counted (`r_bound_violations`)."""
-    d = slope * h
-    return R + (2.0 * d if d > 0.0 else 0.0) + 0.5 * abs(d) + R_SLACK
+def _r_bound(Ra, Re):
+    """Bound of R_active over an excitation step (or its rest after a
+    binding or detachment) from its values at both ends, the end known from
+    the step taken ahead: the larger end plus a quarter of the change (an
+    interior extremum of a smooth R_active over a step of <= h_max is far
+    smaller) and an absolute slack R_SLACK.  Checked at every proposal that
+    needs R_active(t); a failure is counted (`r_bound_violations`)."""
+    return max(Ra, Re) + 0.25 * abs(Re - Ra) + R_SLACK
 
 
 @njit(cache=True)
@@ -484,32 +485,28 @@ def _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold, mint, 
            band, idiag):
     """Phase start: A synced to the attached motors, the mechanics built and
     combined with the initial load.  Returns (n_attached, mechanics ok,
-    T(0), R_active, its slope dR/dt from the right-hand side; A has no
-    dynamics of its own, so it is dD2/dt / Tn_tot)."""
+    T(0), R_active)."""
     n_att = 0
     for i in range(mo.n_motors(mint)):
         n_att += 1 if mint[SITE, i] >= 0 else 0
-    slope = 0.0
     if r_fixed < 0.0:
         _sync_A(y, p, n_att, idiag)
-        dy = np.empty_like(y)
-        ex.rhs(t0, y, p, spikes, t_off, dy)
-        slope = dy[ex.D2] / p.Tn_tot
     ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_hold, mi, mf, band)
     idiag[I_REFACT] += 1
     T = _load(p, 0.0, load_max) if force_ctl else 0.0
     if ok:
         mech.mech_combine(T if force_ctl else x_hold, mi, mf)
-    return n_att, ok, T, _r_active(y, p, r_fixed), slope
+    return n_att, ok, T, _r_active(y, p, r_fixed)
 
 
 @njit(cache=True)
-def _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag):
-    """Advance the ODE from t_ode to t (a partial step if t is inside the
-    grid step) and return R_active(t), counting a failure of the bound R_hi."""
-    if t > t_ode:
-        ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
-    R = _r_active(y, p, r_fixed)
+def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
+    """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya);
+    returns R_active(t), counting a failure of the bound R_hi."""
+    yb[:] = ya
+    ex.ros2_step(ta, yb, t - ta, p, spikes, t_off, ws)
+    idiag[I_ODE_PART] += 1
+    R = _r_active(yb, p, -1.0)
     idiag[I_RVIOL] += 1 if R > R_hi else 0
     return R
 
@@ -521,11 +518,12 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     """Run one mechanical phase from excitation time ctl[K_T0] (ms) over the
     record grid of recf (record_dt apart).  Fills the records in place;
     returns the per-cycle array (grown if needed), the end time and the
-    loaded node's final displacement.  The ODE (at t_ode <= t) is advanced
-    only to grid points, to bindings and detachments (A changes, §4) and to
-    binding proposals that passed the site thinning, where R_active(t) is
-    needed for the thinning of R_active (§7) against R_hi, the bound over
-    the current step (`_r_bound`, checked at every ODE point)."""
+    loaded node's final displacement.  ODE: each excitation step is taken
+    ahead from its start (ta, ya), so y holds the state at the grid point
+    and R_hi (`_r_bound`) bounds R_active over the step.  A binding proposal
+    that passed the site thinning takes the partial step from (ta, ya) to t
+    for R_active(t) (§7 thinning); a binding or detachment at t (A changes,
+    §4) moves the start to t, A synced, and takes the rest of the step ahead."""
     t0, t_off, load_max, r_fixed, x_hold = ctl[K_T0], ctl[K_TOFF], ctl[K_LOADMAX], ctl[K_RFIXED], ctl[K_XHOLD]
     rec_ms = p.record_dt * 1e3
     beta, pref = mo.bind_constants(p)
@@ -533,15 +531,14 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     each = np.zeros(N_GROUPS + 1)
     ws = ex.make_workspace(p)
     fixed = r_fixed >= 0.0
-    n_att, ok, T, R, slope = _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold,
+    n_att, ok, T, R = _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold,
                                     mint, mflt, mi, mf, band, idiag)
     val = T if force_ctl else x_hold
     gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
     x_cur = x_cur if ok else x_hold
     x_ref = x_cur
     t = t0
-    t_ode = t0
-    t_grid0, R_grid = t0, R  # the last grid point and its R_active (slope: before it)
+    ya, yb, ta = y.copy(), y.copy(), t0  # start of the current step (or its rest) and scratch
     n_cyc = 0
     fm_acc = 0.0
     slipped = force_ctl and (n_att == 0 or not ok)
@@ -551,7 +548,13 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     while k < recf.shape[1] - 1 and not slipped:
         t_rec = t0 + (k + 1) * rec_ms
         t_grid = _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off)
-        R_hi = R if fixed else _r_bound(R, slope, t_grid - t)
+        R_hi = R
+        if not fixed:
+            # the whole step ahead: its end bounds R_active over it
+            ya[:] = y
+            ta = t
+            ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
+            R_hi = _r_bound(R, _r_active(y, p, r_fixed))
         _group_rates(p, F, gfac, R_hi, pref * bnd, each)
         while True:
             a0 = _totals(mint, each, att, grp)
@@ -570,10 +573,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             t += dt
             if g == G_BIND and not fixed:
                 # thinning of R_active(t) (§7): the ODE to t, accept with probability R(t) / R_hi
-                R = _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag)
-                t_ode = t
-                idiag[I_ODE_PART] += 1
-                if not u * R_hi < R:
+                if not u * R_hi < _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
                     g = -1
                     idiag[I_RREJ] += 1
             if g < 0:
@@ -587,11 +587,17 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             if refactor:
                 n_att += 1 if g == G_BIND else -1
                 if not fixed:
-                    # A changes: the ODE at t (a binding is there already), A synced
-                    idiag[I_ODE_PART] += 1 if t > t_ode else 0
-                    _ode_at(t, t_ode, y, p, spikes, t_off, ws, r_fixed, R_hi, idiag)
-                    t_ode = t
-                    _sync_A(y, p, n_att, idiag)
+                    # A changes: the ODE at t (a binding has it in yb from its proposal),
+                    # A synced, the rest of the step from t taken ahead
+                    if g != G_BIND:
+                        _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag)
+                    _sync_A(yb, p, n_att, idiag)
+                    ya[:] = yb
+                    ta = t
+                    y[:] = yb
+                    ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
+                    idiag[I_ODE_AHEAD] += 1
+                    R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
                 ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
                 fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
@@ -627,13 +633,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
         # ---- grid point: the ODE at the step's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
         t = t_grid
-        if not fixed:
-            ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
-            R = _r_active(y, p, r_fixed)
-            idiag[I_RVIOL] += 1 if R > R_hi else 0
-        t_ode = t
-        slope = (R - R_grid) / (t_grid - t_grid0)
-        t_grid0, R_grid = t_grid, R
+        R = _r_active(y, p, r_fixed)  # y: the step taken ahead
         idiag[I_GRID] += 1
         if force_ctl and _load(p, t - t0, load_max) != T:
             # a load change only rescales the boundary solution
@@ -808,6 +808,7 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
         "n_grid_steps": int(idiag[I_GRID]),
         "n_refactor": int(idiag[I_REFACT]),
         "n_ode_partial_steps": int(idiag[I_ODE_PART]),
+        "n_ode_ahead_steps": int(idiag[I_ODE_AHEAD]),
         "events_by_type": {name: int(ev_count[k]) for k, name in enumerate(mo.EVENT_NAMES)},
         "d2_clamps": int(idiag[I_CLAMPS]),
         "guard_time": float(fdiag[F_GUARD_TIME]),
