@@ -60,13 +60,14 @@ def main(argv=None):
         res, (wall, cpu) = timed(ps, act, 100.0, 1 + r, cpu=True)
         dg = res.diagnostics
         rows.append((dg["n_events"], dg["n_null_events"], cpu, wall, np.nanmean(res.R_active),
-                     dg["n_grid_steps"], dg["n_ode_partial_steps"]))
+                     dg["n_grid_steps"], dg["n_ode_partial_steps"], dg["n_ode_ahead_steps"]))
     ev, cpu, wall = (np.array([x[k] for x in rows]) for k in (0, 2, 3))
     r_mean = float(np.mean([x[4] for x in rows]))
     n_ode, t_ode = min((ode_only(ps, act) for _ in range(3)), key=lambda x: x[1])
     print("\n== benchmark case: paper, 40 Hz, 100 pN, 0.5 s loading ==")
     print(f"events per replicate     {ev.mean():.0f}  (rejected binding proposals {np.mean([x[1] for x in rows]):.0f})")
-    print(f"ODE steps per replicate  grid {np.mean([x[5] for x in rows]):.0f}, partial {np.mean([x[6] for x in rows]):.0f}")
+    print(f"ODE steps per replicate  grid {np.mean([x[5] for x in rows]):.0f}, partial {np.mean([x[6] for x in rows]):.0f}, "
+          f"ahead again {np.mean([x[7] for x in rows]):.0f}")
     print(f"time per replicate       median {np.median(cpu):.4f} s ({np.median(wall):.4f} s wall)")
     print(f"events per second        {np.median(ev / cpu):,.0f} ({np.median(ev / wall):,.0f} per wall s)")
     print(f"  ODE alone (grid only)  {t_ode:.4f} s wall for {n_ode} steps ({t_ode / n_ode * 1e6:.2f} us/step)")
