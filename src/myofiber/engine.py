@@ -541,18 +541,16 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     ya, yb, ta = y.copy(), y.copy(), t0  # start of the current step (or its rest) and scratch
     n_cyc = 0
     fm_acc = 0.0
-    slipped = force_ctl and (n_att == 0 or not ok)
-    t_slip = 0.0 if slipped else np.nan
+    t_slip = 0.0 if force_ctl and (n_att == 0 or not ok) else np.nan  # NaN: not slipped
     _record(recf, reci, 0, x_cur, F, R, y, p, mint, n_att, 0, 0.0)
     k = 0
-    while k < recf.shape[1] - 1 and not slipped:
+    while k < recf.shape[1] - 1 and math.isnan(t_slip):
         t_rec = t0 + (k + 1) * rec_ms
         t_grid = _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off)
         R_hi = R
         if not fixed:
             # the whole step ahead: its end bounds R_active over it
-            ya[:] = y
-            ta = t
+            ya[:], ta = y, t
             ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
             R_hi = _r_bound(R, _r_active(y, p, r_fixed))
         _group_rates(p, F, gfac, R_hi, pref * bnd, each)
@@ -592,9 +590,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                     if g != G_BIND:
                         _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag)
                     _sync_A(yb, p, n_att, idiag)
-                    ya[:] = yb
-                    ta = t
-                    y[:] = yb
+                    ya[:], y[:], ta = yb, yb, t
                     ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
                     idiag[I_ODE_AHEAD] += 1
                     R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
@@ -603,7 +599,6 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                 fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
                 if not ok:
                     idiag[I_MECHFAIL] += 0 if force_ctl else 1
-                    slipped = True
                     t_slip = (t - t0) * 1e-3
                     break
             elif moved:
@@ -625,10 +620,9 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                 att += mflt[ATT, i]
             idiag[I_UPDATES] += 1
             if _slip(p, force_ctl, n_att, x_cur, x_ref):
-                slipped = True
                 t_slip = (t - t0) * 1e-3
                 break
-        if slipped:
+        if not math.isnan(t_slip):
             break
         # ---- grid point: the ODE at the step's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
@@ -643,13 +637,13 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
         idiag[I_UPDATES] += 1
         if _slip(p, force_ctl, n_att, x_cur, x_ref):
-            slipped = True
             t_slip = (t - t0) * 1e-3
             break
         if t_grid == t_rec:
             k += 1
             _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, ev_count[mo.EV_HYD], fm_acc)
             fm_acc = 0.0
+    slipped = not math.isnan(t_slip)
     if slipped:
         _blank_after_slip(recf, reci, k)
     idiag[I_VIOL] += _site_violations(mint, owner)
