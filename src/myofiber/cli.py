@@ -442,9 +442,15 @@ def cmd_attribution(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from . import engine
+    from . import benchmark
 
-    return engine.bench_main(args.rest) or 0
+    for name in ("frequency", "load"):
+        if not getattr(args, name) > 0:
+            raise ParameterError(f"--{name} must be > 0, got {getattr(args, name)!r}")
+    if args.repeat < 1:
+        raise ParameterError(f"--repeat must be >= 1, got {args.repeat!r}")
+    benchmark.run(resolve(args.set), args.frequency, args.load, args.seed, args.repeat)
+    return 0
 
 
 def cmd_provenance(args) -> int:
@@ -579,10 +585,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--command-note", default=None, help="command to record (default: this one)")
     sp.set_defaults(func=cmd_attribution)
 
-    sp = _sub(sub, "bench", "engine benchmark: one isotonic replicate",
-              "Engine benchmark; every argument after 'bench' goes to the benchmark's own options "
-              "(myofiber bench --help).", "myofiber bench --repeat 1")
-    sp.add_argument("rest", nargs=argparse.REMAINDER, help="options of the benchmark")
+    sp = _sub(sub, "bench", "engine benchmark: events/s of isotonic replicates, whole and motors alone",
+              "One isotonic replicate (activation, then loading) timed per wall and CPU second: events/s of the "
+              "whole coupled replicate, of the motors alone (R_active frozen), and their ratio.",
+              "myofiber bench --repeat 1")
+    sp.add_argument("--set", default="paper", choices=("paper", "reference"), help="parameter set")
+    sp.add_argument("--frequency", type=_finite, default=40.0, help="stimulation frequency, Hz")
+    sp.add_argument("--load", type=_finite, default=100.0, help="load, pN")
+    sp.add_argument("--seed", type=_nonneg_int, default=1, help="seed of the first replicate")
+    sp.add_argument("--repeat", type=int, default=3, help="replicates timed")
     sp.set_defaults(func=cmd_bench)
 
     sp = _sub(sub, "provenance", "print a file's lineage",
@@ -610,13 +621,7 @@ def main(argv: list[str] | None = None) -> int:
 
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
-    if argv[:1] == ["bench"]:
-        # argparse.REMAINDER refuses a leading option ('bench --repeat 1'):
-        # hand everything after the subcommand to the benchmark's own parser
-        args = parser.parse_args(["bench"])
-        args.rest = argv[1:]
-    else:
-        args = parser.parse_args(argv)
+    args = parser.parse_args(argv)
     args.argv = ["myofiber", *argv]  # the real command line, for the files' history
     cmd = args.command
     try:

@@ -1,9 +1,10 @@
 """Stochastic cross-bridge engine: the exact event loop of MODEL.md §7.
 
-The motors (§6) form a continuous-time Markov chain whose rates depend on
-the quasi-static mechanics (§5) and on the activation R_active of the
-excitation ODE (§1-4).  Rates are frozen between *updates*; an update
-happens after every event and at every step of the excitation grid.
+The motors (§6, `motors`) form a continuous-time Markov chain whose rates
+depend on the quasi-static mechanics (§5, `mechanics`) and on the
+activation R_active of the excitation ODE (§1-4, `excitation`).  Rates are
+frozen between *updates*; an update happens after every event and at every
+step of the excitation grid.
 
 Event selection: Gillespie's direct method on the frozen rates (one
 exponential for the total rate a0, one uniform to pick the reaction).  It
@@ -20,35 +21,44 @@ proposal is accepted with probability (true rate)/(bounding rate), the site
 chosen in proportion to its rate; a rejected proposal changes nothing.  So
 an update needs no per-site exponentials, only a proposal does.
 
-At an update:
-  * the ODE is advanced (partial ROS2 step, within the current step of the
-    excitation grid, whose schedule is not changed) to the event time; A
-    and D2 follow the attached count after a binding or detachment (§4).
-    With `ode_sync_every_event = false` the partial step is taken only at a
-    binding or detachment (R_active then frozen over each grid step; the
-    h_max/2 check in benchmarks/check_hmax.py covers that approximation);
+Binding's rate depends on R_active(t), which varies within an excitation
+step; it is sampled by thinning (§7, allowed variant).  Each grid step of
+the ODE is taken ahead from its start, and R_hi, a bound of R_active over
+the step, comes from its two ends (`_r_bound`; checked at run time,
+failures counted as `r_bound_violations`).  Proposals come at the rate with
+R_hi; one that passes the site test takes the partial ROS2 step from the
+step's start to t and is accepted with probability R_active(t) / R_hi.  A
+binding or detachment at t (A and D2 then follow the attached count, §4)
+makes t the new start and takes the rest of the step ahead again.  So the
+ODE advances by whole grid steps, the step schedule is never changed, and
+swings, Pi release, hydrolysis and SRX flips cost no ODE work.
+
+At an update (after every event and at every grid point):
   * the load T(t) is refreshed (force control), the mechanics re-solved and
     rates recomputed; record times are grid points;
   * the mechanics is refactorised only on binding/detachment; a swing only
     changes the right-hand side; a load change only rescales a solution;
-    an event without a mechanical change recomputes only its motor's rates.
+    an event without a mechanical change recomputes only its motor's rates;
+  * group totals come from the per-state member counts and an attached
+    rate sum kept incrementally; a detached group's k-th member and the
+    attached walk use member lists (`motors`, mechanics' attached list),
+    so an event costs O(n_attached), not O(Nm).
+The parameter `ode_sync_every_event` of the previous engine has no effect.
 Guard (§7): while fewer than guard_n motors are attached, binding and
 hydrolysis rates are x guard_factor and rupture rates / guard_factor.
 Slip (§7, force control): loaded node moved more than slip_distance in +x
 since the phase start, or no motor attached at an update: the run stops
 and is flagged (never raises).
 
-Storage: motors live in two flat 2-D arrays (`mint` int64, `mflt` float64,
-rows named below), the site owners in `owner`; the mechanics in
-mechanics.MechWork (mi, mf, band).  Clock: the kernel runs on the
-excitation clock (ms); motor rates are s^-1.
+Storage: motors live in the packed arrays of `motors` (`mint`, `mflt`),
+the site owners in `owner`; the mechanics in mechanics.MechWork (mi, mf,
+band); the records in `recf`/`reci` and the cycles in `cyc` (rows below).
+Clock: the kernel runs on the excitation clock (ms); motor rates are s^-1.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,42 +67,35 @@ from numba import njit
 from . import excitation as ex
 from . import mechanics as mech
 from . import motors as mo
-from .motors import AMDPI, MADPPI, MATP, N_EVENTS, N_STATES, SRX, SRXDPI
+from .motors import (ATT, CNTS, CONST, CYC, D, FRC, G_ATT, G_BIND, JS, KS, MADPPI, N_EVENTS,
+                     N_GROUPS, N_MFLT, N_MINT, N_STATES, NODE, R0, R1, R2, SITE, SRX, SRXDPI,
+                     STATE, THYD)
 
-__all__ = ["PhaseResult", "run_phase", "run_phase_retry", "bench_main", "benchmark_case",
-           "make_seed", "bind_bound"]
+__all__ = ["PhaseResult", "run_phase", "run_phase_retry", "make_seed", "bind_bound"]
 
-# reaction groups of the direct method
-G_SRX_ON, G_DPI_ON, G_SRX_OFF, G_HYD, G_DPI_SRX, G_BIND, G_ATT = range(7)
-N_GROUPS = 7
-# rows of mint (int64)
-NODE, STATE, SITE, CONST, CYC, JS, CNTS = range(7)   # CNTS: n_in[0:7], n_nc[7:14]
-N_MINT = 7
-# rows of mflt (float64)
-D, THYD, FRC, ATT, R0, R1, R2, KS = range(8)
-N_MFLT = 8
+# rows of the records: recf (float64) and reci (int64), one column per record time
+RX, RF, RR, RCA, RFM = range(5)
+N_RECF = 5
+RNA, RNACT, RATP = range(3)
+N_RECI = 3
+# rows of the per-cycle array: start, end (s from the phase start), swing (nm)
+C_T0, C_T1, C_SW = range(3)
+# scalar inputs of the kernel (ctl, float64)
+K_T0, K_TOFF, K_LOADMAX, K_RFIXED, K_XHOLD = range(5)
+N_CTL = 5
 # integer / float diagnostics
 (I_EVENTS, I_UPDATES, I_CLAMPS, I_SLIPPED, I_NCYC, I_REFACT, I_MECHFAIL, I_GRID, I_ODE_PART,
- I_HYD, I_VIOL, I_NULL, I_BOUND) = range(13)
-N_IDIAG = 13
+ I_HYD, I_VIOL, I_NULL, I_BOUND, I_RVIOL, I_RREJ, I_ODE_AHEAD) = range(16)
+N_IDIAG = 16
+# absolute slack of the bound of R_active over an excitation step (`_r_bound`):
+# an algorithmic constant, not a model parameter; it costs about
+# R_SLACK / R_active extra (rejected) binding proposals
+R_SLACK = 1e-3
 F_TSLIP, F_GUARD_TIME, F_MAXBW = range(3)
 N_FDIAG = 3
 
 
 # ---- helpers -----------------------------------------------------------------
-@njit(cache=True)
-def _set_state(mint, i, s_new):
-    """Change motor i's state, keeping the per-state counts (all motors and
-    the non-constitutive ones, which alone may enter SRX)."""
-    s_old = mint[STATE, i]
-    mint[CNTS, s_old] -= 1
-    mint[CNTS, s_new] += 1
-    if mint[CONST, i] == 0:
-        mint[CNTS, N_STATES + s_old] -= 1
-        mint[CNTS, N_STATES + s_new] += 1
-    mint[STATE, i] = s_new
-
-
 @njit(cache=True)
 def _bind_sites(p, m, mi, mf, owner, beta, pref, mint, mflt):
     """Free sites within bind_cutoff_U of motor node m (deformed positions),
@@ -160,87 +163,73 @@ def bind_bound(p, beta, sum_abs_f):
     return b
 
 
-@njit(cache=True)
-def _att_rates_one(p, i, mint, mflt, gfac):
-    r0, r1, r2 = mo.attached_rates(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p)
-    mflt[R0, i] = r0
-    mflt[R1, i] = r1
-    mflt[R2, i] = r2
-    mflt[ATT, i] = r0 + r1 + r2
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _att_rates_all(p, mint, mflt, mi, mf, gfac):
-    """Forces and channel rates of every attached motor; returns
-    (F_thick, sum |f|, sum of the attached motors' rates)."""
+    """Forces and channel rates of every attached motor (the mechanics'
+    attached list: O(n_attached)); returns (F_thick, sum |f|, sum of the
+    attached motors' rates)."""
     F = 0.0
     sabs = 0.0
     att = 0.0
-    for i in range(mint[CNTS, 2 * N_STATES]):
-        if mint[SITE, i] >= 0:
-            fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
-            mflt[FRC, i] = fi
-            F += fi
-            sabs += abs(fi)
-            _att_rates_one(p, i, mint, mflt, gfac)
-            att += mflt[ATT, i]
+    for a in range(mi[mech.CNT, 7]):
+        i = mi[mech.AIDX, a]
+        fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
+        mflt[FRC, i] = fi
+        F += fi
+        sabs += abs(fi)
+        mo.attached_rates_of(mint, mflt, i, gfac, p)
+        att += mflt[ATT, i]
     return F, sabs, att
 
 
-@njit(cache=True)
-def _att_sum(mint, mflt):
-    att = 0.0
-    for i in range(mint[CNTS, 2 * N_STATES]):
-        if mint[SITE, i] >= 0:
-            att += mflt[ATT, i]
-    return att
+@njit(cache=True, inline="always")
+def _group_rates(p, F, gfac, R_hi, bind_each, each):
+    """Per-member rates of the groups (`each`, motors.detached_rates);
+    binding is thinned at the bounding rate R_hi gfac bind_each per M.ADP.Pi
+    motor (R_hi: bound of R_active over the current segment of the
+    excitation step); each[N_GROUPS] = R_hi gfac (factor of the site rates)."""
+    mo.detached_rates(F, gfac, p, each)
+    each[G_BIND] = R_hi * gfac * bind_each
+    each[N_GROUPS] = R_hi * gfac
 
 
-@njit(cache=True)
-def _group_rates(p, mint, F, gfac, R, bind_each, att, grp, each):
-    """Totals per reaction group.  All members of a detached group share one
-    rate (`each`); binding is thinned at the bounding rate R gfac bind_each
-    per M.ADP.Pi motor; each[N_GROUPS] = R gfac (factor of the site rates)."""
-    each[G_SRX_ON] = mo.srx_on_rate(F, p)
-    each[G_DPI_ON] = each[G_SRX_ON]
-    each[G_SRX_OFF] = mo.srx_off_rate(F, p)
-    each[G_HYD] = p.kh * gfac
-    each[G_DPI_SRX] = mo.madppi_srx_rate(F, p)
-    each[G_BIND] = R * gfac * bind_each
-    each[N_GROUPS] = R * gfac
-    grp[G_SRX_ON] = mint[CNTS, SRX] * each[G_SRX_ON]
-    grp[G_DPI_ON] = mint[CNTS, SRXDPI] * each[G_DPI_ON]
-    grp[G_SRX_OFF] = mint[CNTS, N_STATES + MATP] * each[G_SRX_OFF]
-    grp[G_HYD] = mint[CNTS, MATP] * each[G_HYD]
-    grp[G_DPI_SRX] = mint[CNTS, N_STATES + MADPPI] * each[G_DPI_SRX]
-    grp[G_BIND] = mint[CNTS, MADPPI] * each[G_BIND]
+@njit(cache=True, inline="always")
+def _totals(mint, each, att, grp):
+    """Group totals and their sum a0: O(1), from the member counts."""
+    a0 = 0.0
+    for g in range(G_ATT):
+        grp[g] = mo.group_members(mint, g) * each[g]
+        a0 += grp[g]
     grp[G_ATT] = att
+    return a0 + att
 
 
-@njit(cache=True)
-def _eligible(mint, i, g):
-    s = mint[STATE, i]
-    if g == G_SRX_ON:
-        return s == SRX
-    if g == G_DPI_ON:
-        return s == SRXDPI
-    if g == G_SRX_OFF:
-        return s == MATP and mint[CONST, i] == 0
-    if g == G_HYD:
-        return s == MATP
-    if g == G_DPI_SRX:
-        return s == MADPPI and mint[CONST, i] == 0
-    if g == G_BIND:
-        return s == MADPPI
-    return False
+@njit(cache=True, inline="always")
+def _select_attached(r, mint, mflt, mi):
+    """The attached motor and channel at r in [0, sum of their rates):
+    a walk over the attached list, O(n_attached)."""
+    i = -1
+    for a in range(mi[mech.CNT, 7]):
+        ii = mi[mech.AIDX, a]
+        if mflt[ATT, ii] > 0.0:
+            i = ii
+            if r < mflt[ATT, ii]:
+                break
+            r -= mflt[ATT, ii]
+    if r < mflt[R0, i] or (mflt[R1, i] <= 0.0 and mflt[R2, i] <= 0.0):
+        return i, 0
+    r -= mflt[R0, i]
+    if (r < mflt[R1, i] and mflt[R1, i] > 0.0) or mflt[R2, i] <= 0.0:
+        return i, 1
+    return i, 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
-    """Gillespie direct method, r uniform in [0, a0): returns
-    (group, motor, channel-or-site); group -1 is a rejected binding
-    proposal of the thinning."""
-    nm = mint[CNTS, 2 * N_STATES]
+    """Gillespie direct method, r uniform in [0, a0): returns (group, motor,
+    channel-or-site, u); group -1 is a proposal rejected by the site
+    thinning; for binding, u in [0, 1) is the uniform left over for the
+    thinning of R_active (the position of r within the chosen site's rate)."""
     g = 0
     while g < N_GROUPS - 1 and (r >= grp[g] or grp[g] <= 0.0):
         if grp[g] > 0.0:
@@ -252,60 +241,42 @@ def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag
                 g = gg
                 r = grp[gg] * (1.0 - 1e-12)
                 break
-    if g <= G_BIND:
-        # members share one rate: the k-th member; r - k each is uniform again
-        k = int(r / each[g])
-        r -= k * each[g]
-        sel = -1
-        for i in range(nm):
-            if _eligible(mint, i, g):
-                sel = i
-                if k == 0:
-                    break
-                k -= 1
-        if g < G_BIND:
-            return g, sel, 0
-        # thinning: accept with probability (true rate) / (bounding rate)
-        rb = r / each[N_GROUPS]
-        n = _bind_sites(p, mint[NODE, sel], mi, mf, owner, beta, pref, mint, mflt)
-        tot = 0.0
-        for kk in range(n):
-            tot += mflt[KS, kk]
-        if tot > each[G_BIND] / each[N_GROUPS] * (1.0 + 1e-12):
-            idiag[I_BOUND] += 1  # the bound failed (never expected)
-        for kk in range(n):
-            if rb < mflt[KS, kk]:
-                return g, sel, mint[JS, kk]
-            rb -= mflt[KS, kk]
-        return -1, sel, 0
-    # attached motors
-    last = -1
-    for i in range(nm):
-        if mint[SITE, i] >= 0 and mflt[ATT, i] > 0.0:
-            last = i
-            if r < mflt[ATT, i]:
-                break
-            r -= mflt[ATT, i]
-    i = last
-    if r < mflt[R0, i] or (mflt[R1, i] <= 0.0 and mflt[R2, i] <= 0.0):
-        return g, i, 0
-    r -= mflt[R0, i]
-    if (r < mflt[R1, i] and mflt[R1, i] > 0.0) or mflt[R2, i] <= 0.0:
-        return g, i, 1
-    return g, i, 2
+    if g == G_ATT:
+        i, c = _select_attached(r, mint, mflt, mi)
+        return g, i, c, 0.0
+    # members of a detached group share one rate: the k-th member; r - k each is uniform again
+    k = min(int(r / each[g]), mo.group_members(mint, g) - 1)
+    r -= k * each[g]
+    sel = mo.group_member(mint, g, k)
+    if g < G_BIND:
+        return g, sel, 0, 0.0
+    # thinning of the sites: accept with probability (sum of site rates) / bound
+    rb = r / each[N_GROUPS]
+    n = _bind_sites(p, mint[NODE, sel], mi, mf, owner, beta, pref, mint, mflt)
+    tot = 0.0
+    for kk in range(n):
+        tot += mflt[KS, kk]
+    if tot > each[G_BIND] / each[N_GROUPS] * (1.0 + 1e-12):
+        idiag[I_BOUND] += 1  # the bound failed (never expected)
+    for kk in range(n):
+        if rb < mflt[KS, kk]:
+            return g, sel, mint[JS, kk], rb / mflt[KS, kk]
+        rb -= mflt[KS, kk]
+    return -1, sel, 0, 0.0
 
 
 @njit(cache=True)
 def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
     """Plain First Reaction Method: one exponential waiting time (s) per
-    possible reaction (every free site of every M.ADP.Pi motor at its exact
-    rate, no thinning), the smallest fires.  Returns (tau_s, g, i, c)."""
-    nm = mint[CNTS, 2 * N_STATES]
+    possible reaction (every free site of every M.ADP.Pi motor at its rate
+    with R_active at its bound R_hi, no site thinning), the smallest fires.
+    Returns (tau_s, g, i, c, u), u a fresh uniform for the thinning of R_active."""
+    nm = mo.n_motors(mint)
     best = np.inf
     bg, bi, bc = -1, -1, -1
     for i in range(nm):
         for g in range(G_BIND):
-            if _eligible(mint, i, g) and each[g] > 0.0:
+            if mo.eligible(mint, i, g) and each[g] > 0.0:
                 tau = rng.standard_exponential() / each[g]
                 if tau < best:
                     best, bg, bi, bc = tau, g, i, 0
@@ -324,7 +295,7 @@ def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
                     tau = rng.standard_exponential() / rate
                     if tau < best:
                         best, bg, bi, bc = tau, G_ATT, i, c
-    return best, bg, bi, bc
+    return best, bg, bi, bc, rng.random() if bg == G_BIND else 0.0
 
 
 @njit(cache=True)
@@ -386,12 +357,12 @@ def _load(p, t_phase_ms, load_max):
 
 @njit(cache=True)
 def _grow(a):
-    b = np.empty(2 * a.shape[0] + 16)
-    b[: a.shape[0]] = a
+    b = np.empty((a.shape[0], 2 * a.shape[1] + 16))
+    b[:, : a.shape[1]] = a
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     """Time integrals over an interval of constant state; returns the
     increment of the integral of the mean force of attached motors."""
@@ -404,254 +375,283 @@ def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     return 0.0
 
 
+@njit(cache=True, inline="always")
+def _refresh(p, mint, mflt, mi, mf, n_att, beta):
+    """Rate refresh after a mechanical change: guard factor, forces and rates
+    of the attached motors, binding bound, loaded node's displacement.
+    Returns (gfac, F_thick, sum of attached rates, bound B, x_load)."""
+    gfac = p.guard_factor if n_att < p.guard_n else 1.0
+    F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
+    return gfac, F, att, bind_bound(p, beta, sabs), mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)
+
+
+@njit(cache=True, inline="always")
+def _slip(p, force_ctl, n_att, x_cur, x_ref):
+    """Slip test of §7 (force control): no motor attached, or the loaded node
+    moved more than slip_distance in +x since the phase start."""
+    return force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance)
+
+
+@njit(cache=True, inline="always")
+def _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, n_atp, fm):
+    """Record write at grid time k (a record point)."""
+    recf[RX, k] = x_cur
+    recf[RF, k] = F
+    recf[RR, k] = R
+    recf[RCA, k] = _ca_mp(y, p)
+    recf[RFM, k] = fm
+    reci[RNA, k] = n_att
+    reci[RNACT, k] = mo.n_motors(mint) - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
+    reci[RATP, k] = n_atp
+
+
+@njit(cache=True)
+def _blank_after_slip(recf, reci, k):
+    """Grid records after a slip: NaN (ints -1)."""
+    for kk in range(k + 1, recf.shape[1]):
+        for r in range(N_RECF):
+            recf[r, kk] = np.nan
+        for r in range(N_RECI):
+            reci[r, kk] = -1
+
+
+@njit(cache=True, inline="always")
+def _site_ok(mint, owner, i, j_old):
+    """O(1) occupancy check of the motor an event changed: bound motors own
+    their site, a detached motor's old site is free."""
+    j = mint[SITE, i]
+    if j >= 0:
+        return owner[j] == i and mo.is_attached(mint[STATE, i])
+    return not mo.is_attached(mint[STATE, i]) and (j_old < 0 or owner[j_old] < 0)
+
+
+@njit(cache=True, inline="always")
+def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entries):
+    """Apply the selected event (group g, motor i, channel or site c) at t
+    (ms) through the §6 transitions of `motors`; closes an ATP cycle into
+    cyc.  Returns (binding or detachment, d moved, change of d, n_cyc, cyc)."""
+    s_old = mint[STATE, i]
+    refactor = False
+    moved = False
+    dd = 0.0
+    if g == G_BIND:
+        ev = mo.bind(mint, i, c, owner)
+        refactor = True
+    elif g < G_BIND:
+        ev = mo.detached_transition(mint, mflt, i, g, t)
+    else:
+        ev, moved, refactor, closed, sw = mo.attached_event(mint, mflt, i, c, owner, p)
+        dd = mflt[D, i] - sw
+        if closed:
+            if n_cyc == cyc.shape[1]:
+                cyc = _grow(cyc)
+            cyc[C_T0, n_cyc] = (mflt[THYD, i] - t0) * 1e-3
+            cyc[C_T1, n_cyc] = (t - t0) * 1e-3
+            cyc[C_SW, n_cyc] = sw
+            n_cyc += 1
+    ev_count[ev] += 1
+    if mint[STATE, i] != s_old:
+        st_entries[mint[STATE, i]] += 1
+    return refactor, moved, dd, n_cyc, cyc
+
+
+@njit(cache=True)
+def _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
+    """End of the excitation step that starts at t (with R_active fixed:
+    h_max steps while the load ramps, else the record time)."""
+    if not fixed:
+        return ex.next_step_end(t, t_rec, p, spikes, t_off)
+    if force_ctl and T < load_max:
+        t_grid = t + p.h_max
+        if t_grid > t_rec or t_rec - t_grid < 1e-9:
+            t_grid = t_rec
+        return t_grid
+    return t_rec
+
+
+@njit(cache=True)
+def _r_bound(Ra, Re):
+    """Bound of R_active over an excitation step (or its rest after a
+    binding or detachment) from its values at both ends, the end known from
+    the step taken ahead: the larger end plus a quarter of the change (an
+    interior extremum of a smooth R_active over a step of <= h_max is far
+    smaller) and an absolute slack R_SLACK.  Checked at every proposal that
+    needs R_active(t); a failure is counted (`r_bound_violations`)."""
+    return max(Ra, Re) + 0.25 * abs(Re - Ra) + R_SLACK
+
+
+@njit(cache=True)
+def _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold, mint, mflt, mi, mf,
+           band, idiag):
+    """Phase start: A synced to the attached motors, the mechanics built and
+    combined with the initial load.  Returns (n_attached, mechanics ok,
+    T(0), R_active)."""
+    n_att = 0
+    for i in range(mo.n_motors(mint)):
+        n_att += 1 if mint[SITE, i] >= 0 else 0
+    if r_fixed < 0.0:
+        _sync_A(y, p, n_att, idiag)
+    ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_hold, mi, mf, band)
+    idiag[I_REFACT] += 1
+    T = _load(p, 0.0, load_max) if force_ctl else 0.0
+    if ok:
+        mech.mech_combine(T if force_ctl else x_hold, mi, mf)
+    return n_att, ok, T, _r_active(y, p, r_fixed)
+
+
+@njit(cache=True)
+def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
+    """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya);
+    returns R_active(t), counting a failure of the bound R_hi."""
+    yb[:] = ya
+    ex.ros2_step(ta, yb, t - ta, p, spikes, t_off, ws)
+    idiag[I_ODE_PART] += 1
+    R = _r_active(yb, p, -1.0)
+    idiag[I_RVIOL] += 1 if R > R_hi else 0
+    return R
+
+
 # ---- the event loop ------------------------------------------------------------
 @njit(cache=True)
-def run_kernel(p, rng, y, t0, n_rec, spikes, t_off, force_ctl, load_max, r_fixed, method,
-               x_hold, mint, mflt, owner, mi, mf, band,
-               rx, rf, rr, rca, rna, rnact, ratp, rfm,
-               cyc_t0, cyc_t1, cyc_sw, ev_count, st_time, st_entries, idiag, fdiag):
-    """Run one mechanical phase from excitation time t0 (ms) over n_rec - 1
-    record intervals of record_dt.  Fills the record arrays in place; the
-    per-cycle arrays are grown if needed and returned with the end time and
-    the loaded node's final displacement."""
+def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi, mf, band,
+               recf, reci, cyc, ev_count, st_time, st_entries, idiag, fdiag):
+    """Run one mechanical phase from excitation time ctl[K_T0] (ms) over the
+    record grid of recf (record_dt apart).  Fills the records in place;
+    returns the per-cycle array (grown if needed), the end time and the
+    loaded node's final displacement.  ODE: each excitation step is taken
+    ahead from its start (ta, ya), so y holds the state at the grid point
+    and R_hi (`_r_bound`) bounds R_active over the step.  A binding proposal
+    that passed the site thinning takes the partial step from (ta, ya) to t
+    for R_active(t) (§7 thinning); a binding or detachment at t (A changes,
+    §4) moves the start to t, A synced, and takes the rest of the step ahead."""
+    t0, t_off, load_max, r_fixed, x_hold = ctl[K_T0], ctl[K_TOFF], ctl[K_LOADMAX], ctl[K_RFIXED], ctl[K_XHOLD]
     rec_ms = p.record_dt * 1e3
-    nm = mint[CNTS, 2 * N_STATES]
-    ns = owner.shape[0]
-    node = mint[NODE]
-    site = mint[SITE]
-    dd = mflt[D]
     beta, pref = mo.bind_constants(p)
     grp = np.zeros(N_GROUPS)
     each = np.zeros(N_GROUPS + 1)
     ws = ex.make_workspace(p)
     fixed = r_fixed >= 0.0
-    sync_all = p.ode_sync_every_event > 0.5
-
-    n_att = 0
-    for i in range(nm):
-        if site[i] >= 0:
-            n_att += 1
-    if not fixed:
-        _sync_A(y, p, n_att, idiag)
-    T = _load(p, 0.0, load_max) if force_ctl else 0.0
+    n_att, ok, T, R = _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold,
+                                    mint, mflt, mi, mf, band, idiag)
     val = T if force_ctl else x_hold
-    ok = mech.mech_build(p, force_ctl, node, site, dd, x_hold, mi, mf, band)
-    idiag[I_REFACT] += 1
-    if ok:
-        mech.mech_combine(val, mi, mf)
-    R = _r_active(y, p, r_fixed)
-    gfac = p.guard_factor if n_att < p.guard_n else 1.0
-    F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-    bnd = bind_bound(p, beta, sabs)
-    _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
-    x_cur = mech.disp_thin(ns - 1, mi, mf) if ok else x_hold
+    gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
+    x_cur = x_cur if ok else x_hold
     x_ref = x_cur
     t = t0
-    t_ode = t0
+    ya, yb, ta = y.copy(), y.copy(), t0  # start of the current step (or its rest) and scratch
     n_cyc = 0
-    n_hyd = 0
     fm_acc = 0.0
-    slipped = False
-    t_slip = np.nan
-    if force_ctl and (n_att == 0 or not ok):
-        slipped = True
-        t_slip = 0.0
-    rx[0] = x_cur
-    rf[0] = F
-    rr[0] = R
-    rca[0] = _ca_mp(y, p)
-    rna[0] = n_att
-    rnact[0] = nm - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
-    ratp[0] = 0
+    t_slip = 0.0 if force_ctl and (n_att == 0 or not ok) else np.nan  # NaN: not slipped
+    _record(recf, reci, 0, x_cur, F, R, y, p, mint, n_att, 0, 0.0)
     k = 0
-    while k < n_rec - 1 and not slipped:
+    while k < recf.shape[1] - 1 and math.isnan(t_slip):
         t_rec = t0 + (k + 1) * rec_ms
+        t_grid = _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off)
+        R_hi = R
         if not fixed:
-            t_grid = ex.next_step_end(t_ode, t_rec, p, spikes, t_off)
-        elif force_ctl and T < load_max:
-            t_grid = t + p.h_max
-            if t_grid > t_rec or t_rec - t_grid < 1e-9:
-                t_grid = t_rec
-        else:
-            t_grid = t_rec
-        # ---- events within the grid step (rates frozen between updates)
+            # the whole step ahead: its end bounds R_active over it
+            ya[:], ta = y, t
+            ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
+            R_hi = _r_bound(R, _r_active(y, p, r_fixed))
+        _group_rates(p, F, gfac, R_hi, pref * bnd, each)
         while True:
-            a0 = 0.0
-            for g in range(N_GROUPS):
-                a0 += grp[g]
+            a0 = _totals(mint, each, att, grp)
             if method == 0:
-                if a0 > 0.0:
-                    dt = rng.standard_exponential() / a0 * 1e3
-                else:
-                    dt = np.inf
+                dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
                 if not (t + dt < t_grid):
                     break
-                g, i, c = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
-                                         beta, pref, grp, each, idiag)
+                g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
+                                            beta, pref, grp, each, idiag)
             else:
-                tau, g, i, c = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
+                tau, g, i, c, u = _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each)
                 dt = tau * 1e3
                 if g < 0 or not (t + dt < t_grid):
                     break
             fm_acc += _accumulate(mint, st_time, dt * 1e-3, F, n_att, gfac, fdiag)
             t += dt
+            if g == G_BIND and not fixed:
+                # thinning of R_active(t) (§7): the ODE to t, accept with probability R(t) / R_hi
+                if not u * R_hi < _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
+                    g = -1
+                    idiag[I_RREJ] += 1
             if g < 0:
                 idiag[I_NULL] += 1  # rejected binding proposal: nothing changes
                 continue
             idiag[I_EVENTS] += 1
-            # ---- apply the event
-            refactor = False
-            moved = False
-            s_old = mint[STATE, i]
-            if g == G_SRX_ON:
-                _set_state(mint, i, MATP)
-                ev = mo.EV_SRX_ON
-            elif g == G_DPI_ON:
-                _set_state(mint, i, MADPPI)
-                ev = mo.EV_DPI_ON
-            elif g == G_SRX_OFF:
-                _set_state(mint, i, SRX)
-                ev = mo.EV_SRX_OFF
-            elif g == G_HYD:
-                _set_state(mint, i, MADPPI)
-                dd[i] = 0.0
-                mint[CYC, i] = 1
-                mflt[THYD, i] = t
-                n_hyd += 1
-                ev = mo.EV_HYD
-            elif g == G_DPI_SRX:
-                _set_state(mint, i, SRXDPI)
-                ev = mo.EV_DPI_SRX
-            elif g == G_BIND:
-                _set_state(mint, i, AMDPI)
-                site[i] = c
-                owner[c] = i
-                refactor = True
-                ev = mo.EV_BIND
-            else:
-                s_new, d_new, ev = mo.attached_transition(s_old, c, mflt[FRC, i], dd[i], p)
-                if s_new == MATP and mint[CYC, i] == 1:
-                    # end of an ATP cycle (hydrolysis -> return to M.ATP)
-                    if n_cyc == cyc_t1.shape[0]:
-                        cyc_t0 = _grow(cyc_t0)
-                        cyc_t1 = _grow(cyc_t1)
-                        cyc_sw = _grow(cyc_sw)
-                    cyc_t0[n_cyc] = (mflt[THYD, i] - t0) * 1e-3
-                    cyc_t1[n_cyc] = (t - t0) * 1e-3
-                    cyc_sw[n_cyc] = dd[i]
-                    n_cyc += 1
-                    mint[CYC, i] = 0
-                moved = d_new != dd[i]
-                dd[i] = d_new
-                if s_new != s_old:
-                    _set_state(mint, i, s_new)
-                if not mo.is_attached(s_new):
-                    owner[site[i]] = -1
-                    site[i] = -1
-                    refactor = True
-            ev_count[ev] += 1
-            if mint[STATE, i] != s_old:
-                st_entries[mint[STATE, i]] += 1
-            # ---- update (§7): the ODE at the event time, A follows the motors
-            if not fixed and t > t_ode and (refactor or sync_all):
-                ex.ros2_step(t_ode, y, t - t_ode, p, spikes, t_off, ws)
-                idiag[I_ODE_PART] += 1
-                t_ode = t
+            j_old = mint[SITE, i]
+            refactor, moved, dd, n_cyc, cyc = _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc,
+                                                     n_cyc, ev_count, st_entries)
+            idiag[I_VIOL] += 0 if _site_ok(mint, owner, i, j_old) else 1
             if refactor:
                 n_att += 1 if g == G_BIND else -1
                 if not fixed:
-                    _sync_A(y, p, n_att, idiag)
-                ok = mech.mech_build(p, force_ctl, node, site, dd, x_cur, mi, mf, band)
+                    # A changes: the ODE at t (a binding has it in yb from its proposal),
+                    # A synced, the rest of the step from t taken ahead
+                    if g != G_BIND:
+                        _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag)
+                    _sync_A(yb, p, n_att, idiag)
+                    ya[:], y[:], ta = yb, yb, t
+                    ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
+                    idiag[I_ODE_AHEAD] += 1
+                    R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
+                ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
-                idiag[I_VIOL] += _site_violations(mint, owner)
-                if mi[mech.CNT, 1] > fdiag[F_MAXBW]:
-                    fdiag[F_MAXBW] = mi[mech.CNT, 1]
+                fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
                 if not ok:
-                    if not force_ctl:
-                        idiag[I_MECHFAIL] += 1
-                    slipped = True
+                    idiag[I_MECHFAIL] += 0 if force_ctl else 1
                     t_slip = (t - t0) * 1e-3
                     break
             elif moved:
                 # a swing changes only the right-hand side: reuse the factor
-                mech.mech_solve_pre(p, node, site, dd, mi, mf, band)
-            if force_ctl and T < load_max:
+                mech.mech_swing(p, i, dd, mi, mf, band)
+            if force_ctl and T < load_max and _load(p, t - t0, load_max) != T:
                 # the load ramp is refreshed at every update too
-                T_new = _load(p, t - t0, load_max)
-                if T_new != T:
-                    T = T_new
-                    val = T
-                    moved = True
+                T = _load(p, t - t0, load_max)
+                val = T
+                moved = True
             if refactor or moved:
                 mech.mech_combine(val, mi, mf)
-            R = _r_active(y, p, r_fixed)
-            if refactor or moved:
-                gfac = p.guard_factor if n_att < p.guard_n else 1.0
-                F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-                bnd = bind_bound(p, beta, sabs)
-                x_cur = mech.disp_thin(ns - 1, mi, mf)
-            elif site[i] >= 0:
+                gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
+                _group_rates(p, F, gfac, R_hi, pref * bnd, each)
+            elif mint[SITE, i] >= 0:
                 # no mechanical change: only this motor's own rates change
-                _att_rates_one(p, i, mint, mflt, gfac)
-                att = _att_sum(mint, mflt)
-            _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+                att -= mflt[ATT, i]
+                mo.attached_rates_of(mint, mflt, i, gfac, p)
+                att += mflt[ATT, i]
             idiag[I_UPDATES] += 1
-            if force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance):
-                slipped = True
+            if _slip(p, force_ctl, n_att, x_cur, x_ref):
                 t_slip = (t - t0) * 1e-3
                 break
-        if slipped:
+        if not math.isnan(t_slip):
             break
-        # ---- grid point: ODE at the current time, new load, new rates
+        # ---- grid point: the ODE at the step's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
         t = t_grid
-        if not fixed:
-            ex.ros2_step(t_ode, y, t_grid - t_ode, p, spikes, t_off, ws)
-            t_ode = t_grid
+        R = _r_active(y, p, r_fixed)  # y: the step taken ahead
         idiag[I_GRID] += 1
-        R = _r_active(y, p, r_fixed)
-        if force_ctl:
-            T_new = _load(p, t - t0, load_max)
-            if T_new != T:
-                # a load change only rescales the boundary solution
-                T = T_new
-                val = T
-                mech.mech_combine(val, mi, mf)
-                F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-                bnd = bind_bound(p, beta, sabs)
-                x_cur = mech.disp_thin(ns - 1, mi, mf)
-        _group_rates(p, mint, F, gfac, R, pref * bnd, att, grp, each)
+        if force_ctl and _load(p, t - t0, load_max) != T:
+            # a load change only rescales the boundary solution
+            T = _load(p, t - t0, load_max)
+            val = T
+            mech.mech_combine(val, mi, mf)
+            gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
         idiag[I_UPDATES] += 1
-        if force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance):
-            slipped = True
+        if _slip(p, force_ctl, n_att, x_cur, x_ref):
             t_slip = (t - t0) * 1e-3
             break
         if t_grid == t_rec:
             k += 1
-            rx[k] = x_cur
-            rf[k] = F
-            rr[k] = R
-            rca[k] = _ca_mp(y, p)
-            rna[k] = n_att
-            rnact[k] = nm - mint[CNTS, SRX] - mint[CNTS, SRXDPI]
-            ratp[k] = n_hyd
-            rfm[k] = fm_acc
+            _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, ev_count[mo.EV_HYD], fm_acc)
             fm_acc = 0.0
+    slipped = not math.isnan(t_slip)
     if slipped:
-        for kk in range(k + 1, n_rec):
-            rx[kk] = np.nan
-            rf[kk] = np.nan
-            rr[kk] = np.nan
-            rca[kk] = np.nan
-            rfm[kk] = np.nan
-            rna[kk] = -1
-            rnact[kk] = -1
-            ratp[kk] = -1
+        _blank_after_slip(recf, reci, k)
+    idiag[I_VIOL] += _site_violations(mint, owner)
     idiag[I_SLIPPED] = 1 if slipped else 0
     idiag[I_NCYC] = n_cyc
-    idiag[I_HYD] = n_hyd
+    idiag[I_HYD] = ev_count[mo.EV_HYD]
     fdiag[F_TSLIP] = t_slip
-    return cyc_t0, cyc_t1, cyc_sw, t, x_cur
+    return cyc, t, x_cur
 
 
 # ---- Python API ----------------------------------------------------------------
@@ -694,6 +694,7 @@ def _fresh_motors(rec, motor_node, n_sites):
     mo.init_motors(rec, motor_node, np.zeros(n_sites), np.zeros(n_thick), mint[STATE], mflt[D],
                    mint[SITE], owner, mint[CONST])
     _count_states(mint)
+    mo.build_lists(mint)
     return mint, mflt, owner
 
 
@@ -772,32 +773,36 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
                 owner[s] = i
         x_hold = float(motor_state0["x_load"])
         _count_states(mint)
+        mo.build_lists(mint)
     mw = mech.make_mech_work(nm, n_sites, n_thick)
     n_rec = int(round(duration_s / ps["record_dt"])) + 1
-    rx, rf, rr, rca, rfm = (np.zeros(n_rec) for _ in range(5))
-    rna, rnact, ratp = (np.zeros(n_rec, np.int64) for _ in range(3))
-    cap = int(motor_node.shape[0] * duration_s * 100) + 64
-    c0, c1, csw = np.zeros(cap), np.zeros(cap), np.zeros(cap)
+    recf = np.zeros((N_RECF, n_rec))
+    reci = np.zeros((N_RECI, n_rec), np.int64)
+    cyc = np.zeros((3, int(motor_node.shape[0] * duration_s * 100) + 64))
     ev_count = np.zeros(N_EVENTS, np.int64)
     st_time = np.zeros(N_STATES)
     st_entries = np.zeros(N_STATES, np.int64)
     idiag = np.zeros(N_IDIAG, np.int64)
     fdiag = np.zeros(N_FDIAG)
     spikes = np.ascontiguousarray(spikes_ms, dtype=float)
-    r_fixed = -1.0 if r_active_fixed is None else float(r_active_fixed)
-    c0, c1, csw, t_end, x_end = run_kernel(
-        rec, rng, y, float(t0_ms), n_rec, spikes, float(t_off_ms), force_ctl, float(load_max_pN),
-        r_fixed, 0 if method == "direct" else 1, x_hold, mint, mflt, owner, mw.mi, mw.mf, mw.band,
-        rx, rf, rr, rca, rna, rnact, ratp, rfm, c0, c1, csw, ev_count, st_time, st_entries, idiag, fdiag)
+    ctl = np.zeros(N_CTL)
+    ctl[K_T0], ctl[K_TOFF], ctl[K_LOADMAX], ctl[K_XHOLD] = t0_ms, t_off_ms, load_max_pN, x_hold
+    ctl[K_RFIXED] = -1.0 if r_active_fixed is None else float(r_active_fixed)
+    cyc, t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, force_ctl, 0 if method == "direct" else 1,
+                                   mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
+                                   ev_count, st_time, st_entries, idiag, fdiag)
     n_cyc = int(idiag[I_NCYC])
     diagnostics = {
         "n_events": int(idiag[I_EVENTS]),
         "n_null_events": int(idiag[I_NULL]),
         "bind_bound_violations": int(idiag[I_BOUND]),
+        "r_bound_violations": int(idiag[I_RVIOL]),
+        "n_r_rejections": int(idiag[I_RREJ]),
         "n_updates": int(idiag[I_UPDATES]),
         "n_grid_steps": int(idiag[I_GRID]),
         "n_refactor": int(idiag[I_REFACT]),
         "n_ode_partial_steps": int(idiag[I_ODE_PART]),
+        "n_ode_ahead_steps": int(idiag[I_ODE_AHEAD]),
         "events_by_type": {name: int(ev_count[k]) for k, name in enumerate(mo.EVENT_NAMES)},
         "d2_clamps": int(idiag[I_CLAMPS]),
         "guard_time": float(fdiag[F_GUARD_TIME]),
@@ -816,11 +821,12 @@ def run_phase(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control, load_
         "t_hyd_ms": mflt[THYD, :nm].copy(), "x_load": float(x_end), "t_end_ms": float(t_end),
     }
     return PhaseResult(
-        t=np.arange(n_rec) * ps["record_dt"], x_load=rx, force=rf, R_active=rr, Ca_MP=rca,
-        n_attached=rna, n_active=rnact, atp_cum=ratp, f_mean_int=rfm,
-        cycle_t_end=c1[:n_cyc].copy(), cycle_swing=csw[:n_cyc].copy(), slipped=slipped,
+        t=np.arange(n_rec) * ps["record_dt"], x_load=recf[RX], force=recf[RF], R_active=recf[RR],
+        Ca_MP=recf[RCA], n_attached=reci[RNA], n_active=reci[RNACT], atp_cum=reci[RATP],
+        f_mean_int=recf[RFM], cycle_t_end=cyc[C_T1, :n_cyc].copy(),
+        cycle_swing=cyc[C_SW, :n_cyc].copy(), slipped=slipped,
         t_slip=float(fdiag[F_TSLIP]) if slipped else float("nan"), diagnostics=diagnostics,
-        y_exc_end=y, motor_state_end=state_end, cycle_t_start=c0[:n_cyc].copy(),
+        y_exc_end=y, motor_state_end=state_end, cycle_t_start=cyc[C_T0, :n_cyc].copy(),
     )
 
 
@@ -844,52 +850,3 @@ def run_phase_retry(ps, y_exc0, t0_ms, duration_s, spikes_ms, t_off_ms, control,
         n += 1
     res.diagnostics["early_slip_retries"] = n
     return res, n
-
-
-# ---- benchmark entry -----------------------------------------------------------
-def benchmark_case(ps, frequency_hz=40.0, load_pN=100.0, seed=1):
-    """The isotonic benchmark replicate: activation (0.5 s ODE-only train
-    from rest), then loading (force control, train continuing).  Returns
-    (PhaseResult, wall seconds of the loading phase)."""
-    from . import protocols  # the protocols layer stands on this module
-
-    act = protocols.activation(ps, frequency_hz, ps["loading_duration"])
-    t1 = time.perf_counter()
-    res = run_phase(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes, act.t_off_ms, "force",
-                    load_pN, seed=seed)
-    return res, time.perf_counter() - t1
-
-
-def bench_main(argv=None) -> int:
-    """`myofiber bench`: one isotonic replicate (40 Hz, 100 pN, paper set)
-    after a warm-up compilation; prints events, events/s and wall time."""
-    import argparse
-
-    from .params import resolve
-
-    ap = argparse.ArgumentParser(prog="myofiber bench", description=bench_main.__doc__)
-    ap.add_argument("--set", default="paper")
-    ap.add_argument("--frequency", type=float, default=40.0)
-    ap.add_argument("--load", type=float, default=100.0)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--repeat", type=int, default=3)
-    args = ap.parse_args(argv)
-    ps = resolve(args.set)
-    t_c = time.perf_counter()
-    rec = ps.to_record()
-    y = ex.rest_state(ps, rec)
-    run_phase(ps, y, 0.0, 0.01, np.empty(0), 0.0, "force", 50.0, seed=0)  # warm-up / compile
-    print(f"warm-up (compile/load cache): {time.perf_counter() - t_c:.2f} s")
-    best = None
-    for r in range(args.repeat):
-        res, wall = benchmark_case(ps, args.frequency, args.load, args.seed + r)
-        ne = res.diagnostics["n_events"]
-        print(f"replicate {r}: events {ne}  updates {res.diagnostics['n_updates']}  "
-              f"wall {wall:.3f} s  events/s {ne / wall:,.0f}  slipped {res.slipped}")
-        best = wall if best is None else min(best, wall)
-    print(f"best wall time of one 0.5 s loading replicate: {best:.3f} s")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(bench_main(sys.argv[1:]))

@@ -50,7 +50,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_combine",
+    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_swing", "mech_combine",
     "disp_thin", "disp_thick", "attached_force", "mech_fill", "motor_force",
     "n_dof", "bandwidth", "dense_system", "equilibrium_dense",
 ]
@@ -64,8 +64,9 @@ DTN = 4      # DOF of each active thin node (-1: fixed)
 DTH = 5      # DOF of each active thick node (-1: fixed)
 POS_TN = 6   # per motor: index into ATN of its site (-1: detached)
 POS_TH = 7   # per motor: index into ATH of its node
-CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick]
-N_MI = 9
+CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick, n_attached]
+AIDX = 9     # the attached motors' indices, increasing (n_attached of them)
+N_MI = 10
 # rows of mf (float64)
 Z = 0        # z_pre + val z_bc
 ZPRE = 1
@@ -120,7 +121,8 @@ def _band_add(band, w, bw, a, b, v):
 
 @njit(cache=True)
 def band_cholesky(band, n, bw):
-    """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]).
+    """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]); the
+    diagonal keeps 1 / L_ii (the solves multiply instead of dividing).
     Returns False on a non-positive pivot (singular: no equilibrium)."""
     w = bw + 1
     for i in range(n):
@@ -133,31 +135,37 @@ def band_cholesky(band, n, bw):
             for k in range(k0, j):
                 s -= band[ri + k] * band[rj + k]
             if j < i:
-                band[ri + j] = s / band[rj + j]
+                band[ri + j] = s * band[rj + j]
             else:
                 if not s > 0.0:
                     return False
-                band[ri + i] = np.sqrt(s)
+                band[ri + i] = 1.0 / np.sqrt(s)
     return True
 
 
 @njit(cache=True)
 def band_solve(band, n, bw, b, x):
-    """Solve L L^T x = b with the banded factor (x may alias b)."""
+    """Solve L L^T x = b with the banded factor (x may alias b).  The forward
+    pass starts at b's first non-zero entry (a swing or a unit load touches
+    one or two entries)."""
     w = bw + 1
-    for i in range(n):
+    i0 = 0
+    while i0 < n and b[i0] == 0.0:
+        x[i0] = 0.0
+        i0 += 1
+    for i in range(i0, n):
         ri = i * w + bw - i
         s = b[i]
-        k0 = i - bw if i > bw else 0
+        k0 = i - bw if i - bw > i0 else i0
         for k in range(k0, i):
             s -= band[ri + k] * x[k]
-        x[i] = s / band[ri + i]
+        x[i] = s * band[ri + i]
     for i in range(n - 1, -1, -1):
         s = x[i]
         k1 = i + bw + 1 if i + bw + 1 < n else n
         for k in range(i + 1, k1):
             s -= band[k * w + bw - k + i] * x[k]
-        x[i] = s / band[i * w + bw]
+        x[i] = s * band[i * w + bw]
 
 
 # ---- reduced system ---------------------------------------------------------
@@ -180,6 +188,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         mi[POS_TH, i] = -1
         mi[POS_TN, i] = -1
         if site[i] >= 0:
+            mi[AIDX, n_att] = i
             m = motor_node[i]
             if m == 0:
                 mi[POS_TH, i] = 0
@@ -196,6 +205,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
             mi[ATN, k] = s
             n_att += 1
     ntn = n_att
+    mi[CNT, 7] = n_att
     if ntn == 0 or mi[ATN, ntn - 1] != ns - 1:
         mi[ATN, ntn] = ns - 1
         ntn += 1
@@ -327,17 +337,36 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
     for k in range(nd):
         mf[RHS, k] = 0.0
     q = p.q
-    for i in range(motor_node.shape[0]):
-        if site[i] >= 0:
-            c = site[i] * p.la - motor_node[i] * p.lm + d[i]  # extension at zero displacement
-            ia = mi[DTN, mi[POS_TN, i]]
-            ib = mi[DTH, mi[POS_TH, i]]
-            # dE/dxA = q (xA - xB + c), dE/dxB = -q (...): q c moves to the RHS
-            if ia >= 0:
-                mf[RHS, ia] -= q * c
-            if ib >= 0:
-                mf[RHS, ib] += q * c
+    for a in range(mi[CNT, 7]):  # the attached motors only: O(n_attached)
+        i = mi[AIDX, a]
+        c = site[i] * p.la - motor_node[i] * p.lm + d[i]  # extension at zero displacement
+        ia = mi[DTN, mi[POS_TN, i]]
+        ib = mi[DTH, mi[POS_TH, i]]
+        # dE/dxA = q (xA - xB + c), dE/dxB = -q (...): q c moves to the RHS
+        if ia >= 0:
+            mf[RHS, ia] -= q * c
+        if ib >= 0:
+            mf[RHS, ib] += q * c
     band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[ZPRE])
+
+
+@njit(cache=True)
+def mech_swing(p, i, dd, mi, mf, band):
+    """Motor i's swing memory grew by dd: its pre-strain term changes at its
+    two DOFs only, so z_pre changes by the solve of that two-entry vector
+    (linearity; the factor is reused).  Cheaper than mech_solve_pre."""
+    nd = mi[CNT, 0]
+    for k in range(nd):
+        mf[RHS, k] = 0.0
+    ia = mi[DTN, mi[POS_TN, i]]
+    ib = mi[DTH, mi[POS_TH, i]]
+    if ia >= 0:
+        mf[RHS, ia] = -p.q * dd
+    if ib >= 0:
+        mf[RHS, ib] = p.q * dd
+    band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[RHS])
+    for k in range(nd):
+        mf[ZPRE, k] += mf[RHS, k]
 
 
 @njit(cache=True)

@@ -1,0 +1,231 @@
+"""Numerics (layer 1): the sparse LU with a static plan and the stages of
+the ROS2 Rosenbrock method.  No physiology here: the excitation module
+(MODEL.md §1-4) supplies the sparsity pattern, the right-hand sides and the
+Jacobian; these kernels know only arrays.
+
+ROS2 is the two-stage L-stable Rosenbrock method of Verwer et al. (1999)
+with the exact Jacobian J and the explicit time derivative f_t:
+    W = I - g h J,  g = 1 + 1/sqrt(2)
+    W k1 = f(t, y) + g h f_t
+    W k2 = f(t + h, y + h k1) - 2 k1 - g h f_t
+    y   += h (3/2 k1 + 1/2 k2)
+Stages solve with the exact Jacobian, so every linear conservation law of
+the ODE is kept to round-off (MODEL.md §7).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor",
+           "ros2_stage1", "ros2_predict", "ros2_stage2", "ros2_update"]
+
+GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
+
+
+# ---- sparse LU with a static plan -------------------------------------------
+# W = I - g h J is sparse and its pattern never changes for a given ODE.  A
+# fill-reducing order and the symbolic elimination are computed once; each
+# step then factorises along that plan without pivoting (valid when W is
+# dominated by its diagonal, as for I minus h times a rate matrix).
+# the plan is one int64 array `ip` (header: n, then the offset of each part)
+# and the float array `dia`: a kernel that takes it passes two arrays, not 14
+# (every array argument of a Numba call costs reference counting)
+(P_ORDER, P_LPTR, P_LIDX, P_UPTR, P_UIDX, P_LPOS, P_UPOS, P_DPOS, P_UPDPTR, P_UPDT, P_UPDL,
+ P_UPDU, P_SRC) = range(1, 14)
+N_HEAD = 14
+
+
+@njit(cache=True)
+def sparse_plan(P):
+    """Static LU plan of the n x n boolean pattern P (diagonal included).
+    Returns (ip, dia): a greedy minimum-degree order, the factor's pattern,
+    and flat storage of the factor's entries in row-major pattern order
+    (part P_SRC: flat index of each entry in the full matrix; `dia`: 1 on
+    the diagonal), with every index the factorisation and the solves need,
+    so the per-step work is straight loops over short integer lists."""
+    n = P.shape[0]
+    # greedy minimum-degree order on the symmetrised pattern
+    G = P | P.T
+    done = np.zeros(n, np.bool_)
+    order = np.empty(n, np.int64)
+    for step in range(n):
+        best, best_deg = -1, n + 1
+        for v in range(n):
+            if not done[v]:
+                deg = 0
+                for u in range(n):
+                    if u != v and not done[u] and G[v, u]:
+                        deg += 1
+                if deg < best_deg:
+                    best, best_deg = v, deg
+        order[step] = best
+        done[best] = True
+        for a in range(n):
+            if not done[a] and G[best, a]:
+                for b in range(n):
+                    if not done[b] and G[best, b]:
+                        G[a, b] = True
+    Q = np.zeros((n, n), np.bool_)
+    for a in range(n):
+        for b in range(n):
+            Q[a, b] = P[order[a], order[b]]
+    for k in range(n):  # symbolic elimination: fill-in
+        for i in range(k + 1, n):
+            if Q[i, k]:
+                for j in range(k + 1, n):
+                    if Q[k, j]:
+                        Q[i, j] = True
+    l_ptr = np.zeros(n + 1, np.int64)
+    u_ptr = np.zeros(n + 1, np.int64)
+    for k in range(n):
+        l_ptr[k + 1] = l_ptr[k] + np.sum(Q[k + 1:, k])
+        u_ptr[k + 1] = u_ptr[k] + np.sum(Q[k, k + 1:])
+    l_idx = np.empty(l_ptr[n], np.int64)
+    u_idx = np.empty(u_ptr[n], np.int64)
+    for k in range(n):
+        c = l_ptr[k]
+        for i in range(k + 1, n):
+            if Q[i, k]:
+                l_idx[c] = i
+                c += 1
+        c = u_ptr[k]
+        for j in range(k + 1, n):
+            if Q[k, j]:
+                u_idx[c] = j
+                c += 1
+    nnz = np.sum(Q)
+    pos = np.full((n, n), -1, np.int64)
+    src = np.empty(nnz, np.int64)   # flat index of the entry in the full matrix
+    dia = np.zeros(nnz)             # 1 on the diagonal (W = I - g h J)
+    c = 0
+    for a in range(n):
+        for b in range(n):
+            if Q[a, b]:
+                pos[a, b] = c
+                src[c] = order[a] * n + order[b]
+                dia[c] = 1.0 if a == b else 0.0
+                c += 1
+    dpos = np.empty(n, np.int64)
+    lpos = np.empty(l_ptr[n], np.int64)
+    upos = np.empty(u_ptr[n], np.int64)
+    upd_ptr = np.zeros(n + 1, np.int64)
+    for k in range(n):
+        dpos[k] = pos[k, k]
+        for q in range(l_ptr[k], l_ptr[k + 1]):
+            lpos[q] = pos[l_idx[q], k]
+        for q in range(u_ptr[k], u_ptr[k + 1]):
+            upos[q] = pos[k, u_idx[q]]
+        upd_ptr[k + 1] = upd_ptr[k] + (l_ptr[k + 1] - l_ptr[k]) * (u_ptr[k + 1] - u_ptr[k])
+    upd_t = np.empty(upd_ptr[n], np.int64)  # W[i, j] -= W[i, k] * W[k, j]
+    upd_l = np.empty(upd_ptr[n], np.int64)
+    upd_u = np.empty(upd_ptr[n], np.int64)
+    c = 0
+    for k in range(n):
+        for qa in range(l_ptr[k], l_ptr[k + 1]):
+            for qb in range(u_ptr[k], u_ptr[k + 1]):
+                upd_t[c] = pos[l_idx[qa], u_idx[qb]]
+                upd_l[c] = lpos[qa]
+                upd_u[c] = upos[qb]
+                c += 1
+    return _pack((order, l_ptr, l_idx, u_ptr, u_idx, lpos, upos, dpos, upd_ptr, upd_t, upd_l,
+                  upd_u, src)), dia
+
+
+@njit(cache=True)
+def _pack(parts):
+    """One int64 array: [n, offsets of the 13 parts..., the parts]."""
+    total = N_HEAD
+    for a in parts:
+        total += a.shape[0]
+    ip = np.empty(total, np.int64)
+    ip[0] = parts[0].shape[0]
+    o = N_HEAD
+    k = 1
+    for a in parts:
+        ip[k] = o
+        ip[o:o + a.shape[0]] = a
+        o += a.shape[0]
+        k += 1
+    return ip
+
+
+@njit(cache=True, inline="always")
+def sparse_factor(w, ip):
+    """LU factorisation in place on the flat entries w (no pivoting); the
+    diagonal keeps the pivots' reciprocals (the solves multiply)."""
+    n = ip[0]
+    o_lptr, o_lpos, o_dpos = ip[P_LPTR], ip[P_LPOS], ip[P_DPOS]
+    o_uptr, o_updt, o_updl, o_updu = ip[P_UPDPTR], ip[P_UPDT], ip[P_UPDL], ip[P_UPDU]
+    for k in range(n):
+        dk = ip[o_dpos + k]
+        inv = 1.0 / w[dk]
+        w[dk] = inv
+        for q in range(ip[o_lptr + k], ip[o_lptr + k + 1]):
+            w[ip[o_lpos + q]] *= inv
+        for q in range(ip[o_uptr + k], ip[o_uptr + k + 1]):
+            w[ip[o_updt + q]] -= w[ip[o_updl + q]] * w[ip[o_updu + q]]
+
+
+@njit(cache=True, inline="always")
+def sparse_solve(w, ip, b, bp):
+    """Solve with the factor w in place on b (original order); bp is scratch."""
+    n = ip[0]
+    o_ord, o_lptr, o_lidx, o_lpos = ip[P_ORDER], ip[P_LPTR], ip[P_LIDX], ip[P_LPOS]
+    o_uptr, o_uidx, o_upos, o_dpos = ip[P_UPTR], ip[P_UIDX], ip[P_UPOS], ip[P_DPOS]
+    for a in range(n):
+        bp[a] = b[ip[o_ord + a]]
+    for k in range(n):
+        x = bp[k]
+        for q in range(ip[o_lptr + k], ip[o_lptr + k + 1]):
+            bp[ip[o_lidx + q]] -= w[ip[o_lpos + q]] * x
+    for k in range(n - 1, -1, -1):
+        t = bp[k]
+        for q in range(ip[o_uptr + k], ip[o_uptr + k + 1]):
+            t -= w[ip[o_upos + q]] * bp[ip[o_uidx + q]]
+        bp[k] = t * w[ip[o_dpos + k]]
+    for a in range(n):
+        b[ip[o_ord + a]] = bp[a]
+
+
+# ---- ROS2 stages -------------------------------------------------------------
+@njit(cache=True, inline="always")
+def ros2_factor(w, jflat, gh, ip, dia):
+    """W = I - g h J on the plan's entries (J flat, row-major), factorised."""
+    o = ip[P_SRC]
+    for c in range(dia.shape[0]):
+        w[c] = dia[c] - gh * jflat[ip[o + c]]
+    sparse_factor(w, ip)
+
+
+@njit(cache=True, inline="always")
+def ros2_stage1(k1, f0, ft, gh, w, ip, scratch):
+    """W k1 = f(t, y) + g h f_t."""
+    for i in range(k1.shape[0]):
+        k1[i] = f0[i] + gh * ft[i]
+    sparse_solve(w, ip, k1, scratch)
+
+
+@njit(cache=True, inline="always")
+def ros2_predict(ytmp, y, h, k1):
+    """The second stage's argument y + h k1."""
+    for i in range(y.shape[0]):
+        ytmp[i] = y[i] + h * k1[i]
+
+
+@njit(cache=True, inline="always")
+def ros2_stage2(k2, f1, k1, ft, gh, w, ip, scratch):
+    """W k2 = f(t + h, y + h k1) - 2 k1 - g h f_t."""
+    for i in range(k2.shape[0]):
+        k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
+    sparse_solve(w, ip, k2, scratch)
+
+
+@njit(cache=True, inline="always")
+def ros2_update(y, h, k1, k2):
+    """y += h (3/2 k1 + 1/2 k2)."""
+    for i in range(y.shape[0]):
+        y[i] += h * (1.5 * k1[i] + 0.5 * k2[i])
