@@ -27,8 +27,11 @@ figure_sets:
 
 seed: 20260101                 # base seed; replicate seeds derive from it (MODEL.md §7)
 
+# Counts are sized so that the whole default DAG runs in well under an hour
+# on 2 cores (README, "Measured full run"); the sems they give are in the
+# validation report and the attribution table.
 replicates:
-  isotonic: 100
+  isotonic: 64
   isometric: 100
   series: 100                  # twitch, tetanus and the twitch's no-stimulus control
 
@@ -44,7 +47,7 @@ studies:
     parameters: {gamma: figS3, kmR: figS4, ka: figS5}
     scales: [0.8, 0.9, 1.0, 1.1, 1.2]
     frequencies: [40, 100]
-    replicates: 32
+    replicates: 16
   audit: {sets: [baseline, reference], frequencies: [40, 100]}                  # audit figure
   isometric: {frequencies: [20, 40, 100]}                                        # length-clamp force
   series: {protocols: [twitch, tetanus, twitch_control]}                         # Fig. S1; twitch control
@@ -56,7 +59,7 @@ studies:
     frequencies: [20, 40, 100]
     clamp_frequencies: [20, 40]
     loads_TB: [0.04, 0.08, 0.12, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.1]
-    replicates: {isotonic: 32, isometric: 32, series: 400}
+    replicates: {isotonic: 24, isometric: 32, series: 200}
 
 excitation:
   frequencies: [10, 20, 30, 40, 60, 80, 100, 150, 200]   # Hz
