@@ -104,7 +104,6 @@ def _project_copy(tmp_path):
 def _env():
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
-    env.pop("MYOFIBER_CONFIG", None)
     return env
 
 

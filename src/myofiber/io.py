@@ -83,9 +83,6 @@ def provenance(ps=None, command: list[str] | str | None = None, workdir: str | P
         attrs["parameter_recipe"] = json.dumps(ps.recipe())
     for k, v in extra.items():
         attrs[k] = v if isinstance(v, str) else json.dumps(v, sort_keys=True, default=str)
-    smk = os.environ.get("MYOFIBER_SNAKEMAKE_RULE")
-    if smk:
-        attrs["snakemake_rule"] = smk
     return attrs
 
 

@@ -27,9 +27,11 @@ dependencies:
       - gitdb==4.0.12
       - GitPython==3.2.1
       - greenlet==3.5.6
+      - grimp==3.21
       - humanfriendly==10.1
       - idna==3.22
       - immutables==0.21
+      - import-linter==2.16
       - iniconfig==2.3.1
       - Jinja2==3.1.6
       - jsonschema-specifications==2025.9.1
@@ -37,9 +39,11 @@ dependencies:
       - jupyter_core==5.9.1
       - kiwisolver==1.5.1
       - llvmlite==0.50.0
+      - markdown-it-py==4.3.0
       - MarkupSafe==3.0.4
       - matplotlib==3.11.2
       - mypy_extensions==1.2.0
+      - mdurl==0.1.2
       - nbformat==5.11.1
       - netCDF4==1.7.5.1.post1
       - numba==0.68.1
@@ -62,6 +66,7 @@ dependencies:
       - PyYAML==6.0.4
       - referencing==0.37.0
       - requests==2.34.2
+      - rich==15.0.0
       - rpds-py==2026.9.1
       - scipy==1.17.1
       - shfmt-py==4.2.0
