@@ -68,11 +68,13 @@ def test_quick_dag_through_a_scheduler_builds_everything(quick_run):
 
 def test_report_has_its_categories_and_only_pngs(quick_run, tmp_path):
     out = tmp_path / "report.html"
-    _snakemake(quick_run, *QUICK, "--report", str(out))
+    _, log = _snakemake(quick_run, *QUICK, "--report", str(out))
     html = out.read_text()
     for cat in ("Main figures", "Supplementary", "Validation", "Attribution"):
         assert cat in html, cat
-    assert "fig3.png" in html and "fig3.pdf" not in html
+    added = re.findall(r"^Adding (\S+) \(", log, re.M)
+    assert "fig3.png" in added and "attribution.md" in added and "report.md" in added
+    assert not [a for a in added if a.endswith(".pdf")], added
     assert "Xu &amp; Chen" in html or "Xu & Chen" in html
 
 
