@@ -424,3 +424,25 @@ def test_validation_code_names_no_condition():
     literals = {n.value for n in ast.walk(tree)
                 if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in keys}
     assert not conditions & literals
+
+
+def test_power_ratio_on_files_the_cli_writes(tmp_path):
+    """Regression: TB is a coordinate on `load` in the files the CLI writes
+    (CF), not a per-replicate variable; the power-ratio target must read it
+    (it raised IndexError on the full run's files)."""
+    import json
+
+    from myofiber import cli
+
+    files = []
+    for f in (40, 80):
+        out = tmp_path / f"f{f}.nc"
+        assert cli.main(["isotonic", "--frequency", str(f), "--load-pN", "20", "50", "--replicates", "2",
+                         "--seed", "3", "--condition", "setA", "--out", str(out)]) == 0
+        files.append(str(out))
+    js = tmp_path / "r.json"
+    assert cli.main(["validate", *files, "--targets", str(TARGETS), "--columns", '{"paper": {"base": "setA"}}',
+                     "--out-json", str(js)]) == 0
+    rows = {r["id"]: r for r in json.loads(js.read_text())["columns"]["paper"]["rows"]}
+    row = rows["power_ratio_tb0.2"]
+    assert row["status"] != "not run" and math.isfinite(row["value"]) and row["value"] > 0

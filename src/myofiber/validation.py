@@ -472,7 +472,9 @@ def _clamp_force(t, roles):
 
 
 def _load_index(ds, tb):
-    TB = _nanmean(ds["TB"].values)
+    TB = ds["TB"].values
+    if TB.ndim > 1:  # per replicate (files written before TB became a coordinate on load)
+        TB = _nanmean(TB)
     i = int(np.nanargmin(np.abs(TB - tb)))
     return i if abs(TB[i] - tb) < 1e-6 * max(1.0, tb) else None
 
