@@ -400,13 +400,16 @@ def figure_outputs():
 # ---- validation and attribution ------------------------------------------------------
 def _validation_files(s, roles):
     """A figure set's simulations that the validation targets read: the
-    base condition's and the phosphate role's F-V curves, clamps and series."""
+    F-V curves of its three roles, its clamps and series."""
     freqs = _union(
         ST["frequency"]["frequencies"], MU["frequencies"], [MU["t1_frequency"]]
     )
     files = [fv_file(s, f) for f in freqs] + [
         fv_file(roles["phosphate"], f) for f in MU["frequencies"]
     ]
+    files.append(
+        fv_file(roles["ca_precipitation"], ST["ca_precipitation"]["frequency"])
+    )
     files += [isometric_file(s, f) for f in ST["isometric"]["frequencies"]]
     return files + [series_file(s, p) for p in ST["series"]["protocols"]]
 
