@@ -3,7 +3,6 @@ names, and a switched-off feedback really is off."""
 
 import json
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -100,14 +99,9 @@ def test_factors_are_disjoint_and_their_union_is_reference(paper, reference):
         assert {k for k in ps.values if ps.values[k] != reference.values[k]} == own
 
 
-def _config_copy(tmp_path):
-    d = tmp_path / "params"
-    shutil.copytree(P.config_dir() / "params", d)
-    return d
 
-
-def test_include_cycle_is_an_error_naming_the_overlays(tmp_path):
-    d = _config_copy(tmp_path)
+def test_include_cycle_is_an_error_naming_the_overlays(params_copy):
+    d = params_copy
     (d / "overlays" / "cyc_a.yaml").write_text("include: [cyc_b]\n")
     (d / "overlays" / "cyc_b.yaml").write_text("include: [cyc_a]\nset: {k10: 1.0}\n")
     with pytest.raises(P.ParameterError, match=r"overlay 'cyc_a' includes itself: cyc_a -> cyc_b -> cyc_a"):
@@ -117,8 +111,8 @@ def test_include_cycle_is_an_error_naming_the_overlays(tmp_path):
         P.overlay_info("self", base_dir=d)
 
 
-def test_include_of_unknown_overlay_and_bad_include_are_errors(tmp_path):
-    d = _config_copy(tmp_path)
+def test_include_of_unknown_overlay_and_bad_include_are_errors(params_copy):
+    d = params_copy
     (d / "overlays" / "bad_inc.yaml").write_text("include: [ref_k10, nosuch]\n")
     with pytest.raises(P.ParameterError, match="unknown overlay 'nosuch'"):
         P.resolve("paper", ["bad_inc"], base_dir=d)
@@ -130,8 +124,8 @@ def test_include_of_unknown_overlay_and_bad_include_are_errors(tmp_path):
         P.resolve("paper", ["path"], base_dir=d)
 
 
-def test_own_settings_apply_after_includes(tmp_path, paper):
-    d = _config_copy(tmp_path)
+def test_own_settings_apply_after_includes(params_copy, paper):
+    d = params_copy
     (d / "overlays" / "ref_but_k10.yaml").write_text("include: [reference]\nset: {k10: 700.0}\n")
     ps = P.resolve("paper", ["ref_but_k10"], base_dir=d)
     assert ps.k10 == 700.0 and ps.Nm == 77

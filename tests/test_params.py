@@ -2,7 +2,6 @@
 
 import json
 import math
-import shutil
 
 import pytest
 import yaml
@@ -85,14 +84,9 @@ def test_unknown_overlay_lists_available():
         P.resolve("papr")
 
 
-def _copy_config(tmp_path):
-    d = tmp_path / "params"
-    shutil.copytree(P.config_dir() / "params", d)
-    return d
 
-
-def test_malformed_overlay_and_unknown_name_in_overlay(tmp_path):
-    d = _copy_config(tmp_path)
+def test_malformed_overlay_and_unknown_name_in_overlay(params_copy):
+    d = params_copy
     (d / "overlays" / "broken.yaml").write_text("set: [unclosed\n")
     with pytest.raises(ParameterError, match=r"overlay 'broken': malformed YAML in .*broken\.yaml: line 2"):
         P.resolve("paper", ["broken"], base_dir=d)
@@ -115,9 +109,9 @@ def test_paramset_is_immutable(paper):
         paper.values["gamma"] = 1.0
 
 
-def test_duplicate_key_in_a_parameter_file_is_an_error(tmp_path):
+def test_duplicate_key_in_a_parameter_file_is_an_error(params_copy):
     # issue 12, finding 5: the last duplicate used to win silently
-    d = _copy_config(tmp_path)
+    d = params_copy
     (d / "overlays" / "dup.yaml").write_text("set:\n  k10: 1.0\n  kh: 2.0\n  k10: 3.0\n")
     with pytest.raises(ParameterError, match=r"overlay 'dup': .*dup\.yaml: line 4.*duplicate key 'k10' \(first on line 2\)"):
         P.resolve("paper", ["dup"], base_dir=d)
@@ -157,9 +151,9 @@ def test_inf_stays_allowed_where_declared(paper):
         P.resolve(overrides=["ap_window=-inf"])
 
 
-def test_config_dir_is_the_repository_config_and_base_dir_is_carried(tmp_path):
+def test_config_dir_is_the_repository_config_and_base_dir_is_carried(params_copy):
     assert (P.config_dir() / "params" / "paper.yaml").is_file()
-    d = _copy_config(tmp_path)
+    d = params_copy
     (d / "overlays" / "mine.yaml").write_text("set: {k10: 123.0}\n")
     ps = P.resolve("paper", ["mine"], base_dir=d)
     assert ps.with_overrides("kh=151").k10 == 123.0  # re-resolved from the same config

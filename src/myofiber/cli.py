@@ -125,8 +125,11 @@ def _jobs(jobs: int, work_items: int) -> int:
     return jobs
 
 
-def _command() -> str:
-    return " ".join(["myofiber"] + sys.argv[1:])
+def _command(args) -> str:
+    """The real command line (main's argv, not sys.argv), shell-quoted."""
+    import shlex
+
+    return shlex.join(args.argv)
 
 
 def _check_finite_results(ds, names, what):
@@ -193,7 +196,7 @@ def cmd_excitation(args) -> int:
     io.check_writable(args.out)
     ds = io.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
     _check_finite_results(ds, [v for v in ds.data_vars], "excitation")
-    ds.attrs.update(io.provenance(ps, _command(), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
+    ds.attrs.update(io.provenance(ps, _command(args), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
     io.write_netcdf(ds, args.out, command=args.argv)
     return 0
 
@@ -201,7 +204,7 @@ def cmd_excitation(args) -> int:
 def _write_ensemble(ds, ps, args, progress=None):
     from . import io
 
-    ds.attrs.update(io.provenance(ps, _command(), workdir=args.workdir_git, protocol=ds.attrs["protocol"],
+    ds.attrs.update(io.provenance(ps, _command(args), workdir=args.workdir_git, protocol=ds.attrs["protocol"],
                                   seeds=ds.attrs["seeds"]))
     if args.wildcards:
         ds.attrs["wildcards"] = args.wildcards
@@ -300,7 +303,7 @@ def cmd_aggregate(args) -> int:
         for p in args.inputs:  # each input is a readable simulation file (the builder checks kinds)
             io.read_checked(p)
         ds = builder(args.inputs, **kwargs)
-    ds.attrs["command"] = _command()
+    ds.attrs["command"] = _command(args)
     io.relative_inputs(ds, args.out)
     io.write_netcdf(ds, args.out, command=args.argv)
     return 0
@@ -396,7 +399,7 @@ def cmd_validate(args) -> int:
         raise UsageError(str(exc)) from None
     targets = validation.load_targets(args.targets)
     report = validation.build(args.inputs, targets, columns, seed=args.seed)
-    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    command = _command(args) if args.command_note is None else args.command_note
     prov = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
     md = validation.to_markdown(report, command)
     _write_texts([(args.out_md, md), (args.out_json, validation.to_json(report, prov))])
@@ -430,7 +433,7 @@ def cmd_attribution(args) -> int:
         raise UsageError(str(exc)) from None
     doc = attribution.build(args.inputs, variants, factors, args.fv_frequencies, args.clamp_frequencies,
                             seed=args.seed, n_boot=args.resamples)
-    command = " ".join(["myofiber"] + sys.argv[1:]) if args.command_note is None else args.command_note
+    command = _command(args) if args.command_note is None else args.command_note
     doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs])
     texts = [(args.out_json, attribution.to_json(doc)), (args.out_md, attribution.to_markdown(doc, command))]
     if args.out_figure:
