@@ -22,6 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import lu_generated as lug
 from . import numerics as nu
 
 # ---- state layout --------------------------------------------------------
@@ -381,25 +382,32 @@ GAMMA_ROS2 = nu.GAMMA_ROS2
 @njit(cache=True)
 def make_workspace(p):
     """Scratch arrays and the sparse plan of one integration (per record p):
-    (Jf: full 35x35 Jacobian, dM: RyR scratch, w: flat factor, wk: vectors,
-    ip and dia: the packed plan of numerics.sparse_plan).  Six arrays: each
-    array in a Numba call's arguments costs reference counting.  Jf's
-    off-diagonal blocks stay zero but for the J_rel coupling."""
+    (Jf: full 35x35 Jacobian, dM: RyR scratch, w: flat factor, wk: vectors
+    (row 7: the V of the RyR generator held in Jf, and whether it is
+    valid), ip and dia: the packed plan of numerics.sparse_plan, and
+    whether the straight-line LU of `lu_generated` fits the plan).  Few
+    arrays: each array in a Numba call's arguments costs reference
+    counting.  Jf's off-diagonal blocks stay zero but for the J_rel
+    coupling."""
     ip, dia = sparse_plan(p)
-    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros(dia.shape[0]),
-            np.empty((7, N_STATE)), ip, dia)
+    wk = np.zeros((8, N_STATE))
+    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros(dia.shape[0]), wk, ip, dia,
+            nu.plan_hash(ip) == lug.PLAN_HASH)
 
 
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
-    Jf, dM, w, wk, ip, dia = ws
+    Jf, dM, w, wk, ip, dia, straight = ws
     f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
     M = Jf[:N_RYR, :N_RYR]
     g = GAMMA_ROS2
     gh = g * h
     V, dVdt = membrane_potential(t, p, spikes, t_off)
-    ryr_matrix(V, p, M)
+    if wk[7, 1] == 0.0 or wk[7, 0] != V:  # the generator depends on V only: reuse it
+        ryr_matrix(V, p, M)
+        wk[7, 0] = V
+        wk[7, 1] = 1.0
     for i in range(10):
         s = 0.0
         for j in range(10):
@@ -421,8 +429,13 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     for m in range(5, 10):  # J_rel coupling of the open states
         Jf[TMP + CA, m] = drel / p.Vol_TMP
         Jf[TSR_CA, m] = -drel / p.Vol_TSR
-    nu.ros2_factor(w, Jf.reshape(N_STATE * N_STATE), gh, ip, dia)
-    nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
+    if straight:  # the same arithmetic, written out for this plan
+        for i in range(N_STATE):
+            k1[i] = f0[i] + gh * ft[i]
+        lug.factor_solve(Jf.reshape(N_STATE * N_STATE), gh, w, k1)
+    else:
+        nu.ros2_factor(w, Jf.reshape(N_STATE * N_STATE), gh, ip, dia)
+        nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
     M1 = M
@@ -435,7 +448,12 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
             s += M1[i, j] * ytmp[j]
         f1[i] = s
     rhs_calcium(ytmp, p, f1)
-    nu.ros2_stage2(k2, f1, k1, ft, gh, w, ip, scratch)
+    if straight:
+        for i in range(N_STATE):
+            k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
+        lug.solve(w, k2)
+    else:
+        nu.ros2_stage2(k2, f1, k1, ft, gh, w, ip, scratch)
     nu.ros2_update(y, h, k1, k2)
 
 
