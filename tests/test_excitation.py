@@ -159,3 +159,65 @@ def test_c_avail_scales_troponin_calcium(paper):
     on = paper.kon_Tn * y[E.BMP + E.CA]
     assert d1[E.T0] - d2[E.T0] == pytest.approx(-on * (1 - 0.71) * y[E.T0], rel=1e-9)
     np.testing.assert_array_equal(d1[E.TMP:E.BMP], d2[E.TMP:E.BMP])
+
+
+def test_ryr_flux_is_the_generator_applied(paper):
+    """ryr_flux (the step's M y, built as flows) encodes the same scheme as
+    the generator of ryr_matrix."""
+    rec = paper.to_record()
+    rng = np.random.default_rng(3)
+    M = np.empty((10, 10))
+    for V in (-80.0, -20.0, 35.0):
+        E.ryr_matrix(V, rec, M)
+        kD, kmD = E.sensor_rates(V, rec)
+        for _ in range(5):
+            y = rng.random(E.N_STATE)
+            out = np.full(E.N_STATE, 7.0)
+            E.ryr_flux(y, kD, kmD, rec["kR"], rec["kmR"], rec["gamma"], out)
+            np.testing.assert_allclose(out[:10], M @ y[:10], rtol=1e-12, atol=1e-12 * np.abs(M).max())
+            assert abs(out[:10].sum()) < 1e-12 * np.abs(M).max()  # probability is conserved
+            assert np.all(out[10:] == 7.0)  # only the RyR states are written
+
+
+def _train(rec, y0, straight, t_end=60.0):
+    """A 100 Hz train from rest with the straight-line LU on or off."""
+    ws = list(E.make_workspace(rec))
+    fits = ws[-1]
+    ws[-1] = straight
+    y = y0.copy()
+    E.advance(y, 0.0, t_end, rec, E.spike_train(100.0, 0.0, 1e3), 1e3, tuple(ws))
+    return y, fits
+
+
+@pytest.mark.parametrize("name", ["paper", "reference"])
+def test_straight_line_lu_is_bit_identical_to_the_plan(name):
+    """lu_generated fits both sets' plan and gives the plan's loops' results
+    bit for bit (same operations, same order) through a 100 Hz train."""
+    ps = P.resolve(name)
+    rec, y0 = ps.to_record(), E.rest_state(ps)
+    y_loops, fits = _train(rec, y0, False)
+    y_straight, _ = _train(rec, y0, True)
+    assert fits
+    assert np.array_equal(y_loops, y_straight)
+
+
+def test_other_pattern_falls_back_to_the_plan(paper):
+    """A set whose Jacobian has another pattern (parvalbumin on) does not
+    use the straight-line LU, and its loops still solve the step: the same
+    result as with parvalbumin rates so small that they change nothing."""
+    ps = P.resolve("paper", overrides=["kon_PaCa=1e-300", "koff_PaCa=1e-300"])
+    rec = ps.to_record()
+    y, fits = _train(rec, E.rest_state(ps), False, t_end=20.0)
+    assert not fits
+    y_ref, _ = _train(paper.to_record(), E.rest_state(paper), True, t_end=20.0)
+    np.testing.assert_allclose(y, y_ref, rtol=1e-9, atol=1e-12)
+
+
+def test_generated_lu_module_is_current():
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "workflow/scripts/make_lu.py", "--check"], cwd=root,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr

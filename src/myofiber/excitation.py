@@ -102,7 +102,8 @@ def sensor_rates(V, p):
 def _ryr_fill(M, a, b, kr, kmr, g):
     """Generator-shaped matrix of the Ríos scheme (column = source state):
     per-sensor rates a (activation) and b (deactivation), RyR opening kr and
-    closing kmr at m = 0; the diagonal makes every column sum to zero."""
+    closing kmr at m = 0; the diagonal makes every column sum to zero.
+    `ryr_flux` is the same scheme applied to a vector (a test binds them)."""
     M[:, :] = 0.0
     gm = 1.0  # gamma**m, by recurrence (no pow in the hot loop)
     for m in range(5):
@@ -126,20 +127,45 @@ def _ryr_fill(M, a, b, kr, kmr, g):
 
 
 @njit(cache=True)
+def ryr_flux(y, a, b, kr, kmr, g, out):
+    """out[:10] := M y for the scheme of `_ryr_fill` at the same rates, as
+    flows between states (the step needs M y more often than M: no
+    matrix, and a sixth of the work of the product)."""
+    for i in range(N_RYR):
+        out[i] = 0.0
+    gm = 1.0
+    for m in range(5):
+        c, o = m, 5 + m
+        if m > 0:
+            gm *= g
+        if m < 4:  # sensor activation
+            f = (4 - m) * a * y[c]
+            out[c + 1] += f
+            out[c] -= f
+            f = (4 - m) * a / g * y[o]
+            out[o + 1] += f
+            out[o] -= f
+        if m > 0:  # sensor deactivation
+            f = m * b * y[c]
+            out[c - 1] += f
+            out[c] -= f
+            f = m * g * b * y[o]
+            out[o - 1] += f
+            out[o] -= f
+        f = kr / gm * y[c]  # opening
+        out[o] += f
+        out[c] -= f
+        f = gm * kmr * y[o]  # closing
+        out[c] += f
+        out[o] -= f
+
+
+@njit(cache=True)
 def ryr_matrix(V, p, M):
     """Generator M (10x10, column = source state) of the Ríos scheme at V:
     d(ryr)/dt = M @ ryr.  States C0..C4 (0..4), O0..O4 (5..9)."""
     kD, kmD = sensor_rates(V, p)
     _ryr_fill(M, kD, kmD, p.kR, p.kmR, p.gamma)
-
-
-@njit(cache=True)
-def ryr_dmatrix_dV(V, p, M):
-    """d(generator)/dV, for the explicit time dependence of the Rosenbrock
-    step: dkD/dV = kD/(8K), dk-D/dV = -k-D/(8K), the RyR gating is V-free."""
-    kD, kmD = sensor_rates(V, p)
-    s = 1.0 / (8.0 * p.K_V)
-    _ryr_fill(M, kD * s, -kmD * s, 0.0, 0.0, p.gamma)
 
 
 # ---- §3-4 right-hand side ---------------------------------------------------
@@ -327,13 +353,8 @@ def jac_calcium(y, p, J):
 def rhs(t, y, p, spikes, t_off, dy):
     """Full right-hand side dy/dt (35 states)."""
     V, _ = membrane_potential(t, p, spikes, t_off)
-    M = np.empty((10, 10))
-    ryr_matrix(V, p, M)
-    for i in range(10):
-        s = 0.0
-        for j in range(10):
-            s += M[i, j] * y[j]
-        dy[i] = s
+    kD, kmD = sensor_rates(V, p)
+    ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, dy)
     rhs_calcium(y, p, dy)
 
 
@@ -382,7 +403,7 @@ GAMMA_ROS2 = nu.GAMMA_ROS2
 @njit(cache=True)
 def make_workspace(p):
     """Scratch arrays and the sparse plan of one integration (per record p):
-    (Jf: full 35x35 Jacobian, dM: RyR scratch, w: flat factor, wk: vectors
+    (Jf: full 35x35 Jacobian, w: flat factor, wk: vectors
     (row 7: the V of the RyR generator held in Jf, and whether it is
     valid), ip and dia: the packed plan of numerics.sparse_plan, and
     whether the straight-line LU of `lu_generated` fits the plan).  Few
@@ -391,36 +412,31 @@ def make_workspace(p):
     coupling."""
     ip, dia = sparse_plan(p)
     wk = np.zeros((8, N_STATE))
-    return (np.zeros((N_STATE, N_STATE)), np.empty((10, 10)), np.zeros(dia.shape[0]), wk, ip, dia,
+    return (np.zeros((N_STATE, N_STATE)), np.zeros(dia.shape[0]), wk, ip, dia,
             nu.plan_hash(ip) == lug.PLAN_HASH)
 
 
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
-    Jf, dM, w, wk, ip, dia, straight = ws
+    Jf, w, wk, ip, dia, straight = ws
     f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
     M = Jf[:N_RYR, :N_RYR]
     g = GAMMA_ROS2
     gh = g * h
     V, dVdt = membrane_potential(t, p, spikes, t_off)
+    kD, kmD = sensor_rates(V, p)
     if wk[7, 1] == 0.0 or wk[7, 0] != V:  # the generator depends on V only: reuse it
-        ryr_matrix(V, p, M)
+        _ryr_fill(M, kD, kmD, p.kR, p.kmR, p.gamma)
         wk[7, 0] = V
         wk[7, 1] = 1.0
-    for i in range(10):
-        s = 0.0
-        for j in range(10):
-            s += M[i, j] * y[j]
-        f0[i] = s
-        ft[i] = 0.0
-    if dVdt != 0.0:  # explicit time dependence only while an AP is on
-        ryr_dmatrix_dV(V, p, dM)
-        for i in range(10):
-            st = 0.0
-            for j in range(10):
-                st += dM[i, j] * y[j]
-            ft[i] = st * dVdt
+    ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
+    if dVdt != 0.0:  # explicit time dependence only while an AP is on: dM/dV y dV/dt
+        sv = dVdt / (8.0 * p.K_V)
+        ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
+    else:
+        for i in range(N_RYR):
+            ft[i] = 0.0
     rhs_calcium(y, p, f0)
     for i in range(10, N_STATE):
         ft[i] = 0.0
@@ -438,15 +454,9 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
         nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
-    M1 = M
-    if V1 != V:  # the generator at t + h differs only if V moved
-        ryr_matrix(V1, p, dM)
-        M1 = dM
-    for i in range(10):
-        s = 0.0
-        for j in range(10):
-            s += M1[i, j] * ytmp[j]
-        f1[i] = s
+    if V1 != V:  # the rates at t + h differ only if V moved
+        kD, kmD = sensor_rates(V1, p)
+    ryr_flux(ytmp, kD, kmD, p.kR, p.kmR, p.gamma, f1)
     rhs_calcium(ytmp, p, f1)
     if straight:
         for i in range(N_STATE):
