@@ -189,6 +189,12 @@ def _group_rates(p, F, gfac, R_hi, bind_each, each):
     motor (R_hi: bound of R_active over the current segment of the
     excitation step); each[N_GROUPS] = R_hi gfac (factor of the site rates)."""
     mo.detached_rates(F, gfac, p, each)
+    _bind_rates(gfac, R_hi, bind_each, each)
+
+
+@njit(cache=True, inline="always")
+def _bind_rates(gfac, R_hi, bind_each, each):
+    """The binding entries of `each` alone (a new bound R_hi, same forces)."""
     each[G_BIND] = R_hi * gfac * bind_each
     each[N_GROUPS] = R_hi * gfac
 
@@ -537,6 +543,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
     x_cur = x_cur if ok else x_hold
     x_ref = x_cur
+    _group_rates(p, F, gfac, R, pref * bnd, each)
     t = t0
     ya, yb, ta = y.copy(), y.copy(), t0  # start of the current step (or its rest) and scratch
     n_cyc = 0
@@ -553,7 +560,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             ya[:], ta = y, t
             ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
             R_hi = _r_bound(R, _r_active(y, p, r_fixed))
-        _group_rates(p, F, gfac, R_hi, pref * bnd, each)
+        _bind_rates(gfac, R_hi, pref * bnd, each)  # the other rates change with the forces only
         while True:
             a0 = _totals(mint, each, att, grp)
             if method == 0:
@@ -635,6 +642,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             val = T
             mech.mech_combine(val, mi, mf)
             gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
+            _group_rates(p, F, gfac, R, pref * bnd, each)
         idiag[I_UPDATES] += 1
         if _slip(p, force_ctl, n_att, x_cur, x_ref):
             t_slip = (t - t0) * 1e-3

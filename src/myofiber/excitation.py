@@ -226,9 +226,9 @@ def rhs_calcium(y, p, dy):
 
 @njit(cache=True)
 def jac_calcium(y, p, J):
-    """Jacobian of rhs_calcium w.r.t. states 10..34 (J is 25x25, local index
-    = state index - 10); the coupling to the RyR is d/dO_m of J_rel only."""
-    J[:, :] = 0.0
+    """Jacobian of rhs_calcium w.r.t. states 10..34, added into J (25x25,
+    local index = state index - 10; the caller zeroes it); the coupling to
+    the RyR is d/dO_m of J_rel only."""
     o = N_RYR
     r = y[5] + y[6] + y[7] + y[8] + y[9]
     ca_t, ca_b = y[TMP + CA], y[BMP + CA]
@@ -366,7 +366,7 @@ def jacobian(t, y, p, spikes, t_off, Jfull):
     M = np.empty((10, 10))
     ryr_matrix(V, p, M)
     Jfull[:10, :10] = M
-    Jc = np.empty((25, 25))
+    Jc = np.zeros((25, 25))
     jac_calcium(y, p, Jc)
     Jfull[10:, 10:] = Jc
     drel = p.ka * (y[TSR_CA] - y[TMP + CA])
@@ -440,6 +440,9 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     rhs_calcium(y, p, f0)
     for i in range(10, N_STATE):
         ft[i] = 0.0
+    jflat = Jf.reshape(N_STATE * N_STATE)
+    for i in range(N_RYR * N_STATE, N_STATE * N_STATE):  # rows 10..34: contiguous
+        jflat[i] = 0.0
     jac_calcium(y, p, Jf[N_RYR:, N_RYR:])
     drel = p.ka * (y[TSR_CA] - y[TMP + CA])
     for m in range(5, 10):  # J_rel coupling of the open states
@@ -448,9 +451,9 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     if straight:  # the same arithmetic, written out for this plan
         for i in range(N_STATE):
             k1[i] = f0[i] + gh * ft[i]
-        lug.factor_solve(Jf.reshape(N_STATE * N_STATE), gh, w, k1)
+        lug.factor_solve(jflat, gh, w, k1)
     else:
-        nu.ros2_factor(w, Jf.reshape(N_STATE * N_STATE), gh, ip, dia)
+        nu.ros2_factor(w, jflat, gh, ip, dia)
         nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
