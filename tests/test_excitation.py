@@ -221,3 +221,23 @@ def test_generated_lu_module_is_current():
     out = subprocess.run([sys.executable, "workflow/scripts/make_lu.py", "--check"], cwd=root,
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
+
+
+def test_restep_is_a_step_from_the_same_start(paper):
+    """ros2_restep (the engine's partial steps) reuses the start of the
+    latest step and gives ros2_step's result bit for bit, inside an AP and
+    between APs."""
+    rec = paper.to_record()
+    sp = E.spike_train(100.0, 0.0, 1e3)
+    y0 = E.rest_state(paper)
+    E.advance(y0, 0.0, 20.2, rec, sp, 1e3, E.make_workspace(rec))  # inside the 3rd AP
+    for t0 in (20.2, 26.0):
+        ws = E.make_workspace(rec)
+        ahead = y0.copy()
+        E.ros2_step(t0, ahead, 0.01, rec, sp, 1e3, ws)
+        for h in (0.003, 0.0071, 0.01):
+            a, b = y0.copy(), y0.copy()
+            E.ros2_restep(t0, a, h, rec, sp, 1e3, ws)
+            E.ros2_step(t0, b, h, rec, sp, 1e3, E.make_workspace(rec))
+            assert np.array_equal(a, b)
+        assert not np.array_equal(ahead, y0)

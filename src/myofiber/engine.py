@@ -510,7 +510,7 @@ def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
     """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya);
     returns R_active(t), counting a failure of the bound R_hi."""
     yb[:] = ya
-    ex.ros2_step(ta, yb, t - ta, p, spikes, t_off, ws)
+    ex.ros2_restep(ta, yb, t - ta, p, spikes, t_off, ws)  # the latest full step began at (ta, ya)
     idiag[I_ODE_PART] += 1
     R = _r_active(yb, p, -1.0)
     idiag[I_RVIOL] += 1 if R > R_hi else 0

@@ -419,17 +419,33 @@ def make_workspace(p):
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
+    _ros2_start(t, y, p, spikes, t_off, ws)
+    _ros2_finish(t, y, h, p, spikes, t_off, ws)
+
+
+@njit(cache=True)
+def ros2_restep(t, y, h, p, spikes, t_off, ws):
+    """ros2_step from the same (t, y) as the latest ros2_step on ws, to
+    another t + h: f(t, y), its time derivative and the Jacobian are reused
+    (bit-identical to ros2_step; the engine's partial steps)."""
+    _ros2_finish(t, y, h, p, spikes, t_off, ws)
+
+
+@njit(cache=True, inline="always")
+def _ros2_start(t, y, p, spikes, t_off, ws):
+    """The parts of a step that depend on its start only: f0 = f(t, y), the
+    explicit time derivative ft and the Jacobian in Jf; V and the sensor
+    rates at t in wk[7, 2:5]."""
     Jf, w, wk, ip, dia, straight = ws
-    f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
+    f0, ft = wk[0], wk[5]
     M = Jf[:N_RYR, :N_RYR]
-    g = GAMMA_ROS2
-    gh = g * h
     V, dVdt = membrane_potential(t, p, spikes, t_off)
     kD, kmD = sensor_rates(V, p)
     if wk[7, 1] == 0.0 or wk[7, 0] != V:  # the generator depends on V only: reuse it
         _ryr_fill(M, kD, kmD, p.kR, p.kmR, p.gamma)
         wk[7, 0] = V
         wk[7, 1] = 1.0
+    wk[7, 2], wk[7, 3], wk[7, 4] = V, kD, kmD
     ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
     if dVdt != 0.0:  # explicit time dependence only while an AP is on: dM/dV y dV/dt
         sv = dVdt / (8.0 * p.K_V)
@@ -448,6 +464,17 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     for m in range(5, 10):  # J_rel coupling of the open states
         Jf[TMP + CA, m] = drel / p.Vol_TMP
         Jf[TSR_CA, m] = -drel / p.Vol_TSR
+
+
+@njit(cache=True, inline="always")
+def _ros2_finish(t, y, h, p, spikes, t_off, ws):
+    """The stages of a step of length h from the start prepared by
+    _ros2_start: W factorised, k1, k2, y updated in place."""
+    Jf, w, wk, ip, dia, straight = ws
+    f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
+    V, kD, kmD = wk[7, 2], wk[7, 3], wk[7, 4]
+    gh = GAMMA_ROS2 * h
+    jflat = Jf.reshape(N_STATE * N_STATE)
     if straight:  # the same arithmetic, written out for this plan
         for i in range(N_STATE):
             k1[i] = f0[i] + gh * ft[i]
