@@ -151,3 +151,69 @@ def test_geometry():
     n, node = mech.geometry(r)
     assert n == 77 and node[0] == 0 and node[-1] == 76 and node.shape[0] == 77
     assert p["k_thin"] == pytest.approx(23000 / 5.5) and r["k_thin"] == 22725.0
+
+
+@pytest.mark.parametrize("set_name", SETS)
+@pytest.mark.parametrize("force_ctl", [True, False])
+def test_envelope_factor_equals_banded_bit_for_bit(set_name, force_ctl):
+    """The envelope Cholesky and solves (mech_build's path) against the full
+    banded ones (the reference path): same matrix, identical bits."""
+    ps = resolve(set_name)
+    rng = np.random.default_rng(23)
+    nm = int(ps["Nm"])
+    for trial in range(20):
+        node, site, d = _pattern(ps, rng, int(rng.integers(1, nm + 1)), near=trial % 4 != 0)
+        ok, u, w, mw, rec = _solve(ps, force_ctl, node, site, d, 50.0, shift=rng.uniform(-100, 100))
+        assert ok
+        n, bw = mech.n_dof(mw), mech.bandwidth(mw)
+        wd = bw + 1
+        L = np.zeros((n, n))
+        for i in range(n):
+            for j in range(max(0, i - bw), i + 1):
+                L[i, j] = mw.band[i * wd + j - i + bw]
+            L[i, i] = 1.0 / L[i, i]
+        A = L @ L.T  # zero outside the envelopes, like K
+        band = np.zeros(n * wd)
+        for i in range(n):
+            for j in range(max(0, i - bw), i + 1):
+                band[i * wd + j - i + bw] = A[i, j]
+        b_env, b_ref = band.copy(), band.copy()
+        assert mech.env_cholesky(b_env, n, bw, mw.mi)
+        assert mech.band_cholesky(b_ref, n, bw)
+        assert np.array_equal(b_env, b_ref)
+        for lead in (0, n // 2, n - 1):
+            rhs = rng.normal(size=n)
+            rhs[:lead] = 0.0
+            rhs2 = rng.normal(size=n)
+            x_ref = np.zeros(n)
+            mech.band_solve(b_ref, n, bw, rhs, x_ref)
+            y_ref = np.zeros(n)
+            mech.band_solve(b_ref, n, bw, rhs2, y_ref)
+            x = rhs.copy()
+            mech.env_solve(b_env, n, bw, mw.mi, x)
+            assert np.array_equal(x, x_ref)
+            x, y = rhs.copy(), rhs2.copy()
+            mech.env_solve2(b_env, n, bw, mw.mi, x, y)
+            assert np.array_equal(x, x_ref) and np.array_equal(y, y_ref)
+
+
+@pytest.mark.parametrize("set_name", SETS)
+def test_swing_update_equals_fresh_solve(set_name):
+    """mech_swing (the two-entry solve added to z_pre) against a fresh
+    pre-strain solve and the dense equilibrium."""
+    ps = resolve(set_name)
+    rng = np.random.default_rng(9)
+    node, site, d = _pattern(ps, rng, 20)
+    ok, u, w, mw, rec = _solve(ps, True, node, site, d, 80.0)
+    assert ok
+    n = mech.n_dof(mw)
+    for i in np.flatnonzero(site >= 0)[:8]:
+        dd = float(rng.uniform(0.1, 2.0))
+        d[i] += dd
+        mech.mech_swing(rec, i, dd, mw.mi, mw.mf, mw.band)
+        zpre = mw.mf[mech.ZPRE, :n].copy()
+        mech.mech_solve_pre(rec, node, site, d, *mw)
+        np.testing.assert_allclose(zpre, mw.mf[mech.ZPRE, :n], rtol=0, atol=1e-10 * max(1, np.abs(zpre).max()))
+        mech.mech_fill(rec, 80.0, mw.mi, mw.mf, u, w)
+        ud, wd = mech.equilibrium_dense(ps, True, site, d, 80.0)
+        np.testing.assert_allclose(u, ud, rtol=0, atol=1e-10 * max(1, np.abs(ud).max()))

@@ -171,14 +171,27 @@ def _att_rates_all(p, mint, mflt, mi, mf, gfac):
     F = 0.0
     sabs = 0.0
     att = 0.0
+    val = mf[mech.VAL, 0]
     for a in range(mi[mech.CNT, 7]):
         i = mi[mech.AIDX, a]
-        fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
+        # mech.attached_force and mo.attached_rates_of written out: every
+        # array passed to a Numba helper costs reference counting
+        dof = mi[mech.DTN, mi[mech.POS_TN, i]]
+        ua = mf[mech.Z, dof] if dof >= 0 else val
+        dof = mi[mech.DTH, mi[mech.POS_TH, i]]
+        wb = mf[mech.Z, dof] if dof >= 0 else 0.0
+        di = mflt[D, i]
+        fi = p.q * (mint[SITE, i] * p.la + ua - mint[NODE, i] * p.lm - wb + di)
         mflt[FRC, i] = fi
         F += fi
         sabs += abs(fi)
-        mo.attached_rates_of(mint, mflt, i, gfac, p)
-        att += mflt[ATT, i]
+        r0, r1, r2 = mo.attached_rates(mint[STATE, i], fi, di, gfac, p)
+        mflt[R0, i] = r0
+        mflt[R1, i] = r1
+        mflt[R2, i] = r2
+        ai = r0 + r1 + r2
+        mflt[ATT, i] = ai
+        att += ai
     return F, sabs, att
 
 

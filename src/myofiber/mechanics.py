@@ -23,8 +23,11 @@ leaves one unknown per attached motor end plus the anchor / loaded node.
 The unknowns are numbered by position along the filaments (thick and thin
 nodes interleaved), which makes the reduced K banded with a small band (a
 motor spans |u| <= bind_cutoff_U la plus its strain); it is factorised by a
-banded Cholesky.  Any node's displacement then follows by the linear
-interpolation (`disp_thin`, `disp_thick`, on demand).  `dense_system`
+banded Cholesky restricted to each row's envelope (`env_cholesky`; the
+same operations as the full-band `band_cholesky`, minus products with exact
+zeros, so the same bits).  Any node's displacement then follows by the
+linear interpolation between the active nodes bracketing it (`disp_thin`,
+`disp_thick`, on demand; the bracket by binary search).  `dense_system`
 assembles the full K U = F over every node, for the tests only.
 
 Superposition: F = F_pre + val F_bc.  F_pre holds the motors' pre-strain
@@ -37,7 +40,9 @@ rebuilt only when the set of attached motors changes.
 Storage: the reduced system lives in two flat 2-D arrays (`mi` int64,
 `mf` float64; rows named below) plus the band.  Numba kernels take these
 arrays rather than a tuple of many arrays: extracting arrays from a tuple
-inside a hot loop costs reference counting on every access.
+inside a hot loop costs reference counting on every access.  For the same
+reason the hot loops are written out rather than calling small helpers
+with array arguments (each such call costs reference counting, ~15 ns).
 
 Units: pN, nm.
 """
@@ -56,8 +61,8 @@ __all__ = [
 ]
 
 # rows of mi (int64)
-SEG_TN = 0   # per thin node j: index k of the active thin node bracketing j from above
-SEG_TH = 1   # per thick node m: same (== n_ath beyond the last active node)
+FST = 0      # per DOF: first column of its row's envelope in K (and in the factor L)
+LST = 1      # per DOF: last row of its column's envelope in L
 ATN = 2      # active thin node indices, increasing (the loaded node last)
 ATH = 3      # active thick node indices, increasing (node 0 first)
 DTN = 4      # DOF of each active thin node (-1: fixed)
@@ -66,7 +71,8 @@ POS_TN = 6   # per motor: index into ATN of its site (-1: detached)
 POS_TH = 7   # per motor: index into ATH of its node
 CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick, n_attached]
 AIDX = 9     # the attached motors' indices, increasing (n_attached of them)
-N_MI = 10
+ATM = 10     # scratch: the motor on each attached site of ATN (the loaded node: -1)
+N_MI = 11
 # rows of mf (float64)
 Z = 0        # z_pre + val z_bc
 ZPRE = 1
@@ -111,14 +117,6 @@ def bandwidth(mw) -> int:
 
 
 # ---- banded Cholesky --------------------------------------------------------
-@njit(cache=True)
-def _band_add(band, w, bw, a, b, v):
-    """A[a, b] += v (lower triangle, symmetric) in band storage."""
-    if a < b:
-        a, b = b, a
-    band[a * w + (b - a + bw)] += v
-
-
 @njit(cache=True)
 def band_cholesky(band, n, bw):
     """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]); the
@@ -168,6 +166,84 @@ def band_solve(band, n, bw, b, x):
         x[i] = s * band[i * w + bw]
 
 
+# Envelope (profile) versions: row i of K has its first non-zero at column
+# mi[FST, i] (its chain neighbour or motor partner of lower DOF, often well
+# inside the band), and the factor keeps that profile (no fill-in before a
+# row's first non-zero).  They do the same floating-point operations as
+# band_cholesky / band_solve in the same order, minus the products with
+# entries that are exactly zero, so the results are the same bit for bit.
+@njit(cache=True)
+def env_cholesky(band, n, bw, mi):
+    """band_cholesky restricted to the rows' envelopes (mi[FST])."""
+    w = bw + 1
+    for i in range(n):
+        fi = mi[FST, i]
+        ri = i * w + bw - i
+        for j in range(fi, i + 1):
+            s = band[ri + j]
+            rj = j * w + bw - j
+            fj = mi[FST, j]
+            k0 = fj if fj > fi else fi
+            for k in range(k0, j):
+                s -= band[ri + k] * band[rj + k]
+            if j < i:
+                band[ri + j] = s * band[rj + j]
+            else:
+                if not s > 0.0:
+                    return False
+                band[ri + i] = 1.0 / np.sqrt(s)
+    return True
+
+
+@njit(cache=True, inline="always")
+def _env_forward(band, n, bw, mi, x):
+    """Forward pass L y = b in place, from b's first non-zero entry."""
+    w = bw + 1
+    i0 = 0
+    while i0 < n and x[i0] == 0.0:
+        x[i0] = 0.0
+        i0 += 1
+    for i in range(i0, n):
+        ri = i * w + bw - i
+        s = x[i]
+        f = mi[FST, i]
+        k0 = f if f > i0 else i0
+        for k in range(k0, i):
+            s -= band[ri + k] * x[k]
+        x[i] = s * band[ri + i]
+
+
+@njit(cache=True)
+def env_solve(band, n, bw, mi, x):
+    """band_solve in place (x holds b on entry) over the envelopes."""
+    _env_forward(band, n, bw, mi, x)
+    w = bw + 1
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, mi[LST, i] + 1):
+            s -= band[k * w + bw - k + i] * x[k]
+        x[i] = s * band[i * w + bw]
+
+
+@njit(cache=True)
+def env_solve2(band, n, bw, mi, x, y):
+    """env_solve of two right-hand sides at once (the same operations on
+    each; the two back passes interleaved)."""
+    _env_forward(band, n, bw, mi, x)
+    _env_forward(band, n, bw, mi, y)
+    w = bw + 1
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        t = y[i]
+        for k in range(i + 1, mi[LST, i] + 1):
+            lki = band[k * w + bw - k + i]
+            s -= lki * x[k]
+            t -= lki * y[k]
+        r = band[i * w + bw]
+        x[i] = s * r
+        y[i] = t * r
+
+
 # ---- reduced system ---------------------------------------------------------
 @njit(cache=True)
 def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
@@ -196,42 +272,24 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
                 mi[ATH, nth] = m
                 mi[POS_TH, i] = nth
                 nth += 1
-            # insertion sort of the (few) attached sites into ATN
+            # insertion sort of the (few) attached sites into ATN, their motors along (ATM)
             s = site[i]
             k = n_att
             while k > 0 and mi[ATN, k - 1] > s:
                 mi[ATN, k] = mi[ATN, k - 1]
+                mi[ATM, k] = mi[ATM, k - 1]
                 k -= 1
             mi[ATN, k] = s
+            mi[ATM, k] = i
             n_att += 1
     ntn = n_att
     mi[CNT, 7] = n_att
     if ntn == 0 or mi[ATN, ntn - 1] != ns - 1:
         mi[ATN, ntn] = ns - 1
+        mi[ATM, ntn] = -1
         ntn += 1
-    for i in range(nm):
-        if site[i] >= 0:
-            lo, hi = 0, ntn - 1  # binary search of the site in ATN
-            s = site[i]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if mi[ATN, mid] < s:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            mi[POS_TN, i] = lo
-    # interpolation brackets of every node (exact condensation)
-    for k in range(ntn):
-        j0 = mi[ATN, k - 1] + 1 if k > 0 else 0
-        for j in range(j0, mi[ATN, k] + 1):
-            mi[SEG_TN, j] = k
-    n_thick = mi[CNT, 6]
-    mi[SEG_TH, 0] = 0
-    for k in range(1, nth):
-        for m in range(mi[ATH, k - 1] + 1, mi[ATH, k] + 1):
-            mi[SEG_TH, m] = k
-    for m in range(mi[ATH, nth - 1] + 1, n_thick):
-        mi[SEG_TH, m] = nth
+    for k in range(n_att):
+        mi[POS_TN, mi[ATM, k]] = k
     # DOF numbering: merge of the two position-sorted lists
     a = 0
     b = 0
@@ -252,90 +310,125 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
                 mi[DTN, b] = nd
                 nd += 1
             b += 1
-    # bandwidth over every spring of the reduced system
+    # bandwidth over every spring of the reduced system (chain elements of
+    # the thick, then the thin filament, then the motors), and each row's
+    # envelope (first column of a non-zero entry).  Written out, without
+    # helpers: every array passed to a Numba function costs reference counting.
+    for k in range(nd):
+        mi[FST, k] = k
     bw = 0
-    for k in range(1, nth):
-        da, db = mi[DTH, k - 1], mi[DTH, k]
-        if da >= 0 and db >= 0 and abs(da - db) > bw:
-            bw = abs(da - db)
-    for k in range(1, ntn):
-        da, db = mi[DTN, k - 1], mi[DTN, k]
-        if da >= 0 and db >= 0 and abs(da - db) > bw:
-            bw = abs(da - db)
-    for i in range(nm):
-        if site[i] >= 0:
+    n1 = nth - 1
+    n2 = n1 + ntn - 1
+    for e in range(n2 + n_att):
+        if e < n1:
+            da, db = mi[DTH, e], mi[DTH, e + 1]
+        elif e < n2:
+            da, db = mi[DTN, e - n1], mi[DTN, e - n1 + 1]
+        else:
+            i = mi[AIDX, e - n2]
             da, db = mi[DTN, mi[POS_TN, i]], mi[DTH, mi[POS_TH, i]]
-            if da >= 0 and db >= 0 and abs(da - db) > bw:
+        if da >= 0 and db >= 0:
+            if abs(da - db) > bw:
                 bw = abs(da - db)
+            if da < db:
+                if da < mi[FST, db]:
+                    mi[FST, db] = da
+            elif db < mi[FST, da]:
+                mi[FST, da] = db
+    # each column's envelope in L: the last row whose envelope reaches it
+    for k in range(nd):
+        mi[LST, k] = k
+    for k in range(nd):
+        for j in range(mi[FST, k], k):
+            mi[LST, j] = k
     wd = bw + 1
     for k in range(nd * wd):
         band[k] = 0.0
     for k in range(nd):
         mf[RHS, k] = 0.0
-    # assemble K and F_bc
+    # assemble K and F_bc (band[_bi(..)] += v: A[a, b] += v, lower triangle)
     if anchored and mi[DTH, 0] >= 0:
-        _band_add(band, wd, bw, mi[DTH, 0], mi[DTH, 0], p.k_anchor)
-    for k in range(1, nth):
-        kk = p.k_thick / (mi[ATH, k] - mi[ATH, k - 1])
-        _spring(band, wd, bw, mf, mi[DTH, k - 1], mi[DTH, k], kk, 0.0)
-    for k in range(1, ntn):
-        kk = p.k_thin / (mi[ATN, k] - mi[ATN, k - 1])
-        # the held loaded node (length control) has unit displacement in F_bc
-        vb = 1.0 if (k == ntn - 1 and not force_ctl) else 0.0
-        _spring(band, wd, bw, mf, mi[DTN, k - 1], mi[DTN, k], kk, vb)
-    for i in range(nm):
-        if site[i] >= 0:
-            # thin end A = site, thick end B = motor node, extension xA - xB + c
-            ia = mi[DTN, mi[POS_TN, i]]
-            ib = mi[DTH, mi[POS_TH, i]]
-            va = 1.0 if (mi[POS_TN, i] == ntn - 1 and not force_ctl) else 0.0
-            if ia >= 0:
-                _band_add(band, wd, bw, ia, ia, p.q)
-                if ib >= 0:
-                    _band_add(band, wd, bw, ia, ib, -p.q)
+        band[_bi(wd, bw, mi[DTH, 0], mi[DTH, 0])] += p.k_anchor
+    # chain elements between nodes a (DOF da) and b (DOF db), extension
+    # x_b - x_a; a fixed node (DOF -1) is at 0 in F_pre, and the held loaded
+    # node (length control) has the unit displacement vb of F_bc
+    for e in range(n2):
+        if e < n1:
+            da, db = mi[DTH, e], mi[DTH, e + 1]
+            kk = p.k_thick / (mi[ATH, e + 1] - mi[ATH, e])
+            vb = 0.0
+        else:
+            k = e - n1 + 1
+            da, db = mi[DTN, k - 1], mi[DTN, k]
+            kk = p.k_thin / (mi[ATN, k] - mi[ATN, k - 1])
+            vb = 1.0 if (k == ntn - 1 and not force_ctl) else 0.0
+        if da >= 0:
+            band[_bi(wd, bw, da, da)] += kk
+            if db >= 0:
+                band[_bi(wd, bw, da, db)] += -kk
+            else:
+                mf[RHS, da] += kk * vb
+        if db >= 0:
+            band[_bi(wd, bw, db, db)] += kk
+    for a in range(n_att):
+        i = mi[AIDX, a]
+        # thin end A = site, thick end B = motor node, extension xA - xB + c
+        ia = mi[DTN, mi[POS_TN, i]]
+        ib = mi[DTH, mi[POS_TH, i]]
+        va = 1.0 if (mi[POS_TN, i] == ntn - 1 and not force_ctl) else 0.0
+        if ia >= 0:
+            band[_bi(wd, bw, ia, ia)] += p.q
             if ib >= 0:
-                _band_add(band, wd, bw, ib, ib, p.q)
-                if ia < 0:
-                    mf[RHS, ib] += p.q * va
+                band[_bi(wd, bw, ia, ib)] += -p.q
+        if ib >= 0:
+            band[_bi(wd, bw, ib, ib)] += p.q
+            if ia < 0:
+                mf[RHS, ib] += p.q * va
     if force_ctl:
         mf[RHS, mi[DTN, ntn - 1]] += 1.0
     mi[CNT, 0] = nd
     mi[CNT, 1] = bw
     mi[CNT, 2] = nth
     mi[CNT, 3] = ntn
-    ok = band_cholesky(band, nd, bw)
+    ok = env_cholesky(band, nd, bw, mi)
     if force_ctl and n_att == 0:
         ok = False
     mi[CNT, 4] = 1 if ok else 0
     if not ok:
         return False
-    band_solve(band, nd, bw, mf[RHS], mf[ZBC])
-    mech_solve_pre(p, motor_node, site, d, mi, mf, band)
+    # z_bc and z_pre: both solves at once (the pre-strain RHS as in _pre_rhs)
+    for k in range(nd):
+        mf[ZPRE, k] = 0.0
+    q = p.q
+    for a in range(n_att):
+        i = mi[AIDX, a]
+        c = site[i] * p.la - motor_node[i] * p.lm + d[i]
+        ia = mi[DTN, mi[POS_TN, i]]
+        ib = mi[DTH, mi[POS_TH, i]]
+        if ia >= 0:
+            mf[ZPRE, ia] -= q * c
+        if ib >= 0:
+            mf[ZPRE, ib] += q * c
+    env_solve2(band, nd, bw, mi, mf[RHS], mf[ZPRE])
+    for k in range(nd):
+        mf[ZBC, k] = mf[RHS, k]
     return True
 
 
-@njit(cache=True)
-def _spring(band, wd, bw, mf, da, db, k, vb):
-    """Chain element between nodes a (DOF da) and b (DOF db), extension
-    x_b - x_a; a fixed node (DOF -1) is at 0 in F_pre, and node b may carry
-    the prescribed unit displacement vb of F_bc."""
-    if da >= 0:
-        _band_add(band, wd, bw, da, da, k)
-        if db >= 0:
-            _band_add(band, wd, bw, da, db, -k)
-        else:
-            mf[RHS, da] += k * vb
-    if db >= 0:
-        _band_add(band, wd, bw, db, db, k)
+@njit(cache=True, inline="always")
+def _bi(w, bw, a, b):
+    """Index of A[a, b] (symmetric, lower triangle) in band storage."""
+    if a < b:
+        a, b = b, a
+    return a * w + (b - a + bw)
 
 
-@njit(cache=True)
-def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
-    """Right-hand side of the motors' pre-strains and its solve (a swing
-    only changes this; the factor is reused)."""
+@njit(cache=True, inline="always")
+def _pre_rhs(p, motor_node, site, d, mi, mf, row):
+    """The motors' pre-strain right-hand side into mf[row]."""
     nd = mi[CNT, 0]
     for k in range(nd):
-        mf[RHS, k] = 0.0
+        mf[row, k] = 0.0
     q = p.q
     for a in range(mi[CNT, 7]):  # the attached motors only: O(n_attached)
         i = mi[AIDX, a]
@@ -344,10 +437,17 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
         ib = mi[DTH, mi[POS_TH, i]]
         # dE/dxA = q (xA - xB + c), dE/dxB = -q (...): q c moves to the RHS
         if ia >= 0:
-            mf[RHS, ia] -= q * c
+            mf[row, ia] -= q * c
         if ib >= 0:
-            mf[RHS, ib] += q * c
-    band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[ZPRE])
+            mf[row, ib] += q * c
+
+
+@njit(cache=True)
+def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
+    """Right-hand side of the motors' pre-strains and its solve (a swing
+    only changes this; the factor is reused)."""
+    _pre_rhs(p, motor_node, site, d, mi, mf, ZPRE)
+    env_solve(band, mi[CNT, 0], mi[CNT, 1], mi, mf[ZPRE])
 
 
 @njit(cache=True)
@@ -364,7 +464,7 @@ def mech_swing(p, i, dd, mi, mf, band):
         mf[RHS, ia] = -p.q * dd
     if ib >= 0:
         mf[RHS, ib] = p.q * dd
-    band_solve(band, nd, mi[CNT, 1], mf[RHS], mf[RHS])
+    env_solve(band, nd, mi[CNT, 1], mi, mf[RHS])
     for k in range(nd):
         mf[ZPRE, k] += mf[RHS, k]
 
@@ -393,30 +493,57 @@ def _val_th(k, mi, mf):
 @njit(cache=True)
 def disp_thin(j, mi, mf):
     """Displacement u_j of thin node j: linear between the active nodes
-    bracketing it, constant before the first (force-free end)."""
-    k = mi[SEG_TN, j]
+    bracketing it, constant before the first (force-free end).  The bracket
+    (first active node k with ATN[k] >= j) by binary search; the values as
+    in _val_tn, written out (no array-passing helper calls)."""
+    n = mi[CNT, 3]
+    if mi[ATN, n - 1] == j:
+        k = n - 1  # the loaded node
+    else:
+        lo, hi = 0, n - 1
+        while lo < hi:
+            mid = (lo + hi) >> 1
+            if mi[ATN, mid] < j:
+                lo = mid + 1
+            else:
+                hi = mid
+        k = lo
+    dof = mi[DTN, k]
+    vk = mf[Z, dof] if dof >= 0 else mf[VAL, 0]
     if k == 0:
-        return _val_tn(0, mi, mf)
+        return vk
     a = mi[ATN, k - 1]
     b = mi[ATN, k]
-    va = _val_tn(k - 1, mi, mf)
-    return va + (j - a) / (b - a) * (_val_tn(k, mi, mf) - va)
+    dof = mi[DTN, k - 1]
+    va = mf[Z, dof] if dof >= 0 else mf[VAL, 0]
+    return va + (j - a) / (b - a) * (vk - va)
 
 
 @njit(cache=True)
 def disp_thick(m, mi, mf):
     """Displacement w_m of thick node m (constant beyond the last active
-    node, the force-free end)."""
-    k = mi[SEG_TH, m]
+    node, the force-free end); bracket by binary search, values as in _val_th."""
     nth = mi[CNT, 2]
-    if k >= nth:
-        return _val_th(nth - 1, mi, mf)
+    if mi[ATH, nth - 1] < m:
+        dof = mi[DTH, nth - 1]
+        return mf[Z, dof] if dof >= 0 else 0.0
+    lo, hi = 0, nth - 1
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if mi[ATH, mid] < m:
+            lo = mid + 1
+        else:
+            hi = mid
+    k = lo
+    dof = mi[DTH, k]
+    vk = mf[Z, dof] if dof >= 0 else 0.0
     if k == 0:
-        return _val_th(0, mi, mf)
+        return vk
     a = mi[ATH, k - 1]
     b = mi[ATH, k]
-    va = _val_th(k - 1, mi, mf)
-    return va + (m - a) / (b - a) * (_val_th(k, mi, mf) - va)
+    dof = mi[DTH, k - 1]
+    va = mf[Z, dof] if dof >= 0 else 0.0
+    return va + (m - a) / (b - a) * (vk - va)
 
 
 @njit(cache=True)
