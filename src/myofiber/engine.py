@@ -164,38 +164,6 @@ def bind_bound(p, beta, sum_abs_f):
 
 
 @njit(cache=True, inline="always")
-def _att_rates_all(p, mint, mflt, mi, mf, gfac):
-    """Forces and channel rates of every attached motor (the mechanics'
-    attached list: O(n_attached)); returns (F_thick, sum |f|, sum of the
-    attached motors' rates)."""
-    F = 0.0
-    sabs = 0.0
-    att = 0.0
-    val = mf[mech.VAL, 0]
-    for a in range(mi[mech.CNT, 7]):
-        i = mi[mech.AIDX, a]
-        # mech.attached_force and mo.attached_rates_of written out: every
-        # array passed to a Numba helper costs reference counting
-        dof = mi[mech.DTN, mi[mech.POS_TN, i]]
-        ua = mf[mech.Z, dof] if dof >= 0 else val
-        dof = mi[mech.DTH, mi[mech.POS_TH, i]]
-        wb = mf[mech.Z, dof] if dof >= 0 else 0.0
-        di = mflt[D, i]
-        fi = p.q * (mint[SITE, i] * p.la + ua - mint[NODE, i] * p.lm - wb + di)
-        mflt[FRC, i] = fi
-        F += fi
-        sabs += abs(fi)
-        r0, r1, r2 = mo.attached_rates(mint[STATE, i], fi, di, gfac, p)
-        mflt[R0, i] = r0
-        mflt[R1, i] = r1
-        mflt[R2, i] = r2
-        ai = r0 + r1 + r2
-        mflt[ATT, i] = ai
-        att += ai
-    return F, sabs, att
-
-
-@njit(cache=True, inline="always")
 def _group_rates(p, F, gfac, R_hi, bind_each, each):
     """Per-member rates of the groups (`each`, motors.detached_rates);
     binding is thinned at the bounding rate R_hi gfac bind_each per M.ADP.Pi
@@ -394,8 +362,47 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     of the attached motors, binding bound, loaded node's displacement.
     Returns (gfac, F_thick, sum of attached rates, bound B, x_load)."""
     gfac = p.guard_factor if n_att < p.guard_n else 1.0
-    F, sabs, att = _att_rates_all(p, mint, mflt, mi, mf, gfac)
-    return gfac, F, att, bind_bound(p, beta, sabs), mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)
+    # forces and channel rates of every attached motor (the mechanics'
+    # attached list: O(n_attached)): F_thick, sum |f|, sum of their rates.
+    # In the body, not a nested helper: an inlined helper still costs
+    # reference counting for each array it takes.
+    F = 0.0
+    sabs = 0.0
+    att = 0.0
+    val = mf[mech.VAL, 0]
+    k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)
+    for a in range(mi[mech.CNT, 7]):
+        i = mi[mech.AIDX, a]
+        # mech.attached_force and mo.attached_rates_of written out: every
+        # array passed to a Numba helper costs reference counting
+        dof = mi[mech.DTN, mi[mech.POS_TN, i]]
+        ua = mf[mech.Z, dof] if dof >= 0 else val
+        dof = mi[mech.DTH, mi[mech.POS_TH, i]]
+        wb = mf[mech.Z, dof] if dof >= 0 else 0.0
+        di = mflt[D, i]
+        fi = p.q * (mint[SITE, i] * p.la + ua - mint[NODE, i] * p.lm - wb + di)
+        mflt[FRC, i] = fi
+        F += fi
+        sabs += abs(fi)
+        r0, r1, r2 = mo.attached_rates_k(mint[STATE, i], fi, di, gfac, p, k_pi, k_reb)
+        mflt[R0, i] = r0
+        mflt[R1, i] = r1
+        mflt[R2, i] = r2
+        ai = r0 + r1 + r2
+        mflt[ATT, i] = ai
+        att += ai
+    # x_load: mech.disp_thin of the loaded node (the last active thin node, k),
+    # written out (no array-passing call)
+    k = mi[mech.CNT, 3] - 1
+    dof = mi[mech.DTN, k]
+    x_load = mf[mech.Z, dof] if dof >= 0 else mf[mech.VAL, 0]
+    if k > 0:
+        a = mi[mech.ATN, k - 1]
+        b = mi[mech.ATN, k]
+        dof = mi[mech.DTN, k - 1]
+        va = mf[mech.Z, dof] if dof >= 0 else mf[mech.VAL, 0]
+        x_load = va + (b - a) / (b - a) * (x_load - va)
+    return gfac, F, att, bind_bound(p, beta, sabs), x_load
 
 
 @njit(cache=True, inline="always")
@@ -614,16 +621,19 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                     idiag[I_MECHFAIL] += 0 if force_ctl else 1
                     t_slip = (t - t0) * 1e-3
                     break
-            elif moved:
-                # a swing changes only the right-hand side: reuse the factor
-                mech.mech_swing(p, i, dd, mi, mf, band)
+            load_moved = False
             if force_ctl and T < load_max and _load(p, t - t0, load_max) != T:
                 # the load ramp is refreshed at every update too
                 T = _load(p, t - t0, load_max)
                 val = T
-                moved = True
-            if refactor or moved:
+                load_moved = True
+            if moved and not refactor:
+                # a swing changes only the right-hand side: reuse the factor;
+                # z combined with val in the same pass
+                mech.mech_swing_combine(p, i, dd, val, mi, mf, band)
+            elif refactor or load_moved:
                 mech.mech_combine(val, mi, mf)
+            if refactor or moved or load_moved:
                 gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta)
                 _group_rates(p, F, gfac, R_hi, pref * bnd, each)
             elif mint[SITE, i] >= 0:

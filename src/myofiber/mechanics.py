@@ -55,7 +55,8 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_swing", "mech_combine",
+    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_swing",
+    "mech_swing_combine", "mech_combine",
     "disp_thin", "disp_thick", "attached_force", "mech_fill", "motor_force",
     "n_dof", "bandwidth", "dense_system", "equilibrium_dense",
 ]
@@ -467,6 +468,48 @@ def mech_swing(p, i, dd, mi, mf, band):
     env_solve(band, nd, mi[CNT, 1], mi, mf[RHS])
     for k in range(nd):
         mf[ZPRE, k] += mf[RHS, k]
+
+
+@njit(cache=True)
+def mech_swing_combine(p, i, dd, val, mi, mf, band):
+    """mech_swing followed by mech_combine(val), in one pass: the same
+    operations (env_solve of the two-entry vector, z_pre += it,
+    z = z_pre + val z_bc) written out, each z entry combined as soon as its
+    back substitution is done."""
+    nd = mi[CNT, 0]
+    bw = mi[CNT, 1]
+    w = bw + 1
+    for k in range(nd):
+        mf[RHS, k] = 0.0
+    ia = mi[DTN, mi[POS_TN, i]]
+    ib = mi[DTH, mi[POS_TH, i]]
+    if ia >= 0:
+        mf[RHS, ia] = -p.q * dd
+    if ib >= 0:
+        mf[RHS, ib] = p.q * dd
+    # forward pass from the first non-zero entry (as _env_forward)
+    i0 = 0
+    while i0 < nd and mf[RHS, i0] == 0.0:
+        i0 += 1
+    for r in range(i0, nd):
+        ri = r * w + bw - r
+        s = mf[RHS, r]
+        f = mi[FST, r]
+        k0 = f if f > i0 else i0
+        for k in range(k0, r):
+            s -= band[ri + k] * mf[RHS, k]
+        mf[RHS, r] = s * band[ri + r]
+    # back pass (as env_solve), then z_pre and z of that entry
+    mf[VAL, 0] = val
+    for r in range(nd - 1, -1, -1):
+        s = mf[RHS, r]
+        for k in range(r + 1, mi[LST, r] + 1):
+            s -= band[k * w + bw - k + r] * mf[RHS, k]
+        x = s * band[r * w + bw]
+        mf[RHS, r] = x
+        zp = mf[ZPRE, r] + x
+        mf[ZPRE, r] = zp
+        mf[Z, r] = zp + val * mf[ZBC, r]
 
 
 @njit(cache=True)

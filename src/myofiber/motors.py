@@ -189,15 +189,29 @@ def attached_rates(s, f, d, gr, p):
     state s with force f and swing memory d; ruptures divided by the guard
     factor gr.  Channels: AM*ADP.Pi (swing, Pi release, rupture1), AM*ADP
     (swing, Pi rebinding, rupture2), AM.ADP (ADP release, rupture2, -)."""
+    return attached_rates_k(s, f, d, gr, p, pi_release_rate(p), pi_rebind_rate(p))
+
+
+@njit(cache=True, inline="always")
+def _unguard(k, gr):
+    """k / gr; without the guard (gr = 1) k itself, which is the same number."""
+    return k if gr == 1.0 else k / gr
+
+
+@njit(cache=True)
+def attached_rates_k(s, f, d, gr, p, k_pi, k_reb):
+    """attached_rates with the force-independent Pi release and rebinding
+    rates given (k_pi = pi_release_rate(p), k_reb = pi_rebind_rate(p)),
+    for a loop over many motors."""
     if s == AMDPI:
         r1 = 0.0
         if not (d >= p.Ls and p.full_stroke_pi_rupture_only > 0.5):
-            r1 = pi_release_rate(p)  # reference: rupture only at full stroke
-        return swing_rate(f, d, p), r1, k_break1(f, p) / gr
+            r1 = k_pi  # reference: rupture only at full stroke
+        return swing_rate(f, d, p), r1, _unguard(k_break1(f, p), gr)
     if s == AMDP:
-        return swing_rate(f, d, p), pi_rebind_rate(p), k_break2(f, p) / gr
+        return swing_rate(f, d, p), k_reb, _unguard(k_break2(f, p), gr)
     if s == AMADP:
-        return p.kADP, k_break2(f, p) / gr, 0.0
+        return p.kADP, _unguard(k_break2(f, p), gr), 0.0
     return 0.0, 0.0, 0.0
 
 
