@@ -336,12 +336,19 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
                     mi[FST, db] = da
             elif db < mi[FST, da]:
                 mi[FST, da] = db
-    # each column's envelope in L: the last row whose envelope reaches it
+    # each column's envelope in L: the last row whose envelope reaches it,
+    # LST[j] = max(j, max{k : FST[k] <= j}) (a running maximum)
     for k in range(nd):
         mi[LST, k] = k
     for k in range(nd):
-        for j in range(mi[FST, k], k):
-            mi[LST, j] = k
+        f = mi[FST, k]
+        if k > mi[LST, f]:
+            mi[LST, f] = k
+    top = 0
+    for k in range(nd):
+        if mi[LST, k] > top:
+            top = mi[LST, k]
+        mi[LST, k] = top
     wd = bw + 1
     for k in range(nd * wd):
         band[k] = 0.0
@@ -391,7 +398,26 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     mi[CNT, 1] = bw
     mi[CNT, 2] = nth
     mi[CNT, 3] = ntn
-    ok = env_cholesky(band, nd, bw, mi)
+    # env_cholesky, written out
+    ok = True
+    for r in range(nd):
+        fi = mi[FST, r]
+        ri = r * wd + bw - r
+        for j in range(fi, r + 1):
+            sm = band[ri + j]
+            rj = j * wd + bw - j
+            fj = mi[FST, j]
+            k0 = fj if fj > fi else fi
+            for k in range(k0, j):
+                sm -= band[ri + k] * band[rj + k]
+            if j < r:
+                band[ri + j] = sm * band[rj + j]
+            elif sm > 0.0:
+                band[ri + r] = 1.0 / np.sqrt(sm)
+            else:
+                ok = False
+        if not ok:
+            break
     if force_ctl and n_att == 0:
         ok = False
     mi[CNT, 4] = 1 if ok else 0
@@ -410,9 +436,29 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
             mf[ZPRE, ia] -= q * c
         if ib >= 0:
             mf[ZPRE, ib] += q * c
-    env_solve2(band, nd, bw, mi, mf[RHS], mf[ZPRE])
-    for k in range(nd):
-        mf[ZBC, k] = mf[RHS, k]
+    # env_solve2 of (F_bc, F_pre) into (z_bc, z_pre), written out
+    for row in (RHS, ZPRE):
+        i0 = 0
+        while i0 < nd and mf[row, i0] == 0.0:
+            i0 += 1
+        for r in range(i0, nd):
+            ri = r * wd + bw - r
+            sm = mf[row, r]
+            f = mi[FST, r]
+            k0 = f if f > i0 else i0
+            for k in range(k0, r):
+                sm -= band[ri + k] * mf[row, k]
+            mf[row, r] = sm * band[ri + r]
+    for r in range(nd - 1, -1, -1):
+        sm = mf[RHS, r]
+        tm = mf[ZPRE, r]
+        for k in range(r + 1, mi[LST, r] + 1):
+            lki = band[k * wd + bw - k + r]
+            sm -= lki * mf[ZBC, k]
+            tm -= lki * mf[ZPRE, k]
+        rr = band[r * wd + bw]
+        mf[ZBC, r] = sm * rr
+        mf[ZPRE, r] = tm * rr
     return True
 
 
