@@ -525,21 +525,23 @@ def mech_swing_combine(p, i, dd, val, mi, mf, band):
     nd = mi[CNT, 0]
     bw = mi[CNT, 1]
     w = bw + 1
-    for k in range(nd):
-        mf[RHS, k] = 0.0
     ia = mi[DTN, mi[POS_TN, i]]
     ib = mi[DTH, mi[POS_TH, i]]
+    va = -p.q * dd
+    vb = p.q * dd
+    # the right-hand side's first non-zero entry (both are non-zero: dd != 0);
+    # the entries before it are zero and stay zero in the forward pass
+    i0 = nd
     if ia >= 0:
-        mf[RHS, ia] = -p.q * dd
-    if ib >= 0:
-        mf[RHS, ib] = p.q * dd
-    # forward pass from the first non-zero entry (as _env_forward)
-    i0 = 0
-    while i0 < nd and mf[RHS, i0] == 0.0:
-        i0 += 1
+        i0 = ia
+    if ib >= 0 and ib < i0:
+        i0 = ib
+    for r in range(i0):
+        mf[RHS, r] = 0.0
+    # forward pass from there (as _env_forward)
     for r in range(i0, nd):
         ri = r * w + bw - r
-        s = mf[RHS, r]
+        s = va if r == ia else (vb if r == ib else 0.0)
         f = mi[FST, r]
         k0 = f if f > i0 else i0
         for k in range(k0, r):

@@ -320,8 +320,20 @@ def set_state(mint, i, s_new):
     if c == 0:
         mint[CNTS, N_STATES + s_old] -= 1
         mint[CNTS, N_STATES + s_new] += 1
-    _list_remove(mint, 2 * s_old + c, i)
-    _list_add(mint, 2 * s_new + c, i)
+    # _list_remove(mint, 2 s_old + c, i), then _list_add(mint, 2 s_new + c, i),
+    # written out (no nested calls with array arguments)
+    L = 2 * s_old + c
+    n = mint[LN, L] - 1
+    pos = mint[LPOS, i]
+    last = mint[SL + L, n]
+    mint[SL + L, pos] = last
+    mint[LPOS, last] = pos
+    mint[LN, L] = n
+    L = 2 * s_new + c
+    n = mint[LN, L]
+    mint[SL + L, n] = i
+    mint[LPOS, i] = n
+    mint[LN, L] = n + 1
     mint[STATE, i] = s_new
 
 
@@ -393,9 +405,11 @@ def detached_rates(F, gb, p, each):
     tension F, guard factor gb on hydrolysis) into each[G_SRX_ON..G_DPI_SRX]."""
     each[G_SRX_ON] = srx_on_rate(F, p)
     each[G_DPI_ON] = each[G_SRX_ON]
-    each[G_SRX_OFF] = srx_off_rate(F, p)
+    # srx_off_rate and madppi_srx_rate share their exponential
+    e_off = _exp(-srx_tension(F, p) / p.T01)
+    each[G_SRX_OFF] = p.k10 * e_off
     each[G_HYD] = p.kh * gb
-    each[G_DPI_SRX] = madppi_srx_rate(F, p)
+    each[G_DPI_SRX] = p.madppi_srx_factor * p.k10 * e_off
 
 
 @njit(cache=True)
