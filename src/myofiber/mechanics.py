@@ -34,15 +34,19 @@ Superposition: F = F_pre + val F_bc.  F_pre holds the motors' pre-strain
 terms (rest offsets and swings d); F_bc is the unit boundary action: a unit
 load on the loaded node under force control (val = T), a unit displacement
 of the held loaded node under length control (val = x_hold).  A swing only
-needs a new F_pre solve, a load change only a recombination; the factor is
-rebuilt only when the set of attached motors changes.
+needs a new F_pre solve (of a two-entry right-hand side, `mech_swing`, or
+`mech_swing_combine` with the recombination in the same pass), a load
+change only a recombination; the factor is rebuilt only when the set of
+attached motors changes.
 
 Storage: the reduced system lives in two flat 2-D arrays (`mi` int64,
 `mf` float64; rows named below) plus the band.  Numba kernels take these
 arrays rather than a tuple of many arrays: extracting arrays from a tuple
 inside a hot loop costs reference counting on every access.  For the same
 reason the hot loops are written out rather than calling small helpers
-with array arguments (each such call costs reference counting, ~15 ns).
+with array arguments: even with inline="always" such a call can cost the
+reference counting of its arrays (measured: ~14 ns per call with one array
+in mech_build's band-width loop, against ~1 ns written out).
 
 Units: pN, nm.
 """
