@@ -1,0 +1,71 @@
+"""Bit-identity check of two engines (issue 10, motors side).
+
+Runs 24 isotonic replicates (paper and reference sets, 40 and 20 Hz, loads
+30/100/200 pN, 2 seeds each; early-slip retry where the set asks for it),
+one isometric phase and one motors-alone phase (R_active frozen) per set,
+with whichever `myofiber` is importable, and stores every PhaseResult array
+(records, cycles, end state, diagnostics) in an npz:
+
+    mkdir -p /tmp/old && git archive addde76 src config | tar -x -C /tmp/old
+    PYTHONPATH=/tmp/old/src python benchmarks/bitcheck.py run /tmp/old.npz
+    PYTHONPATH=src python benchmarks/bitcheck.py run /tmp/new.npz
+    python benchmarks/bitcheck.py cmp /tmp/old.npz /tmp/new.npz
+
+`cmp` compares the arrays byte for byte.  Clear src/myofiber/__pycache__
+after editing a module other than engine.py: Numba's cache of run_kernel is
+keyed on engine.py alone and keeps the old code of the functions it calls.
+"""
+import sys, numpy as np
+def run(out):
+    import myofiber
+    from myofiber import protocols, engine
+    from myofiber.params import resolve
+    data = {}
+    for set_name in ("paper", "reference"):
+        ps = resolve(set_name)
+        for f in (40.0, 20.0):
+            act = protocols.activation(ps, f, ps["loading_duration"])
+            for load in (30.0, 100.0, 200.0):
+                for r in range(2):
+                    key = f"{set_name}_{f:g}_{load:g}_{r}"
+                    res, n = protocols.isotonic(ps, act, load, np.random.SeedSequence([7, int(load), r, int(f)]))
+                    dump(data, key, res)
+            if f == 40.0:
+                res = protocols.isometric(ps, act, np.random.SeedSequence([11, 3]))
+                dump(data, f"{set_name}_iso", res)
+                res = engine.run_phase(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes, act.t_off_ms,
+                                       "force", 100.0, seed=5, r_active_fixed=0.458)
+                dump(data, f"{set_name}_fixed", res)
+    np.savez(out, **data)
+    print(myofiber.__file__, len(data), "arrays")
+def dump(data, key, res):
+    for k in ("x_load", "force", "R_active", "Ca_MP", "n_attached", "n_active", "atp_cum", "f_mean_int",
+              "cycle_t_end", "cycle_swing", "cycle_t_start", "y_exc_end"):
+        data[f"{key}|{k}"] = np.asarray(getattr(res, k))
+    data[f"{key}|t_slip"] = np.array([res.t_slip, float(res.slipped)])
+    for k, v in res.motor_state_end.items():
+        data[f"{key}|ms_{k}"] = np.asarray(v)
+    dg = res.diagnostics
+    flat = []
+    for k in sorted(dg):
+        v = dg[k]
+        if isinstance(v, dict):
+            flat += [float(v[kk]) for kk in sorted(v)]
+        elif isinstance(v, (int, float)):
+            flat.append(float(v))
+    data[f"{key}|diag"] = np.array(flat)
+def compare(a, b):
+    A, B = np.load(a), np.load(b)
+    assert set(A.files) == set(B.files), set(A.files) ^ set(B.files)
+    bad = 0
+    for k in sorted(A.files):
+        x, y = np.atleast_1d(A[k]), np.atleast_1d(B[k])
+        if x.shape != y.shape or not np.array_equal(x.view(np.uint8) if x.dtype.kind=='f' else x,
+                                                    y.view(np.uint8) if y.dtype.kind=='f' else y):
+            bad += 1
+            if bad < 15:
+                print("DIFF", k, x.shape, y.shape)
+    print(f"{len(A.files)} arrays, {bad} differ ->", "BIT-IDENTICAL" if bad == 0 else "DIFFERENT")
+if __name__ == "__main__":
+    if sys.argv[1] == "run": run(sys.argv[2])
+    else: compare(sys.argv[2], sys.argv[3])
