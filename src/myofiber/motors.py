@@ -189,15 +189,29 @@ def attached_rates(s, f, d, gr, p):
     state s with force f and swing memory d; ruptures divided by the guard
     factor gr.  Channels: AM*ADP.Pi (swing, Pi release, rupture1), AM*ADP
     (swing, Pi rebinding, rupture2), AM.ADP (ADP release, rupture2, -)."""
+    return attached_rates_k(s, f, d, gr, p, pi_release_rate(p), pi_rebind_rate(p))
+
+
+@njit(cache=True, inline="always")
+def _unguard(k, gr):
+    """k / gr; without the guard (gr = 1) k itself, which is the same number."""
+    return k if gr == 1.0 else k / gr
+
+
+@njit(cache=True)
+def attached_rates_k(s, f, d, gr, p, k_pi, k_reb):
+    """attached_rates with the force-independent Pi release and rebinding
+    rates given (k_pi = pi_release_rate(p), k_reb = pi_rebind_rate(p)),
+    for a loop over many motors."""
     if s == AMDPI:
         r1 = 0.0
         if not (d >= p.Ls and p.full_stroke_pi_rupture_only > 0.5):
-            r1 = pi_release_rate(p)  # reference: rupture only at full stroke
-        return swing_rate(f, d, p), r1, k_break1(f, p) / gr
+            r1 = k_pi  # reference: rupture only at full stroke
+        return swing_rate(f, d, p), r1, _unguard(k_break1(f, p), gr)
     if s == AMDP:
-        return swing_rate(f, d, p), pi_rebind_rate(p), k_break2(f, p) / gr
+        return swing_rate(f, d, p), k_reb, _unguard(k_break2(f, p), gr)
     if s == AMADP:
-        return p.kADP, k_break2(f, p) / gr, 0.0
+        return p.kADP, _unguard(k_break2(f, p), gr), 0.0
     return 0.0, 0.0, 0.0
 
 
@@ -306,8 +320,20 @@ def set_state(mint, i, s_new):
     if c == 0:
         mint[CNTS, N_STATES + s_old] -= 1
         mint[CNTS, N_STATES + s_new] += 1
-    _list_remove(mint, 2 * s_old + c, i)
-    _list_add(mint, 2 * s_new + c, i)
+    # _list_remove(mint, 2 s_old + c, i), then _list_add(mint, 2 s_new + c, i),
+    # written out (no nested calls with array arguments)
+    L = 2 * s_old + c
+    n = mint[LN, L] - 1
+    pos = mint[LPOS, i]
+    last = mint[SL + L, n]
+    mint[SL + L, pos] = last
+    mint[LPOS, last] = pos
+    mint[LN, L] = n
+    L = 2 * s_new + c
+    n = mint[LN, L]
+    mint[SL + L, n] = i
+    mint[LPOS, i] = n
+    mint[LN, L] = n + 1
     mint[STATE, i] = s_new
 
 
@@ -379,9 +405,11 @@ def detached_rates(F, gb, p, each):
     tension F, guard factor gb on hydrolysis) into each[G_SRX_ON..G_DPI_SRX]."""
     each[G_SRX_ON] = srx_on_rate(F, p)
     each[G_DPI_ON] = each[G_SRX_ON]
-    each[G_SRX_OFF] = srx_off_rate(F, p)
+    # srx_off_rate and madppi_srx_rate share their exponential
+    e_off = _exp(-srx_tension(F, p) / p.T01)
+    each[G_SRX_OFF] = p.k10 * e_off
     each[G_HYD] = p.kh * gb
-    each[G_DPI_SRX] = madppi_srx_rate(F, p)
+    each[G_DPI_SRX] = p.madppi_srx_factor * p.k10 * e_off
 
 
 @njit(cache=True)
