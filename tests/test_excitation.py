@@ -224,7 +224,7 @@ def test_generated_lu_module_is_current():
 
 
 def test_restep_is_a_step_from_the_same_start(paper):
-    """ros2_restep (the engine's partial steps) reuses the start of the
+    """ros2_stages(fresh=False), the engine's partial steps, reuses the start of the
     latest step and gives ros2_step's result bit for bit, inside an AP and
     between APs."""
     rec = paper.to_record()
@@ -237,7 +237,7 @@ def test_restep_is_a_step_from_the_same_start(paper):
         E.ros2_step(t0, ahead, 0.01, rec, sp, 1e3, ws)
         for h in (0.003, 0.0071, 0.01):
             a, b = y0.copy(), y0.copy()
-            E.ros2_restep(t0, a, h, rec, sp, 1e3, ws)
+            E.ros2_stages(t0, a, h, rec, sp, 1e3, *ws, False)
             E.ros2_step(t0, b, h, rec, sp, 1e3, E.make_workspace(rec))
             assert np.array_equal(a, b)
         assert not np.array_equal(ahead, y0)

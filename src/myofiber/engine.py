@@ -530,7 +530,9 @@ def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
     """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya);
     returns R_active(t), counting a failure of the bound R_hi."""
     yb[:] = ya
-    ex.ros2_restep(ta, yb, t - ta, p, spikes, t_off, ws)  # the latest full step began at (ta, ya)
+    J, w, v, ip, dia, straight = ws
+    # the latest full step on ws began at (ta, ya): reuse its start
+    ex.ros2_stages(ta, yb, t - ta, p, spikes, t_off, J, w, v, ip, dia, straight, False)
     idiag[I_ODE_PART] += 1
     R = _r_active(yb, p, -1.0)
     idiag[I_RVIOL] += 1 if R > R_hi else 0
@@ -556,6 +558,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
     grp = np.zeros(N_GROUPS)
     each = np.zeros(N_GROUPS + 1)
     ws = ex.make_workspace(p)
+    J, w, v, ip, dia, straight = ws  # unpacked once: the grid steps take the arrays
     fixed = r_fixed >= 0.0
     n_att, ok, T, R = _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold,
                                     mint, mflt, mi, mf, band, idiag)
@@ -578,7 +581,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
         if not fixed:
             # the whole step ahead: its end bounds R_active over it
             ya[:], ta = y, t
-            ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
+            ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
             R_hi = _r_bound(R, _r_active(y, p, r_fixed))
         _bind_rates(gfac, R_hi, pref * bnd, each)  # the other rates change with the forces only
         while True:
@@ -618,7 +621,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
                         _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag)
                     _sync_A(yb, p, n_att, idiag)
                     ya[:], y[:], ta = yb, yb, t
-                    ex.ros2_step(ta, y, t_grid - ta, p, spikes, t_off, ws)
+                    ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
                     idiag[I_ODE_AHEAD] += 1
                     R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
                 ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)

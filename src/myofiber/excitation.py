@@ -103,8 +103,12 @@ def _ryr_fill(M, a, b, kr, kmr, g):
     """Generator-shaped matrix of the Ríos scheme (column = source state):
     per-sensor rates a (activation) and b (deactivation), RyR opening kr and
     closing kmr at m = 0; the diagonal makes every column sum to zero.
-    `ryr_flux` is the same scheme applied to a vector (a test binds them)."""
-    M[:, :] = 0.0
+    `ryr_flux` is the same scheme applied to a vector (a test binds them).
+    M may be larger (the full Jacobian): only its leading 10x10 block is
+    written."""
+    for i in range(N_RYR):
+        for j in range(N_RYR):
+            M[i, j] = 0.0
     gm = 1.0  # gamma**m, by recurrence (no pow in the hot loop)
     for m in range(5):
         c, o = m, 5 + m
@@ -226,10 +230,10 @@ def rhs_calcium(y, p, dy):
 
 @njit(cache=True)
 def jac_calcium(y, p, J):
-    """Jacobian of rhs_calcium w.r.t. states 10..34, added into J (25x25,
-    local index = state index - 10; the caller zeroes it); the coupling to
-    the RyR is d/dO_m of J_rel only."""
-    o = N_RYR
+    """Jacobian of rhs_calcium w.r.t. states 10..34, added into rows and
+    columns 10..34 of the full 35x35 J (the caller zeroes them); the
+    coupling to the RyR is d/dO_m of J_rel only."""
+    o = 0  # offset of the local indices below: J is indexed by state
     r = y[5] + y[6] + y[7] + y[8] + y[9]
     ca_t, ca_b = y[TMP + CA], y[BMP + CA]
     iT, iB = TMP + CA - o, BMP + CA - o
@@ -366,9 +370,7 @@ def jacobian(t, y, p, spikes, t_off, Jfull):
     M = np.empty((10, 10))
     ryr_matrix(V, p, M)
     Jfull[:10, :10] = M
-    Jc = np.zeros((25, 25))
-    jac_calcium(y, p, Jc)
-    Jfull[10:, 10:] = Jc
+    jac_calcium(y, p, Jfull)
     drel = p.ka * (y[TSR_CA] - y[TMP + CA])
     for m in range(5, 10):
         Jfull[TMP + CA, m] = drel / p.Vol_TMP
@@ -403,84 +405,74 @@ GAMMA_ROS2 = nu.GAMMA_ROS2
 @njit(cache=True)
 def make_workspace(p):
     """Scratch arrays and the sparse plan of one integration (per record p):
-    (Jf: full 35x35 Jacobian, w: flat factor, wk: vectors
-    (row 7: the V of the RyR generator held in Jf, and whether it is
-    valid), ip and dia: the packed plan of numerics.sparse_plan, and
-    whether the straight-line LU of `lu_generated` fits the plan).  Few
-    arrays: each array in a Numba call's arguments costs reference
-    counting.  Jf's off-diagonal blocks stay zero but for the J_rel
-    coupling."""
+    a tuple (J, w, v, ip, dia, straight) to unpack once and hand to
+    `ros2_stages`:
+      J     the full 35x35 Jacobian (off-diagonal blocks zero but for the
+            J_rel coupling);
+      w     the flat LU factor;
+      v     vectors: rows V_F0 .. V_FT, and row V_MISC holding the V of the
+            RyR generator in J and whether it is valid (0, 1) and V and the
+            sensor rates at the latest step's start (2, 3, 4);
+      ip, dia  the packed plan of numerics.sparse_plan;
+      straight whether the straight-line LU of `lu_generated` fits the plan.
+    Arrays go to the step one by one: unpacking a tuple of arrays in a hot
+    function costs reference counting at every call."""
     ip, dia = sparse_plan(p)
-    wk = np.zeros((8, N_STATE))
-    return (np.zeros((N_STATE, N_STATE)), np.zeros(dia.shape[0]), wk, ip, dia,
+    return (np.zeros((N_STATE, N_STATE)), np.zeros(dia.shape[0]), np.zeros((8, N_STATE)), ip, dia,
             nu.plan_hash(ip) == lug.PLAN_HASH)
+
+
+# rows of the workspace's vectors v
+V_F0, V_K1, V_YTMP, V_F1, V_K2, V_FT, V_SCRATCH, V_MISC = range(8)
 
 
 @njit(cache=True)
 def ros2_step(t, y, h, p, spikes, t_off, ws):
     """One ROS2 step from (t, y) to t + h, in place on y (MODEL.md §7)."""
-    _ros2_start(t, y, p, spikes, t_off, ws)
-    _ros2_finish(t, y, h, p, spikes, t_off, ws)
+    J, w, v, ip, dia, straight = ws
+    ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, True)
 
 
 @njit(cache=True)
-def ros2_restep(t, y, h, p, spikes, t_off, ws):
-    """ros2_step from the same (t, y) as the latest ros2_step on ws, to
-    another t + h: f(t, y), its time derivative and the Jacobian are reused
-    (bit-identical to ros2_step; the engine's partial steps)."""
-    _ros2_finish(t, y, h, p, spikes, t_off, ws)
-
-
-@njit(cache=True, inline="always")
-def _ros2_start(t, y, p, spikes, t_off, ws):
-    """The parts of a step that depend on its start only: f0 = f(t, y), the
-    explicit time derivative ft and the Jacobian in Jf; V and the sensor
-    rates at t in wk[7, 2:5]."""
-    Jf, w, wk, ip, dia, straight = ws
-    f0, ft = wk[0], wk[5]
-    M = Jf[:N_RYR, :N_RYR]
-    V, dVdt = membrane_potential(t, p, spikes, t_off)
-    kD, kmD = sensor_rates(V, p)
-    if wk[7, 1] == 0.0 or wk[7, 0] != V:  # the generator depends on V only: reuse it
-        _ryr_fill(M, kD, kmD, p.kR, p.kmR, p.gamma)
-        wk[7, 0] = V
-        wk[7, 1] = 1.0
-    wk[7, 2], wk[7, 3], wk[7, 4] = V, kD, kmD
-    ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
-    if dVdt != 0.0:  # explicit time dependence only while an AP is on: dM/dV y dV/dt
-        sv = dVdt / (8.0 * p.K_V)
-        ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
-    else:
-        for i in range(N_RYR):
+def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
+    """One ROS2 step from (t, y) to t + h in place on y, on the unpacked
+    workspace.  fresh=False: the step starts at the same (t, y) as the
+    latest step on this workspace, whose f(t, y), time derivative and
+    Jacobian are reused (bit-identical; the engine's partial steps)."""
+    f0, k1, ytmp, f1, k2, ft, scratch = v[V_F0], v[V_K1], v[V_YTMP], v[V_F1], v[V_K2], v[V_FT], v[V_SCRATCH]
+    if fresh:
+        V, dVdt = membrane_potential(t, p, spikes, t_off)
+        kD, kmD = sensor_rates(V, p)
+        if v[V_MISC, 1] == 0.0 or v[V_MISC, 0] != V:  # the generator depends on V only: reuse it
+            _ryr_fill(J, kD, kmD, p.kR, p.kmR, p.gamma)
+            v[V_MISC, 0] = V
+            v[V_MISC, 1] = 1.0
+        v[V_MISC, 2], v[V_MISC, 3], v[V_MISC, 4] = V, kD, kmD
+        ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
+        if dVdt != 0.0:  # explicit time dependence only while an AP is on: dM/dV y dV/dt
+            sv = dVdt / (8.0 * p.K_V)
+            ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
+        else:
+            for i in range(N_RYR):
+                ft[i] = 0.0
+        rhs_calcium(y, p, f0)
+        for i in range(N_RYR, N_STATE):
             ft[i] = 0.0
-    rhs_calcium(y, p, f0)
-    for i in range(10, N_STATE):
-        ft[i] = 0.0
-    jflat = Jf.reshape(N_STATE * N_STATE)
-    for i in range(N_RYR * N_STATE, N_STATE * N_STATE):  # rows 10..34: contiguous
-        jflat[i] = 0.0
-    jac_calcium(y, p, Jf[N_RYR:, N_RYR:])
-    drel = p.ka * (y[TSR_CA] - y[TMP + CA])
-    for m in range(5, 10):  # J_rel coupling of the open states
-        Jf[TMP + CA, m] = drel / p.Vol_TMP
-        Jf[TSR_CA, m] = -drel / p.Vol_TSR
-
-
-@njit(cache=True, inline="always")
-def _ros2_finish(t, y, h, p, spikes, t_off, ws):
-    """The stages of a step of length h from the start prepared by
-    _ros2_start: W factorised, k1, k2, y updated in place."""
-    Jf, w, wk, ip, dia, straight = ws
-    f0, k1, ytmp, f1, k2, ft, scratch = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6]
-    V, kD, kmD = wk[7, 2], wk[7, 3], wk[7, 4]
+            for j in range(N_STATE):  # rows 10..34 of J, refilled below
+                J[i, j] = 0.0
+        jac_calcium(y, p, J)
+        drel = p.ka * (y[TSR_CA] - y[TMP + CA])
+        for m in range(5, 10):  # J_rel coupling of the open states
+            J[TMP + CA, m] = drel / p.Vol_TMP
+            J[TSR_CA, m] = -drel / p.Vol_TSR
+    V, kD, kmD = v[V_MISC, 2], v[V_MISC, 3], v[V_MISC, 4]
     gh = GAMMA_ROS2 * h
-    jflat = Jf.reshape(N_STATE * N_STATE)
     if straight:  # the same arithmetic, written out for this plan
         for i in range(N_STATE):
             k1[i] = f0[i] + gh * ft[i]
-        lug.factor_solve(jflat, gh, w, k1)
+        lug.factor_solve(J, gh, w, k1)
     else:
-        nu.ros2_factor(w, jflat, gh, ip, dia)
+        nu.ros2_factor(w, J.reshape(N_STATE * N_STATE), gh, ip, dia)
         nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
     V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
@@ -526,10 +518,11 @@ def next_step_end(t, t_end, p, spikes, t_off):
 def advance(y, t, t_end, p, spikes, t_off, ws):
     """Integrate in place from t to t_end along the step schedule; returns
     the number of steps taken."""
+    J, w, v, ip, dia, straight = ws
     n = 0
     while t < t_end - 1e-12:
         te = next_step_end(t, t_end, p, spikes, t_off)
-        ros2_step(t, y, te - t, p, spikes, t_off, ws)
+        ros2_stages(t, y, te - t, p, spikes, t_off, J, w, v, ip, dia, straight, True)
         t = te
         n += 1
     return n

@@ -253,8 +253,9 @@ def plan_hash(ip):
 
 
 def straight_line_source(ip, dia, command: str) -> str:
-    """Source of a module with `PLAN_HASH`, `factor_solve(jflat, gh, w, b)`
-    (W = I - g h J gathered, factorised into w, then W x = b in place on b)
+    """Source of a module with `PLAN_HASH`, `factor_solve(J, gh, w, b)`
+    (W = I - g h J gathered from the n x n J, factorised into w, then
+    W x = b in place on b)
     and `solve(w, b)`: the operations of ros2_factor + sparse_solve for this
     plan, in their order.  `command` regenerates the file (its header)."""
     ip = [int(v) for v in ip]
@@ -293,11 +294,11 @@ def straight_line_source(ip, dia, command: str) -> str:
         "",
         "",
         "@njit(cache=True)",
-        "def factor_solve(jflat, gh, w, b):",
-        '    """W = I - g h J (J flat, row-major) factorised into w; b := W^-1 b."""',
+        "def factor_solve(J, gh, w, b):",
+        '    """W = I - g h J factorised into w; b := W^-1 b."""',
     ]
     for c in range(nnz):
-        lines.append(f"    w{c} = {float(dia[c])!r} - gh * jflat[{src[c]}]")
+        lines.append(f"    w{c} = {float(dia[c])!r} - gh * J[{src[c] // n}, {src[c] % n}]")
     for k in range(n):
         d = dpos[k]
         lines.append(f"    w{d} = 1.0 / w{d}")
