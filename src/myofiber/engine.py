@@ -96,7 +96,7 @@ N_FDIAG = 3
 
 
 # ---- helpers -----------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _bind_sites(p, m, mi, mf, owner, beta, pref, mint, mflt):
     """Free sites within bind_cutoff_U of motor node m (deformed positions),
     into mint[JS], with their base rates k_bi (no R_active, no guard) into
@@ -135,7 +135,7 @@ def _bind_sites(p, m, mi, mf, owner, beta, pref, mint, mflt):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def bind_bound(p, beta, sum_abs_f):
     """Upper bound B of sum_j exp(-beta U_j^2) over the free sites of any
     motor, for the thinning of binding.
@@ -163,7 +163,7 @@ def bind_bound(p, beta, sum_abs_f):
     return b
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _group_rates(p, F, gfac, R_hi, bind_each, each):
     """Per-member rates of the groups (`each`, motors.detached_rates);
     binding is thinned at the bounding rate R_hi gfac bind_each per M.ADP.Pi
@@ -173,14 +173,14 @@ def _group_rates(p, F, gfac, R_hi, bind_each, each):
     _bind_rates(gfac, R_hi, bind_each, each)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _bind_rates(gfac, R_hi, bind_each, each):
     """The binding entries of `each` alone (a new bound R_hi, same forces)."""
     each[G_BIND] = R_hi * gfac * bind_each
     each[N_GROUPS] = R_hi * gfac
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _totals(mint, each, att, grp):
     """Group totals and their sum a0: O(1), from the member counts."""
     a0 = 0.0
@@ -191,7 +191,7 @@ def _totals(mint, each, att, grp):
     return a0 + att
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _select_attached(r, mint, mflt, mi):
     """The attached motor and channel at r in [0, sum of their rates):
     a walk over the attached list, O(n_attached)."""
@@ -211,7 +211,7 @@ def _select_attached(r, mint, mflt, mi):
     return i, 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag):
     """Gillespie direct method, r uniform in [0, a0): returns (group, motor,
     channel-or-site, u); group -1 is a proposal rejected by the site
@@ -252,7 +252,7 @@ def _select_direct(r, p, mint, mflt, owner, mi, mf, beta, pref, grp, each, idiag
     return -1, sel, 0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
     """Plain First Reaction Method: one exponential waiting time (s) per
     possible reaction (every free site of every M.ADP.Pi motor at its rate
@@ -285,7 +285,7 @@ def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
     return best, bg, bi, bc, rng.random() if bg == G_BIND else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _site_violations(mint, owner):
     """Consistency of the site occupancy (a site holds at most one motor):
     attached motors whose site is not owned by them, plus the mismatch
@@ -306,7 +306,7 @@ def _site_violations(mint, owner):
     return bad + abs(n_own - n_att)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _sync_A(y, p, n_att, idiag):
     """A = Tn_tot n_att / N_sites; the difference moves between D2 and A so
     that D2 + A is unchanged, D2 clamped at 0 (counted), MODEL.md §4.
@@ -323,19 +323,19 @@ def _sync_A(y, p, n_att, idiag):
     y[ex.A] = a_new
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _r_active(y, p, r_fixed):
     if r_fixed >= 0.0:
         return r_fixed
     return (y[ex.D2] + y[ex.A]) / p.Tn_tot
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ca_mp(y, p):
     return (p.Vol_TMP * y[ex.TMP + ex.CA] + p.Vol_BMP * y[ex.BMP + ex.CA]) / (p.Vol_TMP + p.Vol_BMP)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _load(p, t_phase_ms, load_max):
     """T(t) = min(load_rate t, T_max), t in s since the phase start (§8)."""
     T = p.load_rate * t_phase_ms * 1e-3
@@ -349,7 +349,7 @@ def _grow(a):
     return b
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     """Time integrals over an interval of constant state; returns the
     increment of the integral of the mean force of attached motors."""
@@ -362,7 +362,7 @@ def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     return 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     """Rate refresh after a mechanical change: guard factor, forces and rates
     of the attached motors, binding bound, loaded node's displacement.
@@ -411,14 +411,14 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     return gfac, F, att, bind_bound(p, beta, sabs), x_load
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _slip(p, force_ctl, n_att, x_cur, x_ref):
     """Slip test of §7 (force control): no motor attached, or the loaded node
     moved more than slip_distance in +x since the phase start."""
     return force_ctl and (n_att == 0 or x_cur - x_ref > p.slip_distance)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, n_atp, fm):
     """Record write at grid time k (a record point)."""
     recf[RX, k] = x_cur
@@ -431,7 +431,7 @@ def _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, n_atp, fm):
     reci[RATP, k] = n_atp
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _blank_after_slip(recf, reci, k):
     """Grid records after a slip: NaN (ints -1)."""
     for kk in range(k + 1, recf.shape[1]):
@@ -441,7 +441,7 @@ def _blank_after_slip(recf, reci, k):
             reci[r, kk] = -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def _site_ok(mint, owner, i, j_old):
     """O(1) occupancy check of the motor an event changed: bound motors own
     their site, a detached motor's old site is free."""
@@ -481,7 +481,7 @@ def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entrie
     return refactor, moved, dd, n_cyc, cyc
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
     """End of the excitation step that starts at t (with R_active fixed:
     h_max steps while the load ramps, else the record time)."""
@@ -495,7 +495,7 @@ def _next_grid(p, t, t_rec, fixed, force_ctl, T, load_max, spikes, t_off):
     return t_rec
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _r_bound(Ra, Re):
     """Bound of R_active over an excitation step (or its rest after a
     binding or detachment) from its values at both ends, the end known from
@@ -506,7 +506,7 @@ def _r_bound(Ra, Re):
     return max(Ra, Re) + 0.25 * abs(Re - Ra) + R_SLACK
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold, mint, mflt, mi, mf,
            band, idiag):
     """Phase start: A synced to the attached motors, the mechanics built and
@@ -525,11 +525,12 @@ def _start(p, y, t0, spikes, t_off, force_ctl, load_max, r_fixed, x_hold, mint, 
     return n_att, ok, T, _r_active(y, p, r_fixed)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
     """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya);
     returns R_active(t), counting a failure of the bound R_hi."""
-    yb[:] = ya
+    for k in range(ya.shape[0]):  # yb := ya (a slice copy would need the NRT)
+        yb[k] = ya[k]
     J, w, v, ip, dia, straight = ws
     # the latest full step on ws began at (ta, ya): reuse its start
     ex.ros2_stages(ta, yb, t - ta, p, spikes, t_off, J, w, v, ip, dia, straight, False)

@@ -47,13 +47,13 @@ STATE_UNITS = ["1"] * 10 + ["uM"] * 25
 
 
 # ---- §1 membrane potential ------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def latest_spike(t, spikes):
     """Index of the latest spike onset <= t, or -1."""
     return np.searchsorted(spikes, t, side="right") - 1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def membrane_potential_on(t, s, p, spikes, t_off):
     """(V, dV/dt) at time t (ms) with the smooth piece of V(.) that holds at
     time s: a step [t0, t1] evaluates its end point with s inside the step,
@@ -76,7 +76,7 @@ def membrane_potential_on(t, s, p, spikes, t_off):
     return p.V0 + e, -p.ap_decay_rate * e
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def membrane_potential(t, p, spikes, t_off):
     """(V, dV/dt) at time t (ms), MODEL.md §1."""
     return membrane_potential_on(t, t, p, spikes, t_off)
@@ -91,14 +91,14 @@ def potential_trace(times, p, spikes, t_off):
 
 
 # ---- §2 DHPR-RyR rates ------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def sensor_rates(V, p):
     """Per-sensor activation kD and deactivation k-D (ms^-1) at V (mV)."""
     x = (V - p.V_bar) / (8.0 * p.K_V)
     return 0.5 * p.alpha * math.exp(x), 0.5 * p.alpha * math.exp(-x)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ryr_fill(M, a, b, kr, kmr, g):
     """Generator-shaped matrix of the Ríos scheme (column = source state):
     per-sensor rates a (activation) and b (deactivation), RyR opening kr and
@@ -130,7 +130,7 @@ def _ryr_fill(M, a, b, kr, kmr, g):
         M[j, j] = -s
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ryr_flux(y, a, b, kr, kmr, g, out):
     """out[:10] := M y for the scheme of `_ryr_fill` at the same rates, as
     flows between states (the step needs M y more often than M: no
@@ -173,7 +173,7 @@ def ryr_matrix(V, p, M):
 
 
 # ---- §3-4 right-hand side ---------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rhs_calcium(y, p, dy):
     """d/dt of states 10..34 (all but the RyR), MODEL.md §3-4."""
     r = y[5] + y[6] + y[7] + y[8] + y[9]
@@ -228,7 +228,7 @@ def rhs_calcium(y, p, dy):
     dy[BMP + CA] += (j_leak_g - j_pump_g + j_ca) / p.Vol_BMP - r_tn
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def jac_calcium(y, p, J):
     """Jacobian of rhs_calcium w.r.t. states 10..34, added into rows and
     columns 10..34 of the full 35x35 J (the caller zeroes them); the
@@ -433,7 +433,7 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
     ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, True)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
     """One ROS2 step from (t, y) to t + h in place on y, on the unpacked
     workspace.  fresh=False: the step starts at the same (t, y) as the

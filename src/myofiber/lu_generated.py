@@ -10,7 +10,7 @@ from numba import njit
 PLAN_HASH = 6100357398139585041
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def factor_solve(J, gh, w, b):
     """W = I - g h J factorised into w; b := W^-1 b."""
     w0 = 1.0 - gh * J[15, 15]
@@ -807,7 +807,7 @@ def factor_solve(J, gh, w, b):
     b[24] = x34
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def solve(w, b):
     """b := W^-1 b with the factor from factor_solve."""
     w0 = w[0]

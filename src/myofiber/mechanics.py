@@ -122,7 +122,7 @@ def bandwidth(mw) -> int:
 
 
 # ---- banded Cholesky --------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def band_cholesky(band, n, bw):
     """In-place banded Cholesky A = L L^T (row i holds A[i, i-bw..i]); the
     diagonal keeps 1 / L_ii (the solves multiply instead of dividing).
@@ -146,7 +146,7 @@ def band_cholesky(band, n, bw):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def band_solve(band, n, bw, b, x):
     """Solve L L^T x = b with the banded factor (x may alias b).  The forward
     pass starts at b's first non-zero entry (a swing or a unit load touches
@@ -177,7 +177,7 @@ def band_solve(band, n, bw, b, x):
 # row's first non-zero).  They do the same floating-point operations as
 # band_cholesky / band_solve in the same order, minus the products with
 # entries that are exactly zero, so the results are the same bit for bit.
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def env_cholesky(band, n, bw, mi):
     """band_cholesky restricted to the rows' envelopes (mi[FST])."""
     w = bw + 1
@@ -218,7 +218,7 @@ def _env_forward(band, n, bw, mi, x):
         x[i] = s * band[ri + i]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def env_solve(band, n, bw, mi, x):
     """band_solve in place (x holds b on entry) over the envelopes."""
     _env_forward(band, n, bw, mi, x)
@@ -230,7 +230,7 @@ def env_solve(band, n, bw, mi, x):
         x[i] = s * band[i * w + bw]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def env_solve2(band, n, bw, mi, x, y):
     """env_solve of two right-hand sides at once (the same operations on
     each; the two back passes interleaved)."""
@@ -250,7 +250,7 @@ def env_solve2(band, n, bw, mi, x, y):
 
 
 # ---- reduced system ---------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     """Rebuild the reduced system for the current attachments, factorise it
     and solve for z_bc and z_pre (then call mech_combine).  `shift` (the
@@ -493,7 +493,7 @@ def _pre_rhs(p, motor_node, site, d, mi, mf, row):
             mf[row, ib] += q * c
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
     """Right-hand side of the motors' pre-strains and its solve (a swing
     only changes this; the factor is reused)."""
@@ -501,7 +501,7 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
     env_solve(band, mi[CNT, 0], mi[CNT, 1], mi, mf[ZPRE])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mech_swing(p, i, dd, mi, mf, band):
     """Motor i's swing memory grew by dd: its pre-strain term changes at its
     two DOFs only, so z_pre changes by the solve of that two-entry vector
@@ -520,7 +520,7 @@ def mech_swing(p, i, dd, mi, mf, band):
         mf[ZPRE, k] += mf[RHS, k]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mech_swing_combine(p, i, dd, val, mi, mf, band):
     """mech_swing followed by mech_combine(val), in one pass: the same
     operations (env_solve of the two-entry vector, z_pre += it,
@@ -564,7 +564,7 @@ def mech_swing_combine(p, i, dd, val, mi, mf, band):
         mf[Z, r] = zp + val * mf[ZBC, r]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mech_combine(val, mi, mf):
     """z = z_pre + val z_bc (val: load T under force control, held
     displacement under length control)."""
@@ -573,19 +573,19 @@ def mech_combine(val, mi, mf):
         mf[Z, k] = mf[ZPRE, k] + val * mf[ZBC, k]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _val_tn(k, mi, mf):
     dof = mi[DTN, k]
     return mf[Z, dof] if dof >= 0 else mf[VAL, 0]  # fixed: the held loaded node
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _val_th(k, mi, mf):
     dof = mi[DTH, k]
     return mf[Z, dof] if dof >= 0 else 0.0  # fixed: the paper's M-line node
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def disp_thin(j, mi, mf):
     """Displacement u_j of thin node j: linear between the active nodes
     bracketing it, constant before the first (force-free end).  The bracket
@@ -614,7 +614,7 @@ def disp_thin(j, mi, mf):
     return va + (j - a) / (b - a) * (vk - va)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def disp_thick(m, mi, mf):
     """Displacement w_m of thick node m (constant beyond the last active
     node, the force-free end); bracket by binary search, values as in _val_th."""
@@ -641,7 +641,7 @@ def disp_thick(m, mi, mf):
     return va + (m - a) / (b - a) * (vk - va)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def attached_force(p, i, m, j, d, mi, mf):
     """Force of attached motor i (node m, site j, swing d), MODEL.md §5."""
     ua = _val_tn(mi[POS_TN, i], mi, mf)
@@ -649,7 +649,7 @@ def attached_force(p, i, m, j, d, mi, mf):
     return p.q * (j * p.la + ua - m * p.lm - wb + d)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mech_fill(p, val, mi, mf, u, w):
     """Full displacement fields u (thin), w (thick) at val."""
     mech_combine(val, mi, mf)
@@ -659,7 +659,7 @@ def mech_fill(p, val, mi, mf, u, w):
         w[m] = disp_thick(m, mi, mf)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def motor_force(p, m, j, d, u, w):
     """f = q ((X_j + u_j) - (Y_m + w_m) + d) from full fields, MODEL.md §5."""
     return p.q * (j * p.la + u[j] - m * p.lm - w[m] + d)

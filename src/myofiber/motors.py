@@ -80,60 +80,60 @@ N_MFLT = 8
 _EXP_CAP = 700.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _exp(x):
     return math.exp(x if x < _EXP_CAP else _EXP_CAP)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def is_attached(s):
     return s == AMDPI or s == AMDP or s == AMADP
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def is_srx(s):
     return s == SRX or s == SRXDPI
 
 
 # ---- §6 rate laws ------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def srx_tension(F, p):
     """Thick-filament tension seen by the SRX switch: F, or 0 with the
     mechanosensing switched off (`thick_feedback`, overlay no_thick_feedback)."""
     return F if p.thick_feedback > 0.5 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def srx_on_rate(F, p):
     """SRX -> M.ATP (and reference SRX.ADP.Pi -> M.ADP.Pi): k01 exp(F/T01)."""
     return p.k01 * _exp(srx_tension(F, p) / p.T01)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def srx_off_rate(F, p):
     """M.ATP -> SRX: k10 exp(-F/T01)."""
     return p.k10 * _exp(-srx_tension(F, p) / p.T01)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def madppi_srx_rate(F, p):
     """Reference M.ADP.Pi -> SRX.ADP.Pi: factor k10 exp(-F/T01) (§11)."""
     return p.madppi_srx_factor * p.k10 * _exp(-srx_tension(F, p) / p.T01)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def pi_release_rate(p):
     """kPi exp(-[Pi]/scale); scale = inf gives the paper's constant kPi."""
     return p.kPi * math.exp(-p.Pi / p.kPi_Pi_scale)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def pi_rebind_rate(p):
     """k-Pi = kmax [Pi] / (cM + [Pi])."""
     return p.kmax_Pi * p.Pi / (p.cM_Pi + p.Pi)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def swing_rate(f, d, p):
     """ks0 exp((fa - f)/fa) if f < fa and d < Ls, else 0."""
     if f < p.fa and d < p.Ls:
@@ -141,7 +141,7 @@ def swing_rate(f, d, p):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def swing_new_d(f, d, p):
     """d after a swing: d + min((fa - f)/q, Ls - d); the cap lands exactly
     on Ls so that the test d < Ls is exact."""
@@ -151,7 +151,7 @@ def swing_new_d(f, d, p):
     return d + ds
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def k_break1(f, p):
     """Catch-slip rupture of AM*ADP.Pi (MODEL.md §6)."""
     if f <= p.b1_f_switch:
@@ -159,13 +159,13 @@ def k_break1(f, p):
     return p.b1_hi_c + p.b1_catch_a * _exp(-f / p.b1_catch_f) + p.b1_slip_hi_a * _exp(f / p.b1_slip_hi_f)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def k_break2(f, p):
     """Catch-slip rupture of AM*ADP and AM.ADP (MODEL.md §6)."""
     return p.b2_catch_a * _exp(-f / p.b2_catch_f) + p.b2_slip_a * _exp(f / p.b2_slip_f)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def bind_constants(p):
     """(beta, prefactor) of k_bi: beta = q_bind la^2 / (2 kBT),
     prefactor = sqrt(beta/pi) 2 xi / (1 + erf(0.3 sqrt(beta)))."""
@@ -174,7 +174,7 @@ def bind_constants(p):
     return beta, pref
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def k_bind(u, beta, pref, p):
     """Gaussian binding rate to a site at distance u (nm), without R_active
     and guard: pref exp(-beta U^2), U = u/la (MODEL.md §6)."""
@@ -183,7 +183,7 @@ def k_bind(u, beta, pref, p):
 
 
 # ---- attached motors: channels ----------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def attached_rates(s, f, d, gr, p):
     """Rates (r0, r1, r2) of the three channels of an attached motor in
     state s with force f and swing memory d; ruptures divided by the guard
@@ -198,7 +198,7 @@ def _unguard(k, gr):
     return k if gr == 1.0 else k / gr
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def attached_rates_k(s, f, d, gr, p, k_pi, k_reb):
     """attached_rates with the force-independent Pi release and rebinding
     rates given (k_pi = pi_release_rate(p), k_reb = pi_rebind_rate(p)),
@@ -215,7 +215,7 @@ def attached_rates_k(s, f, d, gr, p, k_pi, k_reb):
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def attached_transition(s, ch, f, d, p):
     """Apply channel ch to an attached motor: (new state, new d, event type).
     A return to M.ATP ends the ATP cycle: the engine records the old d as
@@ -243,7 +243,7 @@ def attached_transition(s, ch, f, d, p):
 
 
 # ---- initial motor state (MODEL.md §6) ---------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def init_motors(p, motor_node, u, w, state, d, site, owner, const_active):
     """Phase start: the Na motors farthest from the M-line are constitutively
     active and attached in AM*ADP.Pi (d = 0) to their nearest free sites;
@@ -276,12 +276,12 @@ def init_motors(p, motor_node, u, w, state, d, site, owner, const_active):
 
 
 # ---- transitions on the packed storage (MODEL.md §6) --------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def n_motors(mint):
     return mint[CNTS, 2 * N_STATES]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _list_add(mint, L, i):
     n = mint[LN, L]
     mint[SL + L, n] = i
@@ -289,7 +289,7 @@ def _list_add(mint, L, i):
     mint[LN, L] = n + 1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _list_remove(mint, L, i):
     """Swap-remove motor i from list L."""
     n = mint[LN, L] - 1
@@ -300,7 +300,7 @@ def _list_remove(mint, L, i):
     mint[LN, L] = n
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def build_lists(mint):
     """Member lists from the states (after the counts are set)."""
     for L in range(2 * N_STATES):
@@ -309,7 +309,7 @@ def build_lists(mint):
         _list_add(mint, 2 * mint[STATE, i] + mint[CONST, i], i)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def set_state(mint, i, s_new):
     """Change motor i's state, keeping the per-state counts (all motors and
     the non-constitutive ones, which alone may enter SRX) and the lists."""
@@ -337,7 +337,7 @@ def set_state(mint, i, s_new):
     mint[STATE, i] = s_new
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def group_state(g):
     """The state whose motors form detached group g (constitutive ones only
     where the group admits them, see group_members)."""
@@ -350,7 +350,7 @@ def group_state(g):
     return MADPPI
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def group_member(mint, g, k):
     """The k-th member (0-based, k < group_members) of detached group g: the
     non-constitutive list of the group's state first, then the constitutive
@@ -362,7 +362,7 @@ def group_member(mint, g, k):
     return mint[SL + L + 1, k - n0]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def group_members(mint, g):
     """Number of motors in detached group g."""
     if g == G_SRX_ON:
@@ -380,7 +380,7 @@ def group_members(mint, g):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def eligible(mint, i, g):
     """Is motor i a member of detached group g?"""
     s = mint[STATE, i]
@@ -399,7 +399,7 @@ def eligible(mint, i, g):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def detached_rates(F, gb, p, each):
     """Per-member rates of the detached groups but binding (thick-filament
     tension F, guard factor gb on hydrolysis) into each[G_SRX_ON..G_DPI_SRX]."""
@@ -412,7 +412,7 @@ def detached_rates(F, gb, p, each):
     each[G_DPI_SRX] = p.madppi_srx_factor * p.k10 * e_off
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def detached_transition(mint, mflt, i, g, t_ms):
     """Apply a transition of detached group g (not binding) to motor i at
     time t_ms; returns the event type.  Hydrolysis spends one ATP, resets the
@@ -436,7 +436,7 @@ def detached_transition(mint, mflt, i, g, t_ms):
     return EV_DPI_SRX
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def bind(mint, i, j, owner):
     """M.ADP.Pi motor i binds site j (AM*ADP.Pi, d kept)."""
     set_state(mint, i, AMDPI)
@@ -445,7 +445,7 @@ def bind(mint, i, j, owner):
     return EV_BIND
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def attached_rates_of(mint, mflt, i, gr, p):
     """Channel rates of attached motor i from its stored force into mflt."""
     r0, r1, r2 = attached_rates(mint[STATE, i], mflt[FRC, i], mflt[D, i], gr, p)
@@ -455,7 +455,7 @@ def attached_rates_of(mint, mflt, i, gr, p):
     mflt[ATT, i] = r0 + r1 + r2
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def attached_event(mint, mflt, i, ch, owner, p):
     """Apply channel ch to attached motor i.  Returns (event type, d moved,
     detached, cycle closed, swing of the closed cycle): a return to M.ATP

@@ -293,7 +293,7 @@ def straight_line_source(ip, dia, command: str) -> str:
         f"PLAN_HASH = {plan_hash(np.array(ip, np.int64))}",
         "",
         "",
-        "@njit(cache=True)",
+        "@njit(cache=True, _nrt=False)",
         "def factor_solve(J, gh, w, b):",
         '    """W = I - g h J factorised into w; b := W^-1 b."""',
     ]
@@ -309,7 +309,7 @@ def straight_line_source(ip, dia, command: str) -> str:
             lines.append(f"    w{t} = w{t} - w{a} * w{b}")
     lines += [f"    w[{c}] = w{c}" for c in used]
     lines += solve_lines()
-    lines += ["", "", "@njit(cache=True)", "def solve(w, b):",
+    lines += ["", "", "@njit(cache=True, _nrt=False)", "def solve(w, b):",
               '    """b := W^-1 b with the factor from factor_solve."""']
     lines += [f"    w{c} = w[{c}]" for c in used]
     lines += solve_lines()
