@@ -11,11 +11,19 @@ with whichever `myofiber` is importable, and stores every PhaseResult array
     PYTHONPATH=src python benchmarks/bitcheck.py run /tmp/new.npz
     python benchmarks/bitcheck.py cmp /tmp/old.npz /tmp/new.npz
 
-`cmp` compares the arrays byte for byte.  Clear src/myofiber/__pycache__
-after editing a module other than engine.py: Numba's cache of run_kernel is
-keyed on engine.py alone and keeps the old code of the functions it calls.
+`cmp` compares the arrays byte for byte; where they differ it also prints
+the largest relative difference of the float arrays of equal shape and
+whether every integer array (counts, states, diagnostics) agrees, which
+tells round-off (same trajectories) from a different sample path.  (The
+package keys its Numba cache on its source, so no cache needs clearing
+between the two runs.)
 """
-import sys, numpy as np
+
+import sys
+
+import numpy as np
+
+
 def run(out):
     import myofiber
     from myofiber import protocols, engine
@@ -38,6 +46,8 @@ def run(out):
                 dump(data, f"{set_name}_fixed", res)
     np.savez(out, **data)
     print(myofiber.__file__, len(data), "arrays")
+
+
 def dump(data, key, res):
     for k in ("x_load", "force", "R_active", "Ca_MP", "n_attached", "n_active", "atp_cum", "f_mean_int",
               "cycle_t_end", "cycle_swing", "cycle_t_start", "y_exc_end"):
@@ -54,6 +64,8 @@ def dump(data, key, res):
         elif isinstance(v, (int, float)):
             flat.append(float(v))
     data[f"{key}|diag"] = np.array(flat)
+
+
 def compare(a, b):
     A, B = np.load(a), np.load(b)
     assert set(A.files) == set(B.files), set(A.files) ^ set(B.files)
@@ -66,6 +78,25 @@ def compare(a, b):
             if bad < 15:
                 print("DIFF", k, x.shape, y.shape)
     print(f"{len(A.files)} arrays, {bad} differ ->", "BIT-IDENTICAL" if bad == 0 else "DIFFERENT")
+    if bad:
+        rel, same_int = 0.0, True
+        for k in A.files:
+            x, y = np.atleast_1d(A[k]), np.atleast_1d(B[k])
+            if x.shape != y.shape:
+                same_int = False
+            elif x.dtype.kind == "f":
+                m = np.isfinite(x) & np.isfinite(y)
+                d = np.abs(x[m] - y[m]) / np.maximum(np.abs(x[m]), 1e-300)
+                rel = max(rel, float(d.max()) if d.size else 0.0)
+                same_int &= bool(np.array_equal(np.isfinite(x), np.isfinite(y)))
+            else:
+                same_int &= bool(np.array_equal(x, y))
+        print(f"largest relative difference of float arrays {rel:.2e}; integer arrays and shapes "
+              f"{'all agree' if same_int else 'DIFFER'}")
+
+
 if __name__ == "__main__":
-    if sys.argv[1] == "run": run(sys.argv[2])
-    else: compare(sys.argv[2], sys.argv[3])
+    if sys.argv[1] == "run":
+        run(sys.argv[2])
+    else:
+        compare(sys.argv[2], sys.argv[3])

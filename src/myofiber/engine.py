@@ -54,6 +54,11 @@ Storage: motors live in the packed arrays of `motors` (`mint`, `mflt`),
 the site owners in `owner`; the mechanics in mechanics.MechWork (mi, mf,
 band); the records in `recf`/`reci` and the cycles in `cyc` (rows below).
 Clock: the kernel runs on the excitation clock (ms); motor rates are s^-1.
+Reference counting: every kernel that neither allocates nor returns an
+array (here, in `motors`, `mechanics` and the excitation step) is compiled
+with `_nrt=False`, so passing arrays to it costs no atomic reference
+counts; its arrays are owned by the caller for the whole call.  Only
+run_kernel, _apply and _grow (which allocate) keep the NRT.
 """
 
 from __future__ import annotations
