@@ -374,24 +374,16 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     Returns (gfac, F_thick, sum of attached rates, bound B, x_load)."""
     gfac = p.guard_factor if n_att < p.guard_n else 1.0
     # forces and channel rates of every attached motor (the mechanics'
-    # attached list: O(n_attached)): F_thick, sum |f|, sum of their rates.
-    # In the body, not a nested helper: an inlined helper still costs
-    # reference counting for each array it takes.
+    # attached list: O(n_attached)): F_thick, sum |f|, sum of their rates;
+    # the Pi rates do not depend on the motor: once per refresh
     F = 0.0
     sabs = 0.0
     att = 0.0
-    val = mf[mech.VAL, 0]
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)
     for a in range(mi[mech.CNT, 7]):
         i = mi[mech.AIDX, a]
-        # mech.attached_force and mo.attached_rates_of written out: every
-        # array passed to a Numba helper costs reference counting
-        dof = mi[mech.DTN, mi[mech.POS_TN, i]]
-        ua = mf[mech.Z, dof] if dof >= 0 else val
-        dof = mi[mech.DTH, mi[mech.POS_TH, i]]
-        wb = mf[mech.Z, dof] if dof >= 0 else 0.0
         di = mflt[D, i]
-        fi = p.q * (mint[SITE, i] * p.la + ua - mint[NODE, i] * p.lm - wb + di)
+        fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], di, mi, mf)
         mflt[FRC, i] = fi
         F += fi
         sabs += abs(fi)
@@ -402,17 +394,7 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
         ai = r0 + r1 + r2
         mflt[ATT, i] = ai
         att += ai
-    # x_load: mech.disp_thin of the loaded node (the last active thin node, k),
-    # written out (no array-passing call)
-    k = mi[mech.CNT, 3] - 1
-    dof = mi[mech.DTN, k]
-    x_load = mf[mech.Z, dof] if dof >= 0 else mf[mech.VAL, 0]
-    if k > 0:
-        a = mi[mech.ATN, k - 1]
-        b = mi[mech.ATN, k]
-        dof = mi[mech.DTN, k - 1]
-        va = mf[mech.Z, dof] if dof >= 0 else mf[mech.VAL, 0]
-        x_load = va + (b - a) / (b - a) * (x_load - va)
+    x_load = mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)  # the loaded node
     return gfac, F, att, bind_bound(p, beta, sabs), x_load
 
 

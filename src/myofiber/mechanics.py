@@ -42,11 +42,11 @@ attached motors changes.
 Storage: the reduced system lives in two flat 2-D arrays (`mi` int64,
 `mf` float64; rows named below) plus the band.  Numba kernels take these
 arrays rather than a tuple of many arrays: extracting arrays from a tuple
-inside a hot loop costs reference counting on every access.  For the same
-reason the hot loops are written out rather than calling small helpers
-with array arguments: even with inline="always" such a call can cost the
-reference counting of its arrays (measured: ~14 ns per call with one array
-in mech_build's band-width loop, against ~1 ns written out).
+inside a hot loop costs reference counting on every access.  The kernels
+here neither allocate nor return arrays and are compiled with
+`_nrt=False`: a call with array arguments then costs no reference
+counting (with the NRT it cost ~14 ns per call with one array, measured
+in mech_build's band-width loop).
 
 Units: pN, nm.
 """
@@ -402,26 +402,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     mi[CNT, 1] = bw
     mi[CNT, 2] = nth
     mi[CNT, 3] = ntn
-    # env_cholesky, written out
-    ok = True
-    for r in range(nd):
-        fi = mi[FST, r]
-        ri = r * wd + bw - r
-        for j in range(fi, r + 1):
-            sm = band[ri + j]
-            rj = j * wd + bw - j
-            fj = mi[FST, j]
-            k0 = fj if fj > fi else fi
-            for k in range(k0, j):
-                sm -= band[ri + k] * band[rj + k]
-            if j < r:
-                band[ri + j] = sm * band[rj + j]
-            elif sm > 0.0:
-                band[ri + r] = 1.0 / np.sqrt(sm)
-            else:
-                ok = False
-        if not ok:
-            break
+    ok = env_cholesky(band, nd, bw, mi)
     if force_ctl and n_att == 0:
         ok = False
     mi[CNT, 4] = 1 if ok else 0
@@ -440,29 +421,9 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
             mf[ZPRE, ia] -= q * c
         if ib >= 0:
             mf[ZPRE, ib] += q * c
-    # env_solve2 of (F_bc, F_pre) into (z_bc, z_pre), written out
-    for row in (RHS, ZPRE):
-        i0 = 0
-        while i0 < nd and mf[row, i0] == 0.0:
-            i0 += 1
-        for r in range(i0, nd):
-            ri = r * wd + bw - r
-            sm = mf[row, r]
-            f = mi[FST, r]
-            k0 = f if f > i0 else i0
-            for k in range(k0, r):
-                sm -= band[ri + k] * mf[row, k]
-            mf[row, r] = sm * band[ri + r]
-    for r in range(nd - 1, -1, -1):
-        sm = mf[RHS, r]
-        tm = mf[ZPRE, r]
-        for k in range(r + 1, mi[LST, r] + 1):
-            lki = band[k * wd + bw - k + r]
-            sm -= lki * mf[ZBC, k]
-            tm -= lki * mf[ZPRE, k]
-        rr = band[r * wd + bw]
-        mf[ZBC, r] = sm * rr
-        mf[ZPRE, r] = tm * rr
+    for k in range(nd):  # z_bc and z_pre in one pair of passes, in place
+        mf[ZBC, k] = mf[RHS, k]
+    env_solve2(band, nd, bw, mi, mf[ZBC], mf[ZPRE])
     return True
 
 

@@ -320,20 +320,8 @@ def set_state(mint, i, s_new):
     if c == 0:
         mint[CNTS, N_STATES + s_old] -= 1
         mint[CNTS, N_STATES + s_new] += 1
-    # _list_remove(mint, 2 s_old + c, i), then _list_add(mint, 2 s_new + c, i),
-    # written out (no nested calls with array arguments)
-    L = 2 * s_old + c
-    n = mint[LN, L] - 1
-    pos = mint[LPOS, i]
-    last = mint[SL + L, n]
-    mint[SL + L, pos] = last
-    mint[LPOS, last] = pos
-    mint[LN, L] = n
-    L = 2 * s_new + c
-    n = mint[LN, L]
-    mint[SL + L, n] = i
-    mint[LPOS, i] = n
-    mint[LN, L] = n + 1
+    _list_remove(mint, 2 * s_old + c, i)
+    _list_add(mint, 2 * s_new + c, i)
     mint[STATE, i] = s_new
 
 
