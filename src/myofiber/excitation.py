@@ -9,10 +9,9 @@ a motor bound) has no dynamics here: it is an input set from outside.
 Integrator: ROS2, the two-stage L-stable Rosenbrock method of Verwer et al.
 (1999; stages and sparse LU in `numerics`), with the analytic Jacobian and
 the explicit time derivative of the action potential.  Rosenbrock stages solve with the exact Jacobian, so every
-linear conservation law of the model is kept to round-off.  The Jacobian is
-block lower triangular (the RyR states feed the Ca balance through J_rel and
-nothing feeds back), so the RyR block (10) and the rest (25) are factorised
-separately.
+linear conservation law of the model is kept to round-off.  The Rosenbrock
+matrix is factorised along one static sparse plan (`numerics`), written out
+as straight-line code for the pattern every set has (`lu_generated`).
 """
 
 from __future__ import annotations
