@@ -199,12 +199,20 @@ def test_library_errors_are_one_line_exit_2(tmp_path, capsys, files, monkeypatch
         _fails(capsys, ["aggregate", "fv", str(files["iso"]), "--out", str(tmp_path / "fv.nc")], needle, tmp_path)
 
 
+def _sigint_default():
+    # as in a terminal: a child started from a background job of a
+    # non-interactive shell inherits SIGINT ignored, and Python then installs
+    # no KeyboardInterrupt handler (the test would measure how it was launched)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_exits_130_with_one_line(tmp_path):
     out = tmp_path / "x.nc"
     env = dict(os.environ, PYTHONPATH=SRC)
     proc = subprocess.Popen([sys.executable, "-m", "myofiber.cli", "isotonic", "--frequency", "40",
                              "--load-pN", "150", "--replicates", "500", "--out", str(out)],
-                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path,
+                            preexec_fn=_sigint_default)
     # wait until replicates are running (one log line each), then interrupt
     first = proc.stderr.readline()
     assert "replicate 1/500" in first, first
@@ -221,7 +229,8 @@ def _start(tmp_path, *extra):
     proc = subprocess.Popen([sys.executable, "-m", "myofiber.cli", "isotonic", "--frequency", "40",
                              "--load-pN", "150", "--replicates", "200", "--jobs", "2", *extra,
                              "--out", str(tmp_path / "x.nc")],
-                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path, start_new_session=True,
+                            preexec_fn=_sigint_default)
     assert "replicate 1/200" in proc.stderr.readline()
     return proc
 
