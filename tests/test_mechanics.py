@@ -199,8 +199,9 @@ def test_envelope_factor_equals_banded_bit_for_bit(set_name, force_ctl):
 
 @pytest.mark.parametrize("set_name", SETS)
 def test_swing_update_equals_fresh_solve(set_name):
-    """mech_swing (the two-entry solve added to z_pre) against a fresh
-    pre-strain solve and the dense equilibrium."""
+    """mech_swing_combine (the two-entry solve added to z_pre, z recombined
+    in the same pass) against a fresh pre-strain solve, mech_combine and
+    the dense equilibrium."""
     ps = resolve(set_name)
     rng = np.random.default_rng(9)
     node, site, d = _pattern(ps, rng, 20)
@@ -210,8 +211,11 @@ def test_swing_update_equals_fresh_solve(set_name):
     for i in np.flatnonzero(site >= 0)[:8]:
         dd = float(rng.uniform(0.1, 2.0))
         d[i] += dd
-        mech.mech_swing(rec, i, dd, mw.mi, mw.mf, mw.band)
+        mech.mech_swing_combine(rec, i, dd, 80.0, mw.mi, mw.mf, mw.band)
         zpre = mw.mf[mech.ZPRE, :n].copy()
+        z = mw.mf[mech.Z, :n].copy()
+        mech.mech_combine(80.0, mw.mi, mw.mf)
+        assert np.array_equal(z, mw.mf[mech.Z, :n])
         mech.mech_solve_pre(rec, node, site, d, *mw)
         np.testing.assert_allclose(zpre, mw.mf[mech.ZPRE, :n], rtol=0, atol=1e-10 * max(1, np.abs(zpre).max()))
         mech.mech_fill(rec, 80.0, mw.mi, mw.mf, u, w)

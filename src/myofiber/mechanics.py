@@ -34,8 +34,8 @@ Superposition: F = F_pre + val F_bc.  F_pre holds the motors' pre-strain
 terms (rest offsets and swings d); F_bc is the unit boundary action: a unit
 load on the loaded node under force control (val = T), a unit displacement
 of the held loaded node under length control (val = x_hold).  A swing only
-needs a new F_pre solve (of a two-entry right-hand side, `mech_swing`, or
-`mech_swing_combine` with the recombination in the same pass), a load
+needs a new F_pre solve (of a two-entry right-hand side, with the
+recombination in the same pass: `mech_swing_combine`), a load
 change only a recombination; the factor is rebuilt only when the set of
 attached motors changes.
 
@@ -59,7 +59,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre", "mech_swing",
+    "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre",
     "mech_swing_combine", "mech_combine",
     "disp_thin", "disp_thick", "attached_force", "mech_fill", "motor_force",
     "n_dof", "bandwidth", "dense_system", "equilibrium_dense",
@@ -408,19 +408,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     mi[CNT, 4] = 1 if ok else 0
     if not ok:
         return False
-    # z_bc and z_pre: both solves at once (the pre-strain RHS as in _pre_rhs)
-    for k in range(nd):
-        mf[ZPRE, k] = 0.0
-    q = p.q
-    for a in range(n_att):
-        i = mi[AIDX, a]
-        c = site[i] * p.la - motor_node[i] * p.lm + d[i]
-        ia = mi[DTN, mi[POS_TN, i]]
-        ib = mi[DTH, mi[POS_TH, i]]
-        if ia >= 0:
-            mf[ZPRE, ia] -= q * c
-        if ib >= 0:
-            mf[ZPRE, ib] += q * c
+    _pre_rhs(p, motor_node, site, d, mi, mf, ZPRE)
     for k in range(nd):  # z_bc and z_pre in one pair of passes, in place
         mf[ZBC, k] = mf[RHS, k]
     env_solve2(band, nd, bw, mi, mf[ZBC], mf[ZPRE])
@@ -463,30 +451,12 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
 
 
 @njit(cache=True, _nrt=False)
-def mech_swing(p, i, dd, mi, mf, band):
+def mech_swing_combine(p, i, dd, val, mi, mf, band):
     """Motor i's swing memory grew by dd: its pre-strain term changes at its
     two DOFs only, so z_pre changes by the solve of that two-entry vector
-    (linearity; the factor is reused).  Cheaper than mech_solve_pre."""
-    nd = mi[CNT, 0]
-    for k in range(nd):
-        mf[RHS, k] = 0.0
-    ia = mi[DTN, mi[POS_TN, i]]
-    ib = mi[DTH, mi[POS_TH, i]]
-    if ia >= 0:
-        mf[RHS, ia] = -p.q * dd
-    if ib >= 0:
-        mf[RHS, ib] = p.q * dd
-    env_solve(band, nd, mi[CNT, 1], mi, mf[RHS])
-    for k in range(nd):
-        mf[ZPRE, k] += mf[RHS, k]
-
-
-@njit(cache=True, _nrt=False)
-def mech_swing_combine(p, i, dd, val, mi, mf, band):
-    """mech_swing followed by mech_combine(val), in one pass: the same
-    operations (env_solve of the two-entry vector, z_pre += it,
-    z = z_pre + val z_bc) written out, each z entry combined as soon as its
-    back substitution is done."""
+    (linearity; the factor is reused), and z = z_pre + val z_bc follows in
+    the same pass (env_solve's operations, each z entry combined as soon as
+    its back substitution is done)."""
     nd = mi[CNT, 0]
     bw = mi[CNT, 1]
     w = bw + 1
@@ -550,8 +520,7 @@ def _val_th(k, mi, mf):
 def disp_thin(j, mi, mf):
     """Displacement u_j of thin node j: linear between the active nodes
     bracketing it, constant before the first (force-free end).  The bracket
-    (first active node k with ATN[k] >= j) by binary search; the values as
-    in _val_tn, written out (no array-passing helper calls)."""
+    (first active node k with ATN[k] >= j) by binary search."""
     n = mi[CNT, 3]
     if mi[ATN, n - 1] == j:
         k = n - 1  # the loaded node
@@ -564,14 +533,12 @@ def disp_thin(j, mi, mf):
             else:
                 hi = mid
         k = lo
-    dof = mi[DTN, k]
-    vk = mf[Z, dof] if dof >= 0 else mf[VAL, 0]
+    vk = _val_tn(k, mi, mf)
     if k == 0:
         return vk
     a = mi[ATN, k - 1]
     b = mi[ATN, k]
-    dof = mi[DTN, k - 1]
-    va = mf[Z, dof] if dof >= 0 else mf[VAL, 0]
+    va = _val_tn(k - 1, mi, mf)
     return va + (j - a) / (b - a) * (vk - va)
 
 
@@ -581,8 +548,7 @@ def disp_thick(m, mi, mf):
     node, the force-free end); bracket by binary search, values as in _val_th."""
     nth = mi[CNT, 2]
     if mi[ATH, nth - 1] < m:
-        dof = mi[DTH, nth - 1]
-        return mf[Z, dof] if dof >= 0 else 0.0
+        return _val_th(nth - 1, mi, mf)
     lo, hi = 0, nth - 1
     while lo < hi:
         mid = (lo + hi) >> 1
@@ -591,14 +557,12 @@ def disp_thick(m, mi, mf):
         else:
             hi = mid
     k = lo
-    dof = mi[DTH, k]
-    vk = mf[Z, dof] if dof >= 0 else 0.0
+    vk = _val_th(k, mi, mf)
     if k == 0:
         return vk
     a = mi[ATH, k - 1]
     b = mi[ATH, k]
-    dof = mi[DTH, k - 1]
-    va = mf[Z, dof] if dof >= 0 else 0.0
+    va = _val_th(k - 1, mi, mf)
     return va + (m - a) / (b - a) * (vk - va)
 
 
