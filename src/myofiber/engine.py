@@ -382,18 +382,12 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta):
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)
     for a in range(mi[mech.CNT, 7]):
         i = mi[mech.AIDX, a]
-        di = mflt[D, i]
-        fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], di, mi, mf)
+        fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
         mflt[FRC, i] = fi
         F += fi
         sabs += abs(fi)
-        r0, r1, r2 = mo.attached_rates_k(mint[STATE, i], fi, di, gfac, p, k_pi, k_reb)
-        mflt[R0, i] = r0
-        mflt[R1, i] = r1
-        mflt[R2, i] = r2
-        ai = r0 + r1 + r2
-        mflt[ATT, i] = ai
-        att += ai
+        mo.attached_rates_of(mint, mflt, i, gfac, p, k_pi, k_reb)
+        att += mflt[ATT, i]
     x_load = mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)  # the loaded node
     return gfac, F, att, bind_bound(p, beta, sabs), x_load
 
@@ -637,7 +631,7 @@ def run_kernel(p, rng, y, spikes, ctl, force_ctl, method, mint, mflt, owner, mi,
             elif mint[SITE, i] >= 0:
                 # no mechanical change: only this motor's own rates change
                 att -= mflt[ATT, i]
-                mo.attached_rates_of(mint, mflt, i, gfac, p)
+                mo.attached_rates_of(mint, mflt, i, gfac, p, mo.pi_release_rate(p), mo.pi_rebind_rate(p))
                 att += mflt[ATT, i]
             idiag[I_UPDATES] += 1
             if _slip(p, force_ctl, n_att, x_cur, x_ref):

@@ -393,11 +393,9 @@ def detached_rates(F, gb, p, each):
     tension F, guard factor gb on hydrolysis) into each[G_SRX_ON..G_DPI_SRX]."""
     each[G_SRX_ON] = srx_on_rate(F, p)
     each[G_DPI_ON] = each[G_SRX_ON]
-    # srx_off_rate and madppi_srx_rate share their exponential
-    e_off = _exp(-srx_tension(F, p) / p.T01)
-    each[G_SRX_OFF] = p.k10 * e_off
+    each[G_SRX_OFF] = srx_off_rate(F, p)
     each[G_HYD] = p.kh * gb
-    each[G_DPI_SRX] = p.madppi_srx_factor * p.k10 * e_off
+    each[G_DPI_SRX] = madppi_srx_rate(F, p)
 
 
 @njit(cache=True, _nrt=False)
@@ -434,9 +432,11 @@ def bind(mint, i, j, owner):
 
 
 @njit(cache=True, _nrt=False)
-def attached_rates_of(mint, mflt, i, gr, p):
-    """Channel rates of attached motor i from its stored force into mflt."""
-    r0, r1, r2 = attached_rates(mint[STATE, i], mflt[FRC, i], mflt[D, i], gr, p)
+def attached_rates_of(mint, mflt, i, gr, p, k_pi, k_reb):
+    """Channel rates of attached motor i from its stored force into mflt
+    (k_pi, k_reb: pi_release_rate(p), pi_rebind_rate(p), as in
+    attached_rates_k)."""
+    r0, r1, r2 = attached_rates_k(mint[STATE, i], mflt[FRC, i], mflt[D, i], gr, p, k_pi, k_reb)
     mflt[R0, i] = r0
     mflt[R1, i] = r1
     mflt[R2, i] = r2
