@@ -122,9 +122,19 @@ def test_robustness_counts_flips_per_factor_and_gives_the_wilson_interval():
 
 def test_claim_band_and_spread():
     assert S.claim([0.25, 0.3, 0.32])[1] == 1.0
-    assert S.claim([0.27, 0.3, 0.36])[2] == {"band": True, "spread": False}
-    assert S.claim([0.16, 0.30, 0.34])[2] == {"band": False, "spread": True}
+    assert S.claim([0.27, 0.3, 0.36])[2] == {"band": True, "spread": False, "at_bound": False}
+    assert S.claim([0.16, 0.30, 0.34])[2] == {"band": False, "spread": True, "at_bound": False}
     assert math.isnan(S.claim([0.25, math.nan])[1])
+
+
+def test_a_failure_resting_on_a_peak_at_the_end_of_the_load_grid_is_marked_and_counted():
+    assert S.claim([0.05, 0.3, 0.32], ["lower", "", ""])[2]["at_bound"]
+    assert not S.claim([0.25, 0.3, 0.32], ["lower", "", ""])[2]["at_bound"]  # holds: nothing to mark
+    assert not S.claim([0.05, 0.3, 0.32], ["", "", ""])[2]["at_bound"]
+    X = S.design(FACTORS, 2, 4, seed=5)
+    fails = [S.claim([0.05, 0.3, 0.3], ["lower" if i % 3 == 0 else "", "", ""])[2] for i in range(len(X))]
+    rob = S.robustness(FACTORS, X, [0.0] * len(X), fails)
+    assert rob["fails"] == {"band": len(X), "spread": len(X), "at_bound": len(range(0, len(X), 3))}
 
 
 def test_overlay_off_means_its_paper_values_around_the_reference_set():

@@ -172,15 +172,19 @@ def required_files(outputs, targets: dict, frequencies) -> tuple[list[float], li
 
 
 # ---- one point's outputs ---------------------------------------------------------------
-def claim(vvmax: list[float]) -> tuple[float, float, dict]:
-    """(spread, holds (1/0, NaN if undefined), why it fails)."""
+def claim(vvmax: list[float], bounds=()) -> tuple[float, float, dict]:
+    """(spread, holds (1/0, NaN if undefined), why it fails).  `bounds`: per
+    frequency, the bound flag of its peak; a failure with any peak at the end
+    of the load grid is marked `at_bound` (the grid did not bracket that peak,
+    so its v/Vmax, and the failure, rest on an end point)."""
     v = np.asarray(vvmax, float)
     if v.size == 0 or not np.isfinite(v).all():
         return math.nan, math.nan, {}
     spread = float(v.max() - v.min())
     band = bool(np.all(np.abs(v - CLAIM_CENTER) <= CLAIM_HALF_WIDTH))
     holds = band and spread < CLAIM_MAX_SPREAD
-    return spread, float(holds), {"band": not band, "spread": not spread < CLAIM_MAX_SPREAD}
+    return spread, float(holds), {"band": not band, "spread": not spread < CLAIM_MAX_SPREAD,
+                                  "at_bound": not holds and any(bool(b) for b in bounds)}
 
 
 def _claim_draws(vv):
@@ -206,7 +210,7 @@ def point_outputs(roles, outputs, targets: dict, frequencies, rng, n_boot: int) 
         res[oid] = {"value": _num(est["value"]), "bound": est.get("bound", "") or ""}
         draws[oid] = est["draws"]
     vv = [res[i]["value"] for i in vv_ids]
-    spread, holds, fails = claim([math.nan if v is None else v for v in vv])
+    spread, holds, fails = claim([math.nan if v is None else v for v in vv], [res[i]["bound"] for i in vv_ids])
     draws["vvmax_spread"], draws["claim_holds"] = _claim_draws(np.array([draws[i] for i in vv_ids]))
     res["vvmax_spread"] = {"value": _num(spread), "bound": ""}
     res["claim_holds"] = {"value": _num(holds), "bound": ""}
@@ -325,7 +329,7 @@ def robustness(factors, X, holds, fails, conf_level: float = 0.95) -> dict:
         if math.isfinite(a) and math.isfinite(b):
             flips[names[i]]["steps"] += 1
             flips[names[i]]["flips"] += int(a != b)
-    why = {"band": sum(bool(f.get("band")) for f in fails), "spread": sum(bool(f.get("spread")) for f in fails)}
+    why = {w: sum(bool(f.get(w)) for f in fails) for w in ("band", "spread", "at_bound")}
     return {"fraction": kk / n if n else None, "ci": [float(ci.low), float(ci.high)] if ci else None,
             "holds": kk, "points": n, "undefined": int((~ok).sum()), "interval": "Wilson", "conf_level": conf_level,
             "fails": why, "flips": flips}
@@ -424,7 +428,8 @@ def to_markdown(doc: dict, command: str = "") -> str:
               + (f" ({c['fraction']:.2f}, {c['conf_level']:.0%} {c['interval']} interval "
                  f"{c['ci'][0]:.2f}–{c['ci'][1]:.2f})" if c["ci"] else "")
               + f"; {c['undefined']} undefined. Fails on the band at {c['fails']['band']}, on the spread at "
-              f"{c['fails']['spread']}. The set's own point holds in {c['base_repeats_holding'][0]} of "
+              f"{c['fails']['spread']}; {c['fails']['at_bound']} of the failing points have a peak at the end of "
+              "the load grid (a bound: the grid does not bracket it). The set's own point holds in {c['base_repeats_holding'][0]} of "
               f"{c['base_repeats_holding'][1]} repeats.", "",
               "| factor | steps that flip the claim |", "|---|---|"]
     for name, fl in sorted(c["flips"].items(), key=lambda kv: -kv[1]["flips"]):
