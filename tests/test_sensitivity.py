@@ -255,7 +255,9 @@ def test_build_from_files_gives_a_document_that_passes_its_schema(tmp_path):
     assert not any(e["factors"]["tetanus_frequency"]["significant"] for e in doc["outputs"].values())
     assert doc["points"][0]["outputs"]["vvmax_peak_f40"]["value"] == pytest.approx(0.3, abs=0.05)
     assert doc["claim"]["holds"] == doc["claim"]["points"] == len(X) and doc["claim"]["ci"][1] == 1.0
-    assert "## `hill_vmax_f100` (nm/s)" in S.to_markdown(doc)
+    md = S.to_markdown(doc)
+    assert "## `hill_vmax_f100` (nm/s)" in md
+    assert f"holds in {doc['claim']['base_repeats_holding'][0]} of 3 repeats" in md and "{" not in md.split("Factors:")[1]
     from myofiber import sensitivity_figures
 
     written = sensitivity_figures.draw(doc, tmp_path / "fig", ["png"])

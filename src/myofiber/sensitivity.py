@@ -429,8 +429,8 @@ def to_markdown(doc: dict, command: str = "") -> str:
                  f"{c['ci'][0]:.2f}–{c['ci'][1]:.2f})" if c["ci"] else "")
               + f"; {c['undefined']} undefined. Fails on the band at {c['fails']['band']}, on the spread at "
               f"{c['fails']['spread']}; {c['fails']['at_bound']} of the failing points have a peak at the end of "
-              "the load grid (a bound: the grid does not bracket it). The set's own point holds in {c['base_repeats_holding'][0]} of "
-              f"{c['base_repeats_holding'][1]} repeats.", "",
+              "the load grid (a bound: the grid does not bracket it). The set's own point holds in "
+              f"{c['base_repeats_holding'][0]} of {c['base_repeats_holding'][1]} repeats.", "",
               "| factor | steps that flip the claim |", "|---|---|"]
     for name, fl in sorted(c["flips"].items(), key=lambda kv: -kv[1]["flips"]):
         lines.append(f"| `{name}` | {fl['flips']} / {fl['steps']} |")
