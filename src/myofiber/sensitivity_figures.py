@@ -38,8 +38,9 @@ def _mu_sigma(doc, oid, s):
     floor = e["noise"]["floor"]
     if floor is not None:
         ax.axvline(floor, color="0.4", ls="--", lw=1)
-        ax.text(floor, ax.get_ylim()[1], " noise floor (repeats); |: floor of the factor's steps", va="top",
-                fontsize=s["font_size"] - 2, color="0.4")
+        # above the axes, where no factor's label can sit
+        ax.text(floor, 1.0, " noise floor (repeats); |: floor of the factor's steps", va="bottom",
+                transform=ax.get_xaxis_transform(), fontsize=s["font_size"] - 2, color="0.4")
     ax.set_xlabel(f"μ* (per factor range, {e['unit']})")
     ax.set_ylabel("σ")
     ax.set_xlim(left=0)
