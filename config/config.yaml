@@ -64,7 +64,7 @@ studies:
     loads_TB: [0.04, 0.08, 0.12, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.1]
     replicates: {isotonic: 24, isometric: 32, series: 200}
   global_sensitivity:                                                            # issue 18: Morris screening
-    # Not part of `all` (about 45 min on 2 cores, README); docs/sensitivity.md.
+    # Not part of `all` (42 min on 2 cores, measured: README); docs/sensitivity.md.
     # A factor scales a parameter over a range (a multiplicative `scale`) or
     # switches an overlay off / on; `why` gives the range's reason.
     sets: [paper-text, authors-code]
