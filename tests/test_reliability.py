@@ -675,6 +675,27 @@ def test_an_unwritable_numba_cache_is_said_once():
     assert len(lines) == 1 and "/proc/self/no-cache" in lines[0], out.stderr
 
 
+def test_caches_of_other_source_versions_are_pruned_but_the_recent_ones_kept(tmp_path):
+    import myofiber
+
+    day, now = 86400.0, time.time()
+    ages = {"numba-a": 10 * day, "numba-b": 5 * day, "numba-c": 3 * day, "numba-d": 2 * day,
+            "numba-e": 0.1 * day, "numba-f": 0.5 * day, "other": 30 * day}
+    for name, age in ages.items():
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "x.nbi").write_text("")
+        os.utime(tmp_path / name, (now - age, now - age))
+    current = tmp_path / "numba-new"
+    current.mkdir()
+    removed = myofiber._prune_caches(str(current), keep=3, stale_s=day)
+    # kept: the 3 most recent (e, f, d), the fresh one, a directory not a Numba cache
+    assert sorted(os.path.basename(r) for r in removed) == ["numba-a", "numba-b", "numba-c"]
+    assert sorted(os.listdir(tmp_path)) == ["numba-d", "numba-e", "numba-f", "numba-new", "other"]
+    # the second of two processes finds nothing more to remove, and no error
+    assert myofiber._prune_caches(str(current), keep=3, stale_s=day) == []
+    assert myofiber._prune_caches(str(tmp_path / "gone" / "numba-x")) == []
+
+
 def test_one_replicate_summaries_give_no_runtime_warning():
     import warnings
 

@@ -46,12 +46,43 @@ def _cache_writable(path: str) -> bool:
         return False
 
 
+KEEP_CACHES = 3           # other source versions' caches kept (a switch of branch back and forth)
+STALE_CACHE_S = 86400.0   # and none touched within this time is removed (a run of another version)
+
+
+def _prune_caches(current: str, keep: int = KEEP_CACHES, stale_s: float = STALE_CACHE_S) -> list[str]:
+    """Remove the caches of other source versions beside `current` (each
+    edit of the package makes a new one, ~5 MB), except the `keep` most
+    recently used and any used within `stale_s` seconds.  Best effort: a
+    cache another process removes or still holds is left to it."""
+    import shutil
+    import time
+
+    base, mine = os.path.split(current)
+    try:
+        others = [e for e in os.scandir(base) if e.name.startswith("numba-") and e.name != mine and e.is_dir()]
+        others.sort(key=lambda e: e.stat().st_mtime, reverse=True)
+    except OSError:
+        return []
+    now, removed = time.time(), []
+    for e in others[keep:]:
+        try:
+            if now - e.stat().st_mtime > stale_s:
+                shutil.rmtree(e.path)
+                removed.append(e.path)
+        except OSError:
+            pass
+    return removed
+
+
 def _set_numba_cache() -> None:
     import sys
 
     from numba.core import config
 
     config.CACHE_DIR = _numba_cache_dir()
+    if not os.path.isdir(config.CACHE_DIR):  # a new source version: the time to drop old ones
+        _prune_caches(config.CACHE_DIR)
     if not _cache_writable(config.CACHE_DIR):
         # Numba then tries its other locations and, failing those, silently
         # compiles every kernel again in each run (about 90 s)
