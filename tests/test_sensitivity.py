@@ -125,6 +125,10 @@ def test_claim_band_and_spread():
     assert S.claim([0.27, 0.3, 0.36])[2] == {"band": True, "spread": False, "at_bound": False}
     assert S.claim([0.16, 0.30, 0.34])[2] == {"band": False, "spread": True, "at_bound": False}
     assert math.isnan(S.claim([0.25, math.nan])[1])
+    # every reason claim() gives is counted per set, and the schema requires each count
+    assert tuple(S.claim([0.1, 0.3, 0.5])[2]) == S.FAIL_REASONS
+    schema = json.loads((ROOT / "src" / "myofiber" / "schemas" / "morris.schema.json").read_text())
+    assert schema["properties"]["claim"]["properties"]["fails"]["required"] == list(S.FAIL_REASONS)
 
 
 def test_a_failure_resting_on_a_peak_at_the_end_of_the_load_grid_is_marked_and_counted():

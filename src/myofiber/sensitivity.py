@@ -40,6 +40,7 @@ from . import validation as val
 THRESHOLD = 0.5  # an overlay factor is on at u >= THRESHOLD
 CLAIM_CENTER, CLAIM_HALF_WIDTH, CLAIM_MAX_SPREAD = 0.25, 0.1, 0.1
 DERIVED = ("vvmax_spread", "claim_holds")
+FAIL_REASONS = ("band", "spread", "at_bound")  # the keys of claim()'s "why it fails", counted per set
 # statistics a sample point's files (F-V curves, length clamps) can give
 POINT_STATISTICS = ("vb_peak", "eta_peak", "vvmax_peak", "hill", "zero_velocity_load", "clamp_force",
                     "power_ratio", "efficiency_gap", "efficiency_vs_frequency", "rf_above", "fenn", "motor_unit")
@@ -329,7 +330,7 @@ def robustness(factors, X, holds, fails, conf_level: float = 0.95) -> dict:
         if math.isfinite(a) and math.isfinite(b):
             flips[names[i]]["steps"] += 1
             flips[names[i]]["flips"] += int(a != b)
-    why = {w: sum(bool(f.get(w)) for f in fails) for w in ("band", "spread", "at_bound")}
+    why = {w: sum(bool(f.get(w)) for f in fails) for w in FAIL_REASONS}
     return {"fraction": kk / n if n else None, "ci": [float(ci.low), float(ci.high)] if ci else None,
             "holds": kk, "points": n, "undefined": int((~ok).sum()), "interval": "Wilson", "conf_level": conf_level,
             "fails": why, "flips": flips}
