@@ -89,3 +89,18 @@ def test_lineage_walks_inputs(tmp_path):
     lin = io.lineage(b)
     assert lin["inputs"][0]["file"] == str(a)
     assert lin["inputs"][0]["parameters_hash"] == P.resolve().hash()
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["isotonic", "--help"], ["series", "--help"], ["provenance", "--help"]])
+def test_help_imports_no_plotting_data_or_engine_module(argv):
+    """The CLI imports a command's heavy modules when the command runs: its
+    help (and parsing) loads neither matplotlib nor xarray nor the engine."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom myofiber import cli\ntry:\n    cli.main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('matplotlib', 'xarray', 'myofiber.engine', 'myofiber.io') "
+            "if m in sys.modules), file=sys.stderr)")
+    r = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip().splitlines()[-1] == "[]"

@@ -353,7 +353,7 @@ def test_provenance_records_the_given_workdir_and_the_installed_version(tmp_path
     assert attrs["git_workdir"] == str(repo.resolve())
     sv = json.loads(attrs["software_versions"])
     assert "myofiber_installed" in sv and sv["myofiber"] == cli.__version__
-    assert attrs["myofiber_location"] == str(Path(cli.__file__).resolve().parent)
+    assert attrs["myofiber_location"] == str(Path(io.__file__).resolve().parent)
     # outside any repository: unknown, not some other repository's state
     (tmp_path / "plain").mkdir()
     assert io.git_state(tmp_path / "plain") == {"git_commit": "unknown", "git_dirty": "unknown"}

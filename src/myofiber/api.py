@@ -21,7 +21,7 @@ import xarray as xr
 
 from . import io
 from .protocols import paper as ensemble
-from .cli import _check_finite_results, _frequency, _jobs, _replicates
+from .cli.checks import _check_finite_results, _frequency, _jobs, _replicates
 from .params import ParamSet, resolve
 
 __all__ = ["load_params", "excitation_trace", "twitch", "tetanus", "isometric", "force_velocity", "simulate"]

@@ -1,0 +1,140 @@
+"""The `myofiber` command line.  Thin: parses, resolves parameters, calls the
+library, writes a NetCDF with provenance.  Bad input exits with status 2 and
+a one-line message naming the culprit, writes nothing, and prints no
+traceback; an interrupt exits with 130 (docs/reliability.md).
+
+One module per command family, each with `register(subparsers)`:
+`simulations`, `figures`, `reports` and `tools`; `common` holds the option
+groups and what the commands share, `checks` the checks made before a run.
+Importing this package loads neither NumPy's dependants (xarray, Numba)
+nor matplotlib: each command imports what it needs when it runs, so
+`myofiber --help` and every job start quickly."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from .. import __version__
+from . import figures, reports, simulations, tools
+from .checks import _check_finite_results  # noqa: F401 (its old place, cli._check_finite_results)
+from .common import UsageError, _Formatter
+
+__all__ = ["main", "build_parser", "UsageError"]
+
+# the families in the order of `myofiber --help`
+FAMILIES = (simulations, figures, reports, tools)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="myofiber", formatter_class=_Formatter,
+                                 description="Energetics of a single muscle fibre (Xu & Chen 2026): "
+                                             "simulations, figure data, figures, validation.",
+                                 epilog="Bad input exits with status 2 and a one-line message; an "
+                                        "interrupt exits with 130. See docs/reliability.md.")
+    ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for family in FAMILIES:
+        family.register(sub)
+    return ap
+
+
+def _one_line(text) -> str:
+    return " ".join(str(text).split()) or "(no message)"
+
+
+def _error(command, text) -> int:
+    print(f"myofiber {command}: error: {_one_line(text)}", file=sys.stderr)
+    return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    from concurrent.futures import BrokenExecutor
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    args.argv = ["myofiber", *argv]  # the real command line, for the files' history
+    cmd = args.command
+    try:
+        t0 = time.perf_counter()
+        rc = args.func(args)
+        if rc == 0 and cmd in _SUMMARIZED:
+            _summary(args, time.perf_counter() - t0)
+        return rc
+    except KeyboardInterrupt as exc:
+        return _stopped(cmd, exc)
+    except SystemError as exc:
+        # a SIGINT inside a compiled kernel surfaces as SystemError
+        # ("CPUDispatcher ... returned a result with an exception set")
+        stop = _interrupted(exc)
+        if stop is not None:
+            return _stopped(cmd, stop)
+        raise
+    except _input_errors() as exc:
+        return _error(cmd, exc)
+    except BrokenExecutor:
+        print(f"myofiber {cmd}: error: a worker process died (killed or out of memory); nothing written",
+              file=sys.stderr)
+        return 1
+    except OSError as exc:
+        name = exc.filename or ""
+        return _error(cmd, f"{name}: {exc.strerror or exc}" if name else exc)
+    except KeyError as exc:
+        return _error(cmd, f"missing entry {exc} in an input of {cmd} ({', '.join(map(str, _inputs(args)))})")
+    except (TypeError, ValueError, ArithmeticError) as exc:
+        # ValueError: the library's own checks of its inputs (e.g. a load
+        # that leaves no analysis window); the message names the culprit
+        return _error(cmd, f"{type(exc).__name__ + ': ' if isinstance(exc, ArithmeticError) else ''}{exc}")
+
+
+def _input_errors() -> tuple:
+    """The library's bad-input errors, from the modules this run loaded
+    (one not loaded raised none; importing it here would cost start-up)."""
+    errors = [UsageError]
+    for module, name in (("myofiber.params", "ParameterError"), ("myofiber.io", "InputError"),
+                         ("myofiber.yamlio", "YAMLInputError")):
+        if module in sys.modules:
+            errors.append(getattr(sys.modules[module], name))
+    return tuple(errors)
+
+
+# commands without a per-replicate progress log: one line for the job log
+_SUMMARIZED = ("excitation", "aggregate", "figure", "validate", "attribution", "morris")
+
+
+def _summary(args, seconds: float) -> None:
+    outs = []
+    for name in ("out", "out_md", "out_json", "out_figure"):
+        v = getattr(args, name, None)
+        outs += [v] if isinstance(v, str) else list(v or [])
+    n_in = len(getattr(args, "inputs", None) or [])
+    src = f" from {n_in} input file(s)" if n_in else ""
+    print(f"myofiber {args.command}: wrote {', '.join(map(str, outs)) or 'nothing'}{src} in {seconds:.1f} s",
+          file=sys.stderr)
+
+
+def _interrupted(exc: BaseException):
+    """The KeyboardInterrupt (or ensemble.Terminated) in the chain of causes, or None."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _stopped(cmd, exc: KeyboardInterrupt) -> int:
+    """Ctrl-C: 130; SIGTERM/SIGHUP (ensemble.Terminated): 128 + signum."""
+    import signal
+
+    signum = getattr(exc, "signum", signal.SIGINT)
+    what = "interrupted" if signum == signal.SIGINT else f"terminated by {signal.Signals(signum).name}"
+    print(f"myofiber {cmd}: {what}; nothing written", file=sys.stderr)
+    return 128 + int(signum)
+
+
+def _inputs(args):
+    return getattr(args, "inputs", None) or [getattr(args, "file", None) or "-"]
