@@ -20,13 +20,21 @@ FACTORS = [{"param": "a", "scale": [0.5, 1.5]}, {"param": "b", "scale": [0.8, 1.
            {"overlay": "rule"}, {"param": "dummy", "scale": [0.7, 1.3]}]
 
 
-def test_schema_output_enum_is_derived_from_the_validation_targets():
+def test_schema_output_enum_is_derived_from_the_validation_targets(tmp_path):
     targets = V.load_targets(ROOT / "config" / "validation_targets.yaml")
-    enum = S.schema()["properties"]["outputs"]["propertyNames"]["enum"]
-    assert enum == S.output_ids(targets)
+    enum = S.schema(targets)["properties"]["outputs"]["propertyNames"]["enum"]
     assert {"vvmax_peak_f20", "eta_peak_f40", "clamp_force_f40", "vvmax_spread", "claim_holds"} <= set(enum)
     # a target of another role (the 20 mM Pi condition) is not a point's output
     assert "peak_efficiency_pi20" not in enum and "twitch_t50" not in enum
+    # a new target is one entry of the targets file: it becomes an output the schema accepts
+    doc = yaml.safe_load((ROOT / "config" / "validation_targets.yaml").read_text())
+    doc["targets"].append({"id": "clamp_force_f60", "label": "clamp at 60 Hz", "statistic": "clamp_force",
+                           "unit": "pN", "paper": "-", "where": "-", "frequency": 60})
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(doc))
+    more = V.load_targets(tmp_path / "t.yaml")
+    assert S.output_ids(more) == S.output_ids(targets)[:-2] + ["clamp_force_f60"] + list(S.DERIVED)
+    names = S.schema(more)["properties"]["outputs"]["propertyNames"]["enum"]
+    assert "clamp_force_f60" in names and "clamp_force_f60" not in enum
 
 
 def _synthetic(X, rng, noise):
@@ -235,7 +243,7 @@ def _fv_file(path, cond, seed, freq, vmax, rng, n=6):
 
 def test_build_from_files_gives_a_document_that_passes_its_schema(tmp_path):
     """The whole analysis from (stand-in) point files: the peak through the
-    statistics of validation.py, SALib, both floors, the claim, the schema."""
+    statistics of myofiber.validation, SALib, both floors, the claim, the schema."""
     targets = V.load_targets(ROOT / "config" / "validation_targets.yaml")
     factors = [{"param": "kPi", "scale": [0.7, 1.3]}, {"param": "tetanus_frequency", "scale": [0.7, 1.3]}]
     X = S.design(factors, 3, 4, seed=9)
@@ -249,7 +257,12 @@ def test_build_from_files_gives_a_document_that_passes_its_schema(tmp_path):
             _fv_file(paths[-1], S.condition_name("s", p), S.point_seed(9, i), f, 1500 + 1000 * u, rng)
     outputs = ["vvmax_peak_f40", "eta_peak_f40", "hill_vmax_f100"]
     doc = S.build(paths, "s", factors, 3, 4, 9, 3, outputs, [40, 100], targets, n_boot=200, point_boot=30)
-    S.validate_document(json.loads(S.to_json(doc)))
+    S.validate_document(json.loads(S.to_json(doc, targets)), targets)
+    # an output the targets file does not give fails the schema
+    bad = json.loads(S.to_json(doc))
+    bad["outputs"]["no_such_target"] = bad["outputs"]["vvmax_peak_f40"]
+    with pytest.raises(ValueError, match="no_such_target"):
+        S.validate_document(bad, targets)
     assert set(doc["outputs"]) == set(outputs) | {"vvmax_spread", "claim_holds"}
     for e in doc["outputs"].values():
         assert set(e["factors"]) == {"kPi", "tetanus_frequency"}

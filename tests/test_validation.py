@@ -156,6 +156,40 @@ def test_targets_schema_rejects_a_bad_band(tmp_path):
         validation.load_targets(p)
 
 
+def test_the_schema_statistic_enum_is_the_registry(tmp_path):
+    """The targets schema's `statistic` names are the registered statistics:
+    an unknown one fails, a newly registered one needs no schema edit."""
+    assert validation.schema()["$defs"]["target"]["properties"]["statistic"]["enum"] == list(validation.STATISTICS)
+    p = tmp_path / "t.yaml"
+    p.write_text("targets:\n  - {id: x, label: x, statistic: clamp_twice, unit: pN, paper: '1', where: w,"
+                 " frequency: 40}\n")
+    with pytest.raises(ValueError, match=r"t.yaml: targets/0/statistic: 'clamp_twice' is not one of"):
+        validation.load_targets(p)
+
+    @validation.statistic("clamp_twice", point=True)
+    def clamp_twice(t, roles):  # pragma: no cover (never evaluated)
+        raise AssertionError
+
+    try:
+        assert validation.load_targets(p)["targets"][0]["statistic"] == "clamp_twice"
+        assert "clamp_twice" in validation.POINT_STATISTICS
+        with pytest.raises(ValueError, match="registered twice"):
+            validation.statistic("clamp_twice")(clamp_twice)
+    finally:
+        del validation.STATISTICS["clamp_twice"]
+        validation.POINT_STATISTICS.remove("clamp_twice")
+
+
+def test_the_interval_rule_uses_the_coverage_it_is_given():
+    """`decide: interval` leaves a row undecided when more draws are
+    undefined than the interval's tails hold: (1 - coverage) / 2 of the
+    targets file's coverage, not a module constant."""
+    target = {"id": "x", "band": {"lo": 0.5, "hi": 1.5}, "decide": "interval"}
+    est = {"value": 1.0, "interval": (0.9, 1.1), "undefined": 0.04, "n": 10}
+    assert validation.score(target, est, coverage=0.95) == "not decided at n = 10"
+    assert validation.score(target, est, coverage=0.9) == "pass"
+
+
 def test_spec_from_id():
     assert validation.spec_from_id("vb_peak_f40")["frequency"] == 40.0
     assert validation.spec_from_id("twitch_t50")["metric"] == "t50"
@@ -412,18 +446,21 @@ def test_known_miss_pointers_exist():
 
 def test_validation_code_names_no_condition():
     """Roles come through --columns: no configured condition name is a
-    string literal of validation.py (issue 9 §2)."""
+    string literal of the validation package."""
     import ast
 
     import yaml
 
     conditions = set(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["conditions"])
-    tree = ast.parse((ROOT / "src" / "myofiber" / "validation.py").read_text())
-    # keys read from another module's records (e.g. the twitch metric "baseline") are not names it gives
-    keys = {id(n.slice) for n in ast.walk(tree) if isinstance(n, ast.Subscript)}
-    literals = {n.value for n in ast.walk(tree)
-                if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in keys}
-    assert not conditions & literals
+    files = sorted((ROOT / "src" / "myofiber" / "validation").glob("*.py"))
+    assert len(files) >= 5
+    for f in files:
+        tree = ast.parse(f.read_text())
+        # keys read from another module's records (e.g. the twitch metric "baseline") are not names it gives
+        keys = {id(n.slice) for n in ast.walk(tree) if isinstance(n, ast.Subscript)}
+        literals = {n.value for n in ast.walk(tree)
+                    if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in keys}
+        assert not conditions & literals, f.name
 
 
 def test_power_ratio_on_files_the_cli_writes(tmp_path):

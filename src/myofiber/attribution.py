@@ -8,7 +8,7 @@ targets (ids `vb_peak_f<F>`, `eta_peak_f<F>`, `vvmax_peak_f<F>`,
 `hill_vmax_f<F>`, `hill_a_over_t0_f<F>`, `hill_b_f<F>` (the Hill fit behind
 v/Vmax), `zero_velocity_load_f<F>`, `clamp_force_f<F>`, `twitch_time_to_peak`,
 `twitch_t50`, `twitch_return`, `resting_force`) are computed by the
-statistics of validation.py.
+statistics of myofiber.validation.
 
 Uncertainty: bootstrap over replicates (validation.boot_draws).  Every
 variant is simulated with the same seeds (common random numbers, made sure
@@ -23,7 +23,6 @@ from __future__ import annotations
 import json
 import math
 import os
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +42,9 @@ def target_ids(fv_frequencies, clamp_frequencies) -> list[str]:
 
 
 def schema() -> dict:
-    return json.loads(resources.files("myofiber").joinpath("schemas", "attribution.schema.json").read_text())
+    from .yamlio import schema
+
+    return schema("attribution.schema.json")
 
 
 def check_variants(variants, factors) -> None:

@@ -9,7 +9,7 @@ a scale maps linearly onto its range; an overlay is on at u >= 0.5 (with 4
 levels, u in {0, 1/3} is off and {2/3, 1} on, and every Morris step of
 2/3 flips it).  "Off" sets the overlay's parameters to their `paper` values.
 
-Outputs: validation target ids, computed by the statistics of validation.py
+Outputs: validation target ids, computed by the statistics of myofiber.validation
 from one sample point's files (its F-V curves and length clamps), plus two
 derived ones: `vvmax_spread` (max - min over the frequencies of v/Vmax at
 the efficiency peak) and `claim_holds` (1 when every frequency's peak
@@ -31,7 +31,6 @@ from __future__ import annotations
 import json
 import math
 import warnings
-from importlib import resources
 
 import numpy as np
 
@@ -41,13 +40,19 @@ THRESHOLD = 0.5  # an overlay factor is on at u >= THRESHOLD
 CLAIM_CENTER, CLAIM_HALF_WIDTH, CLAIM_MAX_SPREAD = 0.25, 0.1, 0.1
 DERIVED = ("vvmax_spread", "claim_holds")
 FAIL_REASONS = ("band", "spread", "at_bound")  # the keys of claim()'s "why it fails", counted per set
-# statistics a sample point's files (F-V curves, length clamps) can give
-POINT_STATISTICS = ("vb_peak", "eta_peak", "vvmax_peak", "hill", "zero_velocity_load", "clamp_force",
-                    "power_ratio", "efficiency_gap", "efficiency_vs_frequency", "rf_above", "fenn", "motor_unit")
+# statistics a sample point's files (F-V curves, length clamps) can give: the registry's
+POINT_STATISTICS = tuple(val.POINT_STATISTICS)
 
 
-def schema() -> dict:
-    return json.loads(resources.files("myofiber").joinpath("schemas", "morris.schema.json").read_text())
+def schema(targets: dict | None = None) -> dict:
+    """The morris document's schema; given the targets file, the outputs'
+    names are checked against the ids it gives (output_ids)."""
+    from .yamlio import schema
+
+    doc = schema("morris.schema.json")
+    if targets is not None:
+        doc["properties"]["outputs"]["propertyNames"] = {"enum": output_ids(targets)}
+    return doc
 
 
 def _base_role(t) -> bool:
@@ -199,7 +204,7 @@ def _claim_draws(vv):
 
 def point_outputs(roles, outputs, targets: dict, frequencies, rng, n_boot: int) -> dict:
     """{output: {"value", "bound"}} of one point (the statistics of
-    validation.py on its full data), the per-frequency peak v/Vmax, why the
+    myofiber.validation on its full data), the per-frequency peak v/Vmax, why the
     claim fails, and `draws`: {output: n_boot bootstrap draws over the
     point's replicates} (the point's own noise)."""
     by_id = {t["id"]: t for t in targets["targets"]}
@@ -392,14 +397,14 @@ def build(paths, set_name: str, factors, trajectories: int, levels: int, base_se
             "outputs": res["outputs"], "claim": rob, "points": pts, "ignored": ignored}
 
 
-def validate_document(doc: dict) -> None:
+def validate_document(doc: dict, targets: dict | None = None) -> None:
     from .attribution import validate_against
 
-    validate_against(doc, schema(), "morris document")
+    validate_against(doc, schema(targets), "morris document")
 
 
-def to_json(doc: dict) -> str:
-    validate_document(doc)
+def to_json(doc: dict, targets: dict | None = None) -> str:
+    validate_document(doc, targets)
     return json.dumps(doc, indent=2, allow_nan=False)
 
 

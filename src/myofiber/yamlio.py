@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["YAMLInputError", "StrictLoader", "load_strict", "loads_strict"]
+__all__ = ["YAMLInputError", "StrictLoader", "load_strict", "loads_strict", "schema"]
 
 
 class YAMLInputError(ValueError):
@@ -67,3 +67,14 @@ def load_strict(path: str | Path):
     except (OSError, UnicodeDecodeError) as exc:
         raise YAMLInputError(f"cannot read YAML file {path}: {exc}") from None
     return loads_strict(text, str(path))
+
+
+def schema(name: str) -> dict:
+    """The package's schema `name` (`schemas/NAME`, YAML or JSON): the one
+    loader of every schema.  A fresh copy each call, which the caller may
+    complete (enums that derive from a registry are filled in at load)."""
+    import json
+    from importlib import resources
+
+    text = resources.files("myofiber").joinpath("schemas", name).read_text()
+    return json.loads(text) if name.endswith(".json") else loads_strict(text, f"schemas/{name}")

@@ -93,7 +93,7 @@ def cmd_morris(args) -> int:
                             point_boot=args.point_resamples)
     command = _command(args) if args.command_note is None else args.command_note
     doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
-    texts = [(args.out_json, sensitivity.to_json(doc)), (args.out_md, sensitivity.to_markdown(doc, command))]
+    texts = [(args.out_json, sensitivity.to_json(doc, targets)), (args.out_md, sensitivity.to_markdown(doc, command))]
     if args.figure_dir:
         sensitivity_figures.draw(doc, args.figure_dir, formats, style)
     _write_texts(texts)

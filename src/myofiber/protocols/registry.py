@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Entry", "REGISTRY", "entry", "names", "ANALYSES", "analysis", "SERIES", "VALIDATION_NEEDS"]
+__all__ = ["Entry", "REGISTRY", "entry", "kind_of", "names", "ANALYSES", "analysis", "SERIES", "VALIDATION_NEEDS"]
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,16 @@ SERIES = ("twitch", "twitch_control", "tetanus")
 
 def names() -> tuple:
     return tuple(e.name for e in REGISTRY)
+
+
+def kind_of(protocol: dict) -> str:
+    """The kind of a file from its `protocol` attribute.  Files written
+    before `twitch_control` was its own kind on disk say `twitch` with
+    `stimulated: false`; they read as the control they are."""
+    kind = protocol.get("kind", "") if isinstance(protocol, dict) else ""
+    if kind == "twitch" and protocol.get("stimulated", True) is False:
+        return "twitch_control"
+    return kind
 
 
 def entry(name: str) -> Entry | None:

@@ -95,10 +95,10 @@ def _validator():
     """The shipped schema's validator, built once per process (the workflow
     compiles a built-in file for every job it sizes)."""
     import jsonschema
-    import yaml
 
-    schema = yaml.safe_load(resources.files("myofiber").joinpath("schemas", "protocol.schema.yaml").read_text())
-    return jsonschema.Draft202012Validator(schema)
+    from ..yamlio import schema
+
+    return jsonschema.Draft202012Validator(schema("protocol.schema.yaml"))
 
 
 def _where(doc, path) -> str:

@@ -30,10 +30,11 @@ $defs:
       id: {type: string, pattern: "^[A-Za-z0-9_.]+$", description: "stable identifier (JSON rows, tests, attribution)"}
       label: {type: string, description: row label in the report}
       statistic:
-        description: the generic statistic of myofiber.validation.STATISTICS that computes the value
-        enum: [twitch, resting_force, tetanus_half_time, zero_velocity_load, clamp_force, power_ratio,
-               eta_peak, vb_peak, vvmax_peak, efficiency_vs_frequency, rf_above, motor_unit,
-               efficiency_gap, fenn, hill]
+        description: >
+          the generic statistic that computes the value: one registered in
+          myofiber.validation.statistics (validation.targets.schema() fills in
+          their names as this enum when it loads the schema)
+        type: string
       role: {type: string, default: base, description: "role read from the column (e.g. base, phosphate, ca_precipitation); --columns maps it to a condition"}
       unit: {type: string, description: unit of the value}
       paper: {type: string, description: the paper's value as stated}
