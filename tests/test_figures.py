@@ -1,4 +1,4 @@
-"""Figure data builders and plotters (src/myofiber/figures.py), on small
+"""Figure data builders and plotters (src/myofiber/figures/), on small
 synthetic files that follow the CLI's file contract: no engine runs."""
 
 from __future__ import annotations
@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from myofiber import cli, figures, io
+from myofiber import cli, figures, io, validation
+from myofiber import observables as obs
+from myofiber.figures import axes, style
 
 BASE_PARAMS = {"T0_ref": 250.0, "V_ref": 1000.0, "Ls": 6.0, "gamma": 0.175, "kmR": 900.0, "ka": 60.0,
                "Pi": 0.0, "c_avail": 1.0}
@@ -136,7 +138,9 @@ def test_fig3_numbers_and_peak(baseline_fv):
     np.testing.assert_allclose(ds["VB_sem"].sel(frequency=40).values, src["VB_sem"].values)
     eta = src["efficiency_mean"].values
     i = int(np.nanargmax(eta))
-    assert float(ds["efficiency_peak"].sel(frequency=40)) == pytest.approx(eta[i])
+    # η_max: the parabola vertex through the largest point and its neighbours, above the largest point
+    peak = float(ds["efficiency_peak"].sel(frequency=40))
+    assert peak == obs.efficiency_peak(src["velocity_mean"].values, eta)["eta"] and peak > eta[i]
     assert float(ds["load_at_peak"].sel(frequency=40)) == LOADS[i]
     assert float(ds["VB_at_peak"].sel(frequency=40)) == pytest.approx(src["VB_mean"].values[i])
     assert ds["P_in_mean"].attrs["units"] == "aW"
@@ -341,7 +345,7 @@ def test_every_plotter_writes_a_png(tmp_path, baseline_fv):
         # through NetCDF, as the CLI does: the plotter needs the dataset alone
         nc = io.write_netcdf(ds, tmp_path / f"{name}.nc")
         out = tmp_path / "png" / f"{name}.png"
-        figures.FIGURES[name][1](io.read_netcdf(nc), [out], style=TINY)
+        figures.FIGURES[name].draw(io.read_netcdf(nc), [out], style=TINY)
         assert out.stat().st_size > 1000, name
         assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -385,10 +389,10 @@ def test_missing_option_is_a_clear_cli_error(tmp_path, baseline_fv, capsys):
     err = capsys.readouterr().err
     assert "missing option" in err and "reference_condition" in err and "Traceback" not in err
     assert not out.exists()
-    for name, (builder, _) in figures.FIGURES.items():
-        if name in ("fig2", "figS1"):  # no condition, frequency or parameter to choose
+    for name, fig in figures.FIGURES.items():
+        if name in ("fig2", "figS1", "protocol"):  # no condition, frequency or parameter to choose
             continue
-        assert builder.required_options, name  # every builder of roles has required options
+        assert fig.build.required_options, name  # every builder of roles has required options
 
 
 def test_figure_files_carry_hashes_and_commit_not_in_the_title(tmp_path, baseline_fv):
@@ -409,13 +413,13 @@ def test_lost_points_are_marked_and_nan_is_a_dash():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots()
-    figures._eb(ax, [1.0, 2.0, 3.0], [1.0, np.nan, 2.0], [0.1, 0.1, 0.1], color="k", marker="o")
+    axes.eb(ax, [1.0, 2.0, 3.0], [1.0, np.nan, 2.0], [0.1, 0.1, 0.1], color="k", marker="o")
     crosses = [ln for ln in ax.lines if ln.get_marker() == "x"]
     assert len(crosses) == 1 and crosses[0].get_xdata().tolist() == [2.0]
     plt.close(fig)
-    assert figures._num(float("nan"), ".1f") == "—" and figures._num(1.25, ".1f") == "1.2"
+    assert axes.num(float("nan"), ".1f") == "—" and axes.num(1.25, ".1f") == "1.2"
 
 
 def test_palette_gives_distinct_colours():
-    cols = figures._palette(6, figures._style(None))
+    cols = style.palette(6, style.resolve(None))
     assert len({tuple(c) for c in cols}) == 6

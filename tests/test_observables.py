@@ -121,3 +121,28 @@ def test_filament_overlap(paper):
 def test_slipped_run_has_nan_diagnostics(paper):
     out = O.isotonic(_record(paper, slipped=True), 100.0, paper)
     assert math.isnan(out["velocity_first_half"]) and math.isnan(out["overlap_end"])
+
+
+def test_parabola_refinement_finds_the_vertex():
+    v = np.array([100.0, 300, 500, 700, 900])
+    eta = 0.3 - 1e-6 * (v - 560.0) ** 2          # vertex at 560 nm/s, between grid points
+    p = O.efficiency_peak(v, eta)
+    assert p["v"] == pytest.approx(560.0) and p["eta"] == pytest.approx(0.3) and p["edge"] == ""
+    # the largest point alone would say 500
+    assert v[np.argmax(eta)] == 500
+
+
+def test_peak_at_the_fastest_point_is_a_lower_bound():
+    v = np.array([100.0, 300, 500])
+    p = O.efficiency_peak(v, np.array([0.1, 0.2, 0.3]))
+    assert p == {"v": 500.0, "eta": 0.3, "edge": "lower"}
+    assert O.efficiency_peak(v, np.array([0.3, 0.2, 0.1]))["edge"] == "upper"
+
+
+def test_zero_velocity_bound():
+    loads = [100, 200, 300]
+    assert O.zero_velocity_bound(loads, [50, 10, -5]) == ""
+    assert O.zero_velocity_bound(loads, [50, 10, 5]) == "lower"
+    assert O.zero_velocity_bound(loads, [-1, -10, -5]) == "upper"
+    # every run slips at the heaviest load: bracketed by the slip, not a bound
+    assert O.zero_velocity_bound(loads, [50, 10, np.nan]) == ""

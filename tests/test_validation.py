@@ -105,31 +105,6 @@ def test_hill_fit_with_noise_within_its_scatter():
     assert (h["T0"], h["a"], h["b"]) == pytest.approx((t0, a, b), rel=1e-5)
 
 
-def test_parabola_refinement_finds_the_vertex():
-    v = np.array([100.0, 300, 500, 700, 900])
-    eta = 0.3 - 1e-6 * (v - 560.0) ** 2          # vertex at 560 nm/s, between grid points
-    p = validation.efficiency_peak(v, eta)
-    assert p["v"] == pytest.approx(560.0) and p["eta"] == pytest.approx(0.3) and p["edge"] == ""
-    # the largest point alone would say 500
-    assert v[np.argmax(eta)] == 500
-
-
-def test_peak_at_the_fastest_point_is_a_lower_bound():
-    v = np.array([100.0, 300, 500])
-    p = validation.efficiency_peak(v, np.array([0.1, 0.2, 0.3]))
-    assert p == {"v": 500.0, "eta": 0.3, "edge": "lower"}
-    assert validation.efficiency_peak(v, np.array([0.3, 0.2, 0.1]))["edge"] == "upper"
-
-
-def test_zero_load_bound():
-    loads = [100, 200, 300]
-    assert validation.zero_load_bound(loads, [50, 10, -5]) == ""
-    assert validation.zero_load_bound(loads, [50, 10, 5]) == "lower"
-    assert validation.zero_load_bound(loads, [-1, -10, -5]) == "upper"
-    # every run slips at the heaviest load: bracketed by the slip, not a bound
-    assert validation.zero_load_bound(loads, [50, 10, np.nan]) == ""
-
-
 def test_paired_bootstrap_shares_indices():
     rng = np.random.default_rng(0)
     x = rng.standard_normal(50)

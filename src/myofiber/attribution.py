@@ -15,16 +15,14 @@ variant is simulated with the same seeds (common random numbers, made sure
 of by the workflow); where two variants' files have the same base seed and
 replicate count, the sem of their *difference* (`shift_sem`) comes from a
 paired bootstrap (replicate r of both resampled together), else from
-independent resamples.  Matrix figure: colour = the shift as a fraction of
+independent resamples.  Matrix figure (figures.attribution): colour = the shift as a fraction of
 the paper->reference difference; cells with |shift| > 3 shift_sem marked."""
 
 from __future__ import annotations
 
 import json
 import math
-import os
 from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
@@ -223,56 +221,3 @@ def to_markdown(doc: dict, command: str = "") -> str:
     if doc.get("ignored"):
         lines += ["## Ignored inputs", ""] + [f"* `{x['file']}`: {x['reason']}" for x in doc["ignored"]] + [""]
     return "\n".join(lines)
-
-
-def draw_matrix(doc: dict, outs, provenance: dict | None = None) -> None:
-    """Targets x factors, one panel for one-in and one for one-out; colour =
-    shift fraction (clipped to ±1.5), '*' where |shift| > 3 sem."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    kinds = [k for k in ("one_in", "one_out") if doc["rows"] and doc["rows"][0][k]]
-    targets = [r["target"] for r in doc["rows"]]
-    fig, axes = plt.subplots(1, max(1, len(kinds)), figsize=(4 + 2.2 * len(kinds) + 0.5 * max(
-        (len(doc["rows"][0][k]) for k in kinds), default=1), 0.35 * len(targets) + 2.5), squeeze=False)
-    im = None
-    for ax, kind in zip(axes[0], kinds):
-        factors = list(doc["rows"][0][kind])
-        m = np.full((len(targets), len(factors)), np.nan)
-        for i, row in enumerate(doc["rows"]):
-            for j, f in enumerate(factors):
-                fr = shift_fraction(row, kind, f)
-                if fr is not None:
-                    m[i, j] = fr
-                    ax.text(j, i, ("*" if significant(row, kind, f) else "") + f"{fr:.2f}", ha="center",
-                            va="center", fontsize=6, color="white" if abs(fr) > 1.0 else "black")
-        cmap = matplotlib.colormaps["RdBu_r"].with_extremes(bad="0.85")
-        im = ax.imshow(np.clip(m, -1.5, 1.5), cmap=cmap, vmin=-1.5, vmax=1.5, aspect="auto")
-        ax.set_xticks(range(len(factors)), factors, rotation=60, ha="right", fontsize=7)
-        ax.set_yticks(range(len(targets)), targets if kind == kinds[0] else [""] * len(targets), fontsize=7)
-        ax.set_title("one in: paper + factor" if kind == "one_in" else "one out: reference − factor", fontsize=8)
-    if im is not None:
-        fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8,
-                     label="shift / (reference − paper)   (* : |shift| > 3 sem)")
-    prov = provenance or {}
-    footer = f"commit {prov.get('git_commit', '?')}" + (" (dirty)" if prov.get("git_dirty") == "true" else "")
-    fig.text(0.01, 0.005, footer, fontsize=5, color="0.4")
-    tmps = []
-    try:
-        for out in outs:
-            out = Path(out)
-            fmt = out.suffix.lower().lstrip(".")
-            meta = ({"Title": "attribution matrix", "Subject": footer} if fmt == "pdf"
-                    else {"Title": "attribution matrix", "Description": json.dumps(prov, default=str)})
-            tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
-            tmps.append((tmp, out))
-            fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight", metadata=meta)
-        for tmp, out in tmps:  # all drawn: only now in place
-            os.replace(tmp, out)
-    finally:
-        plt.close(fig)
-        for tmp, _ in tmps:
-            if tmp.exists():
-                tmp.unlink()

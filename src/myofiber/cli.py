@@ -353,13 +353,12 @@ def cmd_simulate(args) -> int:
 
 
 def _figure(figures, name):
-    from . import protocol_figures
-
-    known = {**figures.FIGURES, **protocol_figures.FIGURES}
+    """(data builder, plotter) of a registered figure (figures.registry)."""
     try:
-        return known[name]
-    except KeyError:
-        raise UsageError(f"unknown figure {name!r}; known: {', '.join(sorted(known))}") from None
+        fig = figures.get(name)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    return fig.build, fig.draw
 
 
 FV_VARIABLES = ("load", "frequency", "slipped", "n_slipped")
@@ -436,11 +435,10 @@ def cmd_aggregate(args) -> int:
 def _figure_outputs(outs, inputs=(), style=None):
     """Every --out has a format matplotlib writes and can be written, checked
     before drawing (so no output is left behind by a later one failing)."""
-    from matplotlib.figure import Figure
+    from . import io
+    from .figures import save, style as fstyle
 
-    from . import figures, io
-
-    formats = Figure().canvas.get_supported_filetypes()
+    formats = save.formats()
     for o in outs:
         suffix = Path(o).suffix.lower().lstrip(".")
         if suffix not in formats:
@@ -448,34 +446,38 @@ def _figure_outputs(outs, inputs=(), style=None):
                              f"use one of {', '.join(sorted(formats))}")
     if len(set(map(str, outs))) != len(outs):
         raise UsageError(f"--out lists a file twice: {outs}")
-    s = figures._style(style)
+    s = fstyle.resolve(style)
     raster = 4 * s["dpi"] ** 2 * s["width_in"] * s["height_in"]  # RGBA, uncompressed: an upper bound
     io.check_outputs([("--out", o) for o in outs], inputs=inputs, size=raster * len(outs))
 
 
 def _figure_datasets(draw, name, inputs) -> None:
-    """As many inputs as the figure draws datasets (its arguments before `outs`)."""
-    import inspect
+    """A plotter draws one dataset."""
+    if len(inputs) != 1:
+        raise UsageError(f"figure {name} draws 1 dataset, got {len(inputs)} input(s): {', '.join(inputs)}")
 
-    params = list(inspect.signature(draw).parameters)
-    n = params.index("outs") if "outs" in params else 1
-    if len(inputs) != n:
-        raise UsageError(f"figure {name} draws {n} dataset(s), got {len(inputs)} input(s): {', '.join(inputs)}")
+
+def _figure_style(text: str) -> dict:
+    """The --style option of every command that draws: a JSON object that
+    passes figures.style.check_style."""
+    from .figures import style as fstyle
+
+    try:
+        style = json.loads(text) if text else {}
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"--style is not valid JSON: {exc}") from None
+    if not isinstance(style, dict):
+        raise UsageError(f"--style must be a JSON object, got {text!r}")
+    try:
+        return fstyle.check_style(style)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def cmd_figure(args) -> int:
     from . import figures, io
 
-    try:
-        style = json.loads(args.style) if args.style else {}
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"--style is not valid JSON: {exc}") from None
-    if not isinstance(style, dict):
-        raise UsageError(f"--style must be a JSON object, got {args.style!r}")
-    try:
-        figures.check_style(style)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    style = _figure_style(args.style)
     draw = _figure(figures, args.figure)[1]
     _figure_datasets(draw, args.figure, args.inputs)
     _figure_outputs(args.out, args.inputs, style)
@@ -551,6 +553,7 @@ def cmd_attribution(args) -> int:
     from pathlib import Path
 
     from . import attribution, io
+    from .figures.attribution import draw_matrix
 
     _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md),
                    *(("--out-figure", o) for o in args.out_figure), inputs=args.inputs)
@@ -567,6 +570,7 @@ def cmd_attribution(args) -> int:
             raise UsageError(f"--out-figure {out}: the suffix must be .png, .pdf or .svg")
     if args.resamples < 10:
         raise UsageError(f"--resamples must be >= 10, got {args.resamples}")
+    style = _figure_style(args.style)
     try:
         attribution.check_variants(variants, factors)
     except ValueError as exc:
@@ -579,13 +583,14 @@ def cmd_attribution(args) -> int:
     if args.out_figure:
         for out in args.out_figure:
             Path(out).parent.mkdir(parents=True, exist_ok=True)
-        attribution.draw_matrix(doc, args.out_figure, doc["provenance"])
+        draw_matrix(doc, args.out_figure, style)
     _write_texts(texts)
     return 0
 
 
 def cmd_morris(args) -> int:
-    from . import io, sensitivity, sensitivity_figures, validation
+    from . import io, sensitivity, validation
+    from .figures import morris
 
     formats = list(dict.fromkeys(args.formats))
     for fmt in formats:
@@ -593,7 +598,7 @@ def cmd_morris(args) -> int:
             raise UsageError(f"--formats: {fmt!r} is not png, pdf or svg")
     _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md), inputs=[*args.inputs, args.targets])
     factors = _json_option("--factors", args.factors)
-    style = _json_option("--style", args.style) if args.style else {}
+    style = _figure_style(args.style)
     for name in ("resamples", "point_resamples"):
         if getattr(args, name) < 10:
             raise UsageError(f"--{name.replace('_', '-')} must be >= 10, got {getattr(args, name)}")
@@ -615,7 +620,7 @@ def cmd_morris(args) -> int:
     doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
     texts = [(args.out_json, sensitivity.to_json(doc)), (args.out_md, sensitivity.to_markdown(doc, command))]
     if args.figure_dir:
-        sensitivity_figures.draw(doc, args.figure_dir, formats, style)
+        morris.draw(doc, args.figure_dir, formats, style)
     _write_texts(texts)
     return 0
 
@@ -817,6 +822,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out-json", required=True, help="attribution table, JSON (validated against its schema)")
     sp.add_argument("--out-md", required=True, help="attribution table, Markdown")
     sp.add_argument("--out-figure", nargs="+", default=[], help="matrix figure(s): .png, .pdf, .svg")
+    sp.add_argument("--style", default="", help="JSON style options of the matrix figure, as for 'figure'")
     sp.add_argument("--command-note", default=None, help="command to record (default: this one)")
     sp.set_defaults(func=cmd_attribution)
 

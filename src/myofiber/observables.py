@@ -195,6 +195,52 @@ def zero_velocity_load(loads, velocities) -> float:
     return float(loads[v > 0].max())
 
 
+def zero_velocity_bound(loads, velocities) -> str:
+    """How far `zero_velocity_load` of the same curve is a bound: '' if it
+    is bracketed (two loads bracket zero velocity, or a heavier load exists
+    at which no run shortens without slipping: NaN mean); 'lower' if the
+    largest load of the grid still shortens (the zero-velocity load is >=
+    it); 'upper' if the smallest load already lengthens."""
+    loads, v = np.asarray(loads, float), np.asarray(velocities, float)
+    order = np.argsort(loads)
+    v = v[order]
+    ok = np.isfinite(v)
+    if not ok.any():
+        return ""
+    vf = v[ok]
+    if np.any((vf[:-1] > 0) & (vf[1:] <= 0)):
+        return ""
+    if vf[0] <= 0:
+        return "upper"
+    return "lower" if ok[-1] else ""
+
+
+def efficiency_peak(v, eta) -> dict:
+    """Peak efficiency η_max of a mean F-V curve, {"v", "eta", "edge"}:
+    the largest mean efficiency against the mean velocity, refined by the
+    vertex of the parabola through it and its two neighbours in velocity.
+    A peak at the end of the grid is not refined: at the fastest point the
+    peak velocity is a lower bound, at the slowest an upper bound ("edge";
+    the efficiency itself a lower bound either way)."""
+    v, eta = np.asarray(v, float), np.asarray(eta, float)
+    ok = np.isfinite(v) & np.isfinite(eta)
+    v, eta = v[ok], eta[ok]
+    if v.size == 0:
+        return {"v": math.nan, "eta": math.nan, "edge": ""}
+    order = np.argsort(v)
+    v, eta = v[order], eta[order]
+    i = int(np.argmax(eta))
+    if i == 0 or i == v.size - 1:
+        edge = "" if v.size == 1 else ("lower" if i == v.size - 1 else "upper")
+        return {"v": float(v[i]), "eta": float(eta[i]), "edge": edge}
+    x, y = v[i - 1:i + 2], eta[i - 1:i + 2]
+    a, b, c = np.polyfit(x, y, 2)
+    if not a < 0:  # degenerate (collinear) top three: keep the point
+        return {"v": float(v[i]), "eta": float(eta[i]), "edge": ""}
+    vs = -b / (2 * a)
+    return {"v": float(vs), "eta": float(c - b * b / (4 * a)), "edge": ""}
+
+
 # ---- time-series metrics (twitch, tetanus) ---------------------------------
 def twitch_metrics(time_ms, force, baseline_ms: float = 50.0) -> dict[str, float]:
     """Twitch timing from a (mean) force trace, time in ms from spike onset:

@@ -63,7 +63,7 @@ def output_ids(targets: dict) -> list[str]:
 
 
 def figure_names(outputs) -> list[str]:
-    """Stems of the figures of a document (sensitivity_figures.draw), in order."""
+    """Stems of the figures of a document (figures.morris.draw), in order."""
     return [f"mu_sigma_{o}" for o in outputs] + ["claim_robustness"]
 
 

@@ -271,51 +271,6 @@ def summarize_draws(value, draws, n, coverage=COVERAGE):
 
 
 # ---- generic statistics on force-velocity curves ------------------------------------------
-def zero_load_bound(loads, v) -> str:
-    """'' if the zero-velocity load is bracketed: two loads bracket zero
-    velocity, or a heavier load exists at which no run shortens without
-    slipping (NaN mean); 'lower' if the largest load of the grid still
-    shortens (the zero-velocity load is >= it); 'upper' if the smallest
-    load already lengthens."""
-    loads, v = np.asarray(loads, float), np.asarray(v, float)
-    order = np.argsort(loads)
-    v = v[order]
-    ok = np.isfinite(v)
-    if not ok.any():
-        return ""
-    vf = v[ok]
-    if np.any((vf[:-1] > 0) & (vf[1:] <= 0)):
-        return ""
-    if vf[0] <= 0:
-        return "upper"
-    return "lower" if ok[-1] else ""
-
-
-def efficiency_peak(v, eta) -> dict:
-    """Peak of the mean efficiency against the mean velocity: the largest
-    point, refined by the vertex of the parabola through it and its two
-    neighbours in velocity.  A peak at the end of the grid is not refined:
-    at the fastest point the peak velocity is a lower bound, at the slowest
-    an upper bound (the efficiency itself a lower bound either way)."""
-    v, eta = np.asarray(v, float), np.asarray(eta, float)
-    ok = np.isfinite(v) & np.isfinite(eta)
-    v, eta = v[ok], eta[ok]
-    if v.size == 0:
-        return {"v": math.nan, "eta": math.nan, "edge": ""}
-    order = np.argsort(v)
-    v, eta = v[order], eta[order]
-    i = int(np.argmax(eta))
-    if i == 0 or i == v.size - 1:
-        edge = "" if v.size == 1 else ("lower" if i == v.size - 1 else "upper")
-        return {"v": float(v[i]), "eta": float(eta[i]), "edge": edge}
-    x, y = v[i - 1:i + 2], eta[i - 1:i + 2]
-    a, b, c = np.polyfit(x, y, 2)
-    if not a < 0:  # degenerate (collinear) top three: keep the point
-        return {"v": float(v[i]), "eta": float(eta[i]), "edge": ""}
-    vs = -b / (2 * a)
-    return {"v": float(vs), "eta": float(c - b * b / (4 * a)), "edge": ""}
-
-
 def _hill_linear(loads, v, a):
     """For fixed a, v = (c - b T) / (T + a) is linear in (c = b T0, b):
     least-squares (c, b) and the residual sum of squares, for each a."""
@@ -377,7 +332,7 @@ def _vref(ds):
 def _peak_of(ds):
     """stat(v, eta) -> the refined peak dict of one F-V file."""
     def stat(v, eta):
-        return efficiency_peak(_nanmean(v), _nanmean(eta))
+        return obs.efficiency_peak(_nanmean(v), _nanmean(eta))
     return stat
 
 
@@ -494,7 +449,7 @@ def _zero_velocity_load(t, roles):
 
     def stat(v):
         m = _nanmean(v)
-        out = {"value": obs.zero_velocity_load(loads, m), "bound": zero_load_bound(loads, m),
+        out = {"value": obs.zero_velocity_load(loads, m), "bound": obs.zero_velocity_bound(loads, m),
                "slipped": int(ds["slipped"].values.sum()), "half_failure_load": half}
         notes = []
         if clamp is not None:
@@ -541,7 +496,7 @@ def _peak_stat(t, roles, what):
         iso = {float(t["frequency"]): _need(roles, role, "isotonic", t["frequency"])}
     else:
         iso = _iso_all(roles, role)
-    peaks = {f: efficiency_peak(_nanmean(ds["velocity"].values), _nanmean(ds["efficiency"].values))
+    peaks = {f: obs.efficiency_peak(_nanmean(ds["velocity"].values), _nanmean(ds["efficiency"].values))
              for f, ds in iso.items()}
     best = max(peaks, key=lambda f: peaks[f]["eta"] if math.isfinite(peaks[f]["eta"]) else -math.inf)
     ds = iso[best]
@@ -550,7 +505,7 @@ def _peak_stat(t, roles, what):
 
     def stat(v, eta):
         mv = _nanmean(v)
-        p = efficiency_peak(mv, _nanmean(eta))
+        p = obs.efficiency_peak(mv, _nanmean(eta))
         out = {"frequency": best}
         if what == "eta":
             out.update(value=p["eta"], bound="lower" if p["edge"] else "")
@@ -590,7 +545,7 @@ def _efficiency_vs_frequency(t, roles):
     plateau_from, tol = float(t["plateau_from"]), float(t["tolerance"])
 
     def stat(*arrs):
-        peaks = {f: efficiency_peak(_nanmean(arrs[2 * i]), _nanmean(arrs[2 * i + 1]))["eta"]
+        peaks = {f: obs.efficiency_peak(_nanmean(arrs[2 * i]), _nanmean(arrs[2 * i + 1]))["eta"]
                  for i, f in enumerate(fs)}
         low = [f for f in fs if f <= plateau_from]
         high = [peaks[f] for f in fs if f >= plateau_from]
@@ -641,7 +596,7 @@ def _motor_unit(t, roles):
     def stat(va, vb):
         ma, mb = _nanmean(va), _nanmean(vb)
         return {"value": k * obs.zero_velocity_load(la, ma) / obs.zero_velocity_load(lb, mb),
-                "bound": _ratio_bound(zero_load_bound(la, ma), zero_load_bound(lb, mb))}
+                "bound": _ratio_bound(obs.zero_velocity_bound(la, ma), obs.zero_velocity_bound(lb, mb))}
     # the two files are different protocols (independent replicates): tag them apart
     return Prepared(stat, [a["velocity"].values, b["velocity"].values], [a.attrs["_path"], b.attrs["_path"]],
                     tags=["a", "b"])
@@ -653,8 +608,8 @@ def _efficiency_gap(t, roles):
     a, b = _need(roles, role, "isotonic", fa), _need(roles, role, "isotonic", fb)
 
     def stat(va, ea, vb, eb):
-        pa = efficiency_peak(_nanmean(va), _nanmean(ea))["eta"]
-        pb = efficiency_peak(_nanmean(vb), _nanmean(eb))["eta"]
+        pa = obs.efficiency_peak(_nanmean(va), _nanmean(ea))["eta"]
+        pb = obs.efficiency_peak(_nanmean(vb), _nanmean(eb))["eta"]
         return {"value": abs(pa - pb), "signed_gap": pa - pb}
     return Prepared(stat, _fv_arrays(a) + _fv_arrays(b), [a.attrs["_path"], b.attrs["_path"]],
                     tags=["a", "a", "b", "b"])

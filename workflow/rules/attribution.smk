@@ -36,7 +36,8 @@ rule attribution:
             ("--clamp-frequencies", *map(fmt_num, ATT["clamp_frequencies"])),
             ("--seed", config["validation"]["bootstrap_seed"]),
         ),
+        style=FIG_STYLE,
     shell:
         "myofiber attribution {input:q} --variants {params.variants:q} --factors {params.factors:q}"
         " {params.options} --out-json {output.json:q} --out-md {output.md:q}"
-        " --out-figure {output.png:q} {output.other:q} 2> {log:q}"
+        " --out-figure {output.png:q} {output.other:q} --style {params.style:q} 2> {log:q}"

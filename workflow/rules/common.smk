@@ -11,6 +11,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 from myofiber import limits
+from myofiber.figures import registry as figure_registry
 from myofiber.params import ParameterError, overlay_info, resolve
 from myofiber.protocols import registry as protocol_registry
 from myofiber.protocols import run_size
@@ -314,149 +315,41 @@ def _union(*lists):
     return sorted({float(x) for lst in lists for x in lst})
 
 
-# ---- the table of figures ---------------------------------------------------------
+# ---- the table of figures (myofiber.figures.registry) -------------------------------
 ST = config["studies"]
 MU = ST["motor_units"]
-SENS = ST["sensitivity"]
 EXC = config["excitation"]
+WL, LS, PR = ST["work_loop"], ST["length_steps"], config["protocols"]
 FORMATS = list(config["figures"]["formats"])
 FIG_STYLE = json.dumps(config["figures"]["style"], sort_keys=True)
-MAIN, SUPP, PROTO = "Main figures", "Supplementary", "Protocols"
-WL, LS, PR = ST["work_loop"], ST["length_steps"], config["protocols"]
+# the registry's inputs are named by kind; these are their file names
+INPUT_FILES = {
+    "excitation": excitation_file,
+    "fv": fv_file,
+    "series": series_file,
+    "work_loop": work_loop_file,
+    "length_step": length_step_file,
+}
 
 
-def _figure_set(s, roles):
-    """{figure: spec} of one figure set: the builder, its inputs, its options
-    (roles, frequencies, sizes) and where it goes in the report."""
-    P, C = roles["phosphate"], roles["ca_precipitation"]
-    freqs = ST["frequency"]["frequencies"]
-    mu = dict(sizes=MU["sizes"], frequencies=MU["frequencies"])
-    t1 = dict(reference_frequency=MU["t1_frequency"], reference_fibres=MU["t1_fibres"])
-    fs = ST["ca_precipitation"]["frequency"]
-    figs = {
-        "fig2": (
-            MAIN,
-            "a-c",
-            [excitation_file(s, f) for f in EXC["frequencies"]],
-            {"window_ms": EXC["saturation_window_ms"]},
-        ),
-        "fig3": (
-            MAIN,
-            "a-f",
-            [fv_file(s, f) for f in freqs],
-            {"condition": s, "frequencies": freqs},
-        ),
-        "fig4": (
-            MAIN,
-            "a-f",
-            [fv_file(s, f) for f in _union(MU["frequencies"], [MU["t1_frequency"]])],
-            dict(mu, condition=s, **t1),
-        ),
-        "fig5": (
-            MAIN,
-            "a-d",
-            [fv_file(s, f) for f in freqs],
-            {"condition": s, "frequencies": freqs},
-        ),
-        "fig6": (
-            MAIN,
-            "a-f",
-            [fv_file(P, f) for f in MU["frequencies"]]
-            + [fv_file(s, MU["t1_frequency"])],
-            dict(mu, condition=P, reference_condition=s, **t1),
-        ),
-        "figS1": (
-            SUPP,
-            "a-b",
-            [series_file(s, "twitch"), series_file(s, "tetanus")],
-            {},
-        ),
-        "figS2": (
-            SUPP,
-            "a-d",
-            [fv_file(s, f) for f in ST["frequency"]["error_bar_frequencies"]],
-            {"condition": s, "frequencies": ST["frequency"]["error_bar_frequencies"]},
-        ),
-        "figS6": (
-            SUPP,
-            "a-d",
-            [
-                fv_file(P, fs),
-                fv_file(C, fs),
-                excitation_file(P, fs),
-                excitation_file(C, fs),
-            ],
-            {"frequency": fs, "parameter": "c_avail"},
-        ),
-    }
-    if s in WL["sets"]:
-        figs["work_loop"] = (
-            PROTO,
-            "a-d",
-            [work_loop_file(s, f, p) for f in WL["frequencies"] for p in WL["phases"]],
-            {
-                "condition": s,
-                "loop_frequencies": WL["loop_frequencies"],
-                "loop_phase": WL["loop_phase"],
-            },
-        )
-    if s in LS["sets"]:
-        figs["length_steps"] = (
-            PROTO,
-            "a-b",
-            [length_step_file(s, x) for x in LS["steps_nm"]],
-            {"condition": s},
-        )
-    if s in SENS["sets"]:
-        for par, fig in SENS["parameters"].items():
-            conds = [s] + [
-                f"{s}-{par}_x{fmt_num(x)}" for x in SENS["scales"] if float(x) != 1.0
-            ]
-            figs[fig] = (
-                SUPP,
-                "a-d",
-                [fv_file(c, f) for c in conds for f in SENS["frequencies"]],
-                {"parameter": par, "frequencies": SENS["frequencies"]},
-            )
-    return {
-        fig: {
-            "builder": "sensitivity" if fig in SENS["parameters"].values() else fig,
-            "category": cat,
-            "panels": panels,
-            "inputs": inputs,
-            "options": options,
-        }
-        for fig, (cat, panels, inputs, options) in figs.items()
-    }
+def figure_inputs(job):
+    return [INPUT_FILES[i.kind](i.condition, *i.args) for i in job.inputs]
 
 
-def _check_studies(cfg):
-    for key in ("work_loop", "length_steps"):
-        for s in cfg["studies"][key]["sets"]:
-            if s not in cfg["figure_sets"]:
-                config_error(
-                    f"studies.{key}.sets names {s!r}, which is not a figure set"
-                )
-    if WL["loop_phase"] not in WL["phases"]:
-        config_error(
-            f"studies.work_loop.loop_phase {WL['loop_phase']} is not one of its phases {WL['phases']}"
-        )
-    for s in PR["sets"]:
-        if s not in cfg["figure_sets"]:
-            config_error(f"protocols.sets names {s!r}, which is not a figure set")
+try:
+    FIGURE_TABLE = figure_registry.figure_table(config)
+    AUDIT = figure_registry.audit_job(config)
+except ValueError as exc:
+    config_error(str(exc))
+FIGURE_JOBS = figure_registry.figures_by_name(FIGURE_TABLE)
+FIGURE_NAMES = sorted(FIGURE_JOBS)
+AUDIT_INPUTS = figure_inputs(AUDIT)
+AUDIT_OPTIONS = json.dumps(AUDIT.builder_options, sort_keys=True)
 
 
-_check_studies(config)
-FIGURES = {s: _figure_set(s, roles) for s, roles in config["figure_sets"].items()}
-FIGURE_NAMES = sorted({fig for figs in FIGURES.values() for fig in figs})
-AUDIT_INPUTS = [
-    fv_file(s, f) for s in ST["audit"]["sets"] for f in ST["audit"]["frequencies"]
-] + [series_file(s, "twitch") for s in ST["audit"]["sets"]]
-
-
-def figure_spec(w):
+def figure_job(w):
     try:
-        return FIGURES[w.figset][w.fig]
+        return FIGURE_TABLE[w.figset][w.fig]
     except KeyError:
         raise WorkflowError(
             f"figure set {w.figset!r} has no figure {w.fig!r}"
@@ -464,18 +357,14 @@ def figure_spec(w):
 
 
 def figure_options(w):
-    spec = figure_spec(w)
-    opts = dict(spec["options"])
-    if spec["builder"] != w.fig:
-        opts["figure"] = w.fig
-    return json.dumps(opts, sort_keys=True)
+    return json.dumps(figure_job(w).builder_options, sort_keys=True)
 
 
 def figure_outputs():
     return [
         out("figures", s, f"{fig}.{ext}")
-        for s, figs in FIGURES.items()
-        for fig in figs
+        for s, jobs in FIGURE_TABLE.items()
+        for fig in jobs
         for ext in FORMATS
     ]
 
@@ -591,19 +480,3 @@ def work_loop_vars(w):
         "loops_ms": WL["cycles"] * period,
     }
     return cli_args(*(("--var", f"{k}={v}") for k, v in pairs.items()))
-
-
-FIGURE_CATEGORY = {
-    fig: spec["category"] for figs in FIGURES.values() for fig, spec in figs.items()
-}
-FIGURE_PANELS = {
-    fig: spec["panels"] for figs in FIGURES.values() for fig, spec in figs.items()
-}
-FIGURE_BUILDER = {
-    fig: spec["builder"] for figs in FIGURES.values() for fig, spec in figs.items()
-}
-FIGURE_LABEL = {fig: fig.replace("fig", "Fig. ") for fig in FIGURE_NAMES}
-AUDIT_OPTIONS = json.dumps(
-    {"conditions": ST["audit"]["sets"], "frequencies": ST["audit"]["frequencies"]},
-    sort_keys=True,
-)

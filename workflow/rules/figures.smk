@@ -1,12 +1,14 @@
 # Figure datasets (one NetCDF per figure and figure set, aggregated from the
 # simulation files) and their panels, registered in the Snakemake report
-# (PNG only) by category, figure set and figure.
+# (PNG only) by category, figure set and figure.  What each figure is built
+# from, its caption and its place in the report come from the figure
+# registry (myofiber.figures.registry, read in common.smk).
 
 
 rule figure_data:
     """One figure's dataset for one figure set, from its simulation files."""
     input:
-        lambda w: figure_spec(w)["inputs"],
+        lambda w: figure_inputs(figure_job(w)),
     output:
         out("figures/{figset}/{fig}.nc"),
     log:
@@ -15,7 +17,7 @@ rule figure_data:
     conda:
         ENV
     params:
-        builder=lambda w: figure_spec(w)["builder"],
+        builder=lambda w: figure_job(w).figure.name,
         options=figure_options,
         provenance=PROVENANCE_ARGS,
     shell:
@@ -23,7 +25,7 @@ rule figure_data:
         " --out {output:q} 2> {log:q}"
 
 
-for _fig in FIGURE_NAMES:
+for _fig, _job in FIGURE_JOBS.items():
 
     rule:
         """One figure of one figure set, drawn from its dataset (the PNG goes
@@ -35,10 +37,10 @@ for _fig in FIGURE_NAMES:
         output:
             png=report(
                 out(f"figures/{{figset}}/{_fig}.png"),
-                caption=f"../report/{FIGURE_BUILDER[_fig]}.rst",
-                category=FIGURE_CATEGORY[_fig],
+                caption=f"../report/{_job.caption}",
+                category=_job.category,
                 subcategory="{figset}",
-                labels={"figure": FIGURE_LABEL[_fig], "panels": FIGURE_PANELS[_fig]},
+                labels={"figure": _job.label, "panels": _job.panels},
             ),
             other=[
                 out(f"figures/{{figset}}/{_fig}.{ext}")
@@ -51,7 +53,7 @@ for _fig in FIGURE_NAMES:
         conda:
             ENV
         params:
-            builder=FIGURE_BUILDER[_fig],
+            builder=_job.figure.name,
             style=FIG_STYLE,
         shell:
             "myofiber figure {params.builder} {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"
@@ -83,10 +85,10 @@ rule plot_audit:
     output:
         png=report(
             out("figures/audit.png"),
-            caption="../report/audit.rst",
-            category="Validation",
+            caption=f"../report/{AUDIT.caption}",
+            category=AUDIT.category,
             subcategory="all sets",
-            labels={"figure": "audit", "panels": "a-d"},
+            labels={"figure": AUDIT.label, "panels": AUDIT.panels},
         ),
         other=[out(f"figures/audit.{ext}") for ext in FORMATS if ext != "png"],
     log:

@@ -44,8 +44,8 @@ rule gsa_point:
 
 rule gsa_morris:
     """The Morris statistics (SALib), noise floors and robustness of one set,
-    and its figures (in the default style: `figures.style` edits rerun only
-    the plot rules)."""
+    and its figures in the configured style (a `figures.style` edit reruns
+    this gather, not the points)."""
     input:
         points=lambda w: [
             p for point in GSA_POINTS for p in gsa_point_files(w.gset, point)
@@ -90,10 +90,11 @@ rule gsa_morris:
             ("--formats", *FORMATS),
         ),
         figure_dir=lambda w: gsa_file(w.gset, "figures"),
+        style=FIG_STYLE,
     shell:
         "myofiber morris {input.points:q} --set-name {wildcards.gset:q} --factors {params.factors:q}"
         " {params.options} --targets {input.targets:q} --out-json {output.json:q}"
-        " --out-md {output.md:q} --figure-dir {params.figure_dir:q} 2> {log:q}"
+        " --out-md {output.md:q} --figure-dir {params.figure_dir:q} --style {params.style:q} 2> {log:q}"
 
 
 rule global_sensitivity:

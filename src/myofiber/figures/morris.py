@@ -1,5 +1,6 @@
-"""Figures of the global sensitivity study (issue 18; sensitivity.py): a
-mu*-sigma plane per output and the claim's robustness."""
+"""Figures of the global sensitivity study (sensitivity.py): a mu*-sigma
+plane per output and the claim's robustness.  They draw from the study's
+document (morris.json), not from a figure dataset."""
 
 from __future__ import annotations
 
@@ -8,13 +9,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from . import figures
-from .figures import plt
-from .sensitivity import factor_name, figure_names
+from ..sensitivity import CLAIM_CENTER, CLAIM_HALF_WIDTH, CLAIM_MAX_SPREAD, factor_name, figure_names
+from .save import footer, save
+from .style import plt, resolve
 
 
 def _stamp(doc):
-    """A stand-in for a figure dataset's attributes (figures._save reads them)."""
+    """A stand-in for a figure dataset's attributes (save.save reads them)."""
     p = doc.get("provenance", {})
     return SimpleNamespace(attrs={"parameters_hash": "per point (morris.json)",
                                   "git_commit": p.get("git_commit", "unknown"), "git_dirty": p.get("git_dirty")})
@@ -69,7 +70,7 @@ def _robustness(doc, s):
     b.set_ylabel("fraction of the factor's steps")
     b.set_title("steps that flip the claim", fontsize=s["font_size"])
     freqs = doc["design"]["frequencies"]
-    c3.axhspan(0.15, 0.35, color="0.9")
+    c3.axhspan(CLAIM_CENTER - CLAIM_HALF_WIDTH, CLAIM_CENTER + CLAIM_HALF_WIDTH, color="0.9")
     for p in doc["points"]:
         if p.get("u") is not None:  # a design point (the repeats are the set's own point)
             c3.plot(freqs, [np.nan if v is None else v for v in p["vvmax"]], "-o", ms=2, lw=0.6,
@@ -80,19 +81,20 @@ def _robustness(doc, s):
     c3.set_xlabel("frequency (Hz)")
     c3.set_ylabel("v/Vmax at the peak")
     c3.set_title("design points (green: claim holds)", fontsize=s["font_size"])
-    fig.suptitle(f"Robustness of the claim, set {doc['set']}: peak v/Vmax in 0.25 ± 0.1 at every frequency, "
-                 f"spread < 0.1", fontsize=s["font_size"] + 1)
+    fig.suptitle(f"Robustness of the claim, set {doc['set']}: peak v/Vmax in {CLAIM_CENTER:g} ± "
+                 f"{CLAIM_HALF_WIDTH:g} at every frequency, spread < {CLAIM_MAX_SPREAD:g}",
+                 fontsize=s["font_size"] + 1)
     return fig
 
 
 def draw(doc: dict, figure_dir, formats, style: dict | None = None) -> list[Path]:
     """Every figure of one set's document into figure_dir/<stem>.<format>."""
-    s = figures._style(style)
+    s = resolve(style)
     written = []
     outputs = list(doc["outputs"])
     makers = [lambda o=o: _mu_sigma(doc, o, s) for o in outputs] + [lambda: _robustness(doc, s)]
     for stem, make in zip(figure_names(outputs), makers):
         fig = make()
-        figures._footer(fig, _stamp(doc), s)
-        written += figures._save(fig, [Path(figure_dir) / f"{stem}.{fmt}" for fmt in formats], _stamp(doc))
+        footer(fig, _stamp(doc), s)
+        written += save(fig, [Path(figure_dir) / f"{stem}.{fmt}" for fmt in formats], _stamp(doc))
     return written
