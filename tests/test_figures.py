@@ -317,6 +317,37 @@ def test_audit_numbers(tmp_path, baseline_fv):
         figures.audit_data(_audit_inputs(tmp_path, baseline_fv)[:-1], **FA)
 
 
+def test_fig3f_audit_and_report_give_one_eta_max(tmp_path, baseline_fv):
+    """η_max of the same F-V files: Fig. 3f's data, the audit's and the
+    validation report's (observables.efficiency_peak, the parabola vertex)."""
+    fig3 = figures.fig3_data([baseline_fv[40], baseline_fv[100]], **F3)
+    audit = figures.audit_data(_audit_inputs(tmp_path, baseline_fv), **FA)
+    targets = {"targets": [validation.spec_from_id(f"eta_peak_f{f}") | {"label": "", "paper": "", "where": ""}
+                           for f in (40, 100)]}
+    report = validation.build([baseline_fv[40], baseline_fv[100]], targets, {"b": {"base": "baseline"}})
+    rows = {r.id: r for r in report["columns"]["b"]["rows"]}
+    for f in (40, 100):
+        r = rows[f"eta_peak_f{f}"]
+        assert r.status != "not run" and np.isfinite(r.value)
+        assert float(fig3["efficiency_peak"].sel(frequency=f)) == r.value
+        assert float(audit["efficiency_peak"].sel(condition="baseline", frequency=f)) == r.value
+        # an interior peak: the vertex lies above the largest point of the grid
+        assert r.value > float(fig3["efficiency_mean"].sel(frequency=f).max())
+
+
+def test_zero_velocity_bound_flags_follow_observables(tmp_path):
+    """1 bracketed, 0 a lower bound (nothing lengthens), -1 an upper bound
+    (the lightest load lengthens), as observables.zero_velocity_bound says."""
+    paths = [write_fv(tmp_path / "lo.nc", 40, LOADS, linear_fv(1000.0)),      # every load shortens
+             write_fv(tmp_path / "up.nc", 100, LOADS, linear_fv(20.0)),       # every load lengthens
+             write_series(tmp_path / "tw.nc", "twitch")]
+    ds = figures.audit_data(paths, conditions=["baseline"], frequencies=[40, 100])
+    assert ds["zero_velocity_load_bracketed"].sel(condition="baseline").values.tolist() == [0, -1]
+    for p, want in zip(paths[:2], ("lower", "upper")):
+        src = xr.open_dataset(p)
+        assert obs.zero_velocity_bound(src["load"].values, src["velocity_mean"].values) == want
+
+
 # ---- plotters ---------------------------------------------------------------------
 def _datasets(tmp_path, baseline_fv):
     pi = dict(condition="pi20", recipe=_recipe(overlays=["pi20"]), parameters={"Pi": 20.0})
