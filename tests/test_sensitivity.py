@@ -262,9 +262,9 @@ def test_build_from_files_gives_a_document_that_passes_its_schema(tmp_path):
     md = S.to_markdown(doc)
     assert "## `hill_vmax_f100` (nm/s)" in md
     assert f"holds in {doc['claim']['base_repeats_holding'][0]} of 3 repeats" in md and "{" not in md.split("Factors:")[1]
-    from myofiber import sensitivity_figures
+    from myofiber.figures import morris
 
-    written = sensitivity_figures.draw(doc, tmp_path / "fig", ["png"])
+    written = morris.draw(doc, tmp_path / "fig", ["png"])
     assert [p.stem for p in written] == S.figure_names(list(doc["outputs"]))
     assert all(p.stat().st_size > 10_000 for p in written)
     # a stale file (another seed) is named

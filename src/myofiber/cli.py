@@ -454,7 +454,7 @@ def _figure_outputs(outs, inputs=(), style=None):
 def _figure_datasets(draw, name, inputs) -> None:
     """A plotter draws one dataset."""
     if len(inputs) != 1:
-        raise UsageError(f"figure {name} draws 1 dataset, got {len(inputs)} input(s): {', '.join(inputs)}")
+        raise UsageError(f"figure {name} draws 1 dataset(s), got {len(inputs)} input(s): {', '.join(inputs)}")
 
 
 def _figure_style(text: str) -> dict:
