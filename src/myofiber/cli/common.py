@@ -128,6 +128,23 @@ VARIABLE_BYTES = 8
 NETCDF_OVERHEAD = 1 << 19
 
 
+def _figure_style(text: str) -> dict:
+    """The --style option of every command that draws: a JSON object that
+    passes figures.style.check_style."""
+    from ..figures import style as fstyle
+
+    try:
+        style = json.loads(text) if text else {}
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"--style is not valid JSON: {exc}") from None
+    if not isinstance(style, dict):
+        raise UsageError(f"--style must be a JSON object, got {text!r}")
+    try:
+        return fstyle.check_style(style)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _json_option(name: str, text: str):
     try:
         return json.loads(text)

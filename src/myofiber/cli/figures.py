@@ -7,17 +7,16 @@ import json
 from pathlib import Path
 
 from .checks import _check_finite_results, _finite
-from .common import NETCDF_OVERHEAD, UsageError, _add_common, _command, _sub
+from .common import NETCDF_OVERHEAD, UsageError, _add_common, _command, _figure_style, _sub
 
 
 def _figure(figures, name):
-    from .. import protocol_figures
-
-    known = {**figures.FIGURES, **protocol_figures.FIGURES}
+    """(data builder, plotter) of a registered figure (figures.registry)."""
     try:
-        return known[name]
-    except KeyError:
-        raise UsageError(f"unknown figure {name!r}; known: {', '.join(sorted(known))}") from None
+        fig = figures.get(name)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    return fig.build, fig.draw
 
 
 FV_VARIABLES = ("load", "frequency", "slipped", "n_slipped")
@@ -94,11 +93,10 @@ def cmd_aggregate(args) -> int:
 def _figure_outputs(outs, inputs=(), style=None):
     """Every --out has a format matplotlib writes and can be written, checked
     before drawing (so no output is left behind by a later one failing)."""
-    from matplotlib.figure import Figure
+    from .. import io
+    from ..figures import save, style as fstyle
 
-    from .. import figures, io
-
-    formats = Figure().canvas.get_supported_filetypes()
+    formats = save.formats()
     for o in outs:
         suffix = Path(o).suffix.lower().lstrip(".")
         if suffix not in formats:
@@ -106,34 +104,21 @@ def _figure_outputs(outs, inputs=(), style=None):
                              f"use one of {', '.join(sorted(formats))}")
     if len(set(map(str, outs))) != len(outs):
         raise UsageError(f"--out lists a file twice: {outs}")
-    s = figures._style(style)
+    s = fstyle.resolve(style)
     raster = 4 * s["dpi"] ** 2 * s["width_in"] * s["height_in"]  # RGBA, uncompressed: an upper bound
     io.check_outputs([("--out", o) for o in outs], inputs=inputs, size=raster * len(outs))
 
 
 def _figure_datasets(draw, name, inputs) -> None:
-    """As many inputs as the figure draws datasets (its arguments before `outs`)."""
-    import inspect
-
-    params = list(inspect.signature(draw).parameters)
-    n = params.index("outs") if "outs" in params else 1
-    if len(inputs) != n:
-        raise UsageError(f"figure {name} draws {n} dataset(s), got {len(inputs)} input(s): {', '.join(inputs)}")
+    """A plotter draws one dataset."""
+    if len(inputs) != 1:
+        raise UsageError(f"figure {name} draws 1 dataset(s), got {len(inputs)} input(s): {', '.join(inputs)}")
 
 
 def cmd_figure(args) -> int:
     from .. import figures, io
 
-    try:
-        style = json.loads(args.style) if args.style else {}
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"--style is not valid JSON: {exc}") from None
-    if not isinstance(style, dict):
-        raise UsageError(f"--style must be a JSON object, got {args.style!r}")
-    try:
-        figures.check_style(style)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    style = _figure_style(args.style)
     draw = _figure(figures, args.figure)[1]
     _figure_datasets(draw, args.figure, args.inputs)
     _figure_outputs(args.out, args.inputs, style)

@@ -4,7 +4,8 @@ vs reference, factor by factor) and morris (global sensitivity)."""
 from __future__ import annotations
 
 from .checks import _finite
-from .common import UsageError, _check_outputs, _command, _json_option, _nonneg_int, _sub, _write_texts
+from .common import (UsageError, _check_outputs, _command, _figure_style, _json_option, _nonneg_int, _sub,
+                     _write_texts)
 
 
 def cmd_validate(args) -> int:
@@ -31,6 +32,7 @@ def cmd_attribution(args) -> int:
     from pathlib import Path
 
     from .. import attribution, io
+    from ..figures.attribution import draw_matrix
 
     _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md),
                    *(("--out-figure", o) for o in args.out_figure), inputs=args.inputs)
@@ -47,6 +49,7 @@ def cmd_attribution(args) -> int:
             raise UsageError(f"--out-figure {out}: the suffix must be .png, .pdf or .svg")
     if args.resamples < 10:
         raise UsageError(f"--resamples must be >= 10, got {args.resamples}")
+    style = _figure_style(args.style)
     try:
         attribution.check_variants(variants, factors)
     except ValueError as exc:
@@ -59,13 +62,14 @@ def cmd_attribution(args) -> int:
     if args.out_figure:
         for out in args.out_figure:
             Path(out).parent.mkdir(parents=True, exist_ok=True)
-        attribution.draw_matrix(doc, args.out_figure, doc["provenance"])
+        draw_matrix(doc, args.out_figure, style)
     _write_texts(texts)
     return 0
 
 
 def cmd_morris(args) -> int:
-    from .. import io, sensitivity, sensitivity_figures, validation
+    from .. import io, sensitivity, validation
+    from ..figures import morris
 
     formats = list(dict.fromkeys(args.formats))
     for fmt in formats:
@@ -73,7 +77,7 @@ def cmd_morris(args) -> int:
             raise UsageError(f"--formats: {fmt!r} is not png, pdf or svg")
     _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md), inputs=[*args.inputs, args.targets])
     factors = _json_option("--factors", args.factors)
-    style = _json_option("--style", args.style) if args.style else {}
+    style = _figure_style(args.style)
     for name in ("resamples", "point_resamples"):
         if getattr(args, name) < 10:
             raise UsageError(f"--{name.replace('_', '-')} must be >= 10, got {getattr(args, name)}")
@@ -95,7 +99,7 @@ def cmd_morris(args) -> int:
     doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
     texts = [(args.out_json, sensitivity.to_json(doc, targets)), (args.out_md, sensitivity.to_markdown(doc, command))]
     if args.figure_dir:
-        sensitivity_figures.draw(doc, args.figure_dir, formats, style)
+        morris.draw(doc, args.figure_dir, formats, style)
     _write_texts(texts)
     return 0
 
@@ -134,6 +138,7 @@ def register(sub) -> None:
     sp.add_argument("--out-json", required=True, help="attribution table, JSON (validated against its schema)")
     sp.add_argument("--out-md", required=True, help="attribution table, Markdown")
     sp.add_argument("--out-figure", nargs="+", default=[], help="matrix figure(s): .png, .pdf, .svg")
+    sp.add_argument("--style", default="", help="JSON style options of the matrix figure, as for 'figure'")
     sp.add_argument("--command-note", default=None, help="command to record (default: this one)")
     sp.set_defaults(func=cmd_attribution)
 

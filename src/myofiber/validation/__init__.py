@@ -22,13 +22,13 @@ from __future__ import annotations
 from .bootstrap import COVERAGE, N_BOOT, _nrep, boot_draws, summarize_draws
 from .inputs import NEEDS, NotRun, index
 from .scoring import Row, build, estimate, evaluate, fmt_value, prepare, score, to_json, to_markdown
-from .statistics import (POINT_STATISTICS, STATISTICS, TWITCH_BASELINE_MS, Prepared, efficiency_peak, hill_fit,
-                         statistic, zero_load_bound)
+from .statistics import (POINT_STATISTICS, STATISTICS, TWITCH_BASELINE_MS, Prepared, hill_fit,
+                         statistic)
 from .targets import (band_limits, band_text, check_columns, check_roles, load_targets, schema, spec_from_id,
                       target_roles)
 
 __all__ = ["COVERAGE", "N_BOOT", "NEEDS", "NotRun", "POINT_STATISTICS", "Prepared", "Row", "STATISTICS",
            "TWITCH_BASELINE_MS", "band_limits", "band_text", "boot_draws", "build", "check_columns", "check_roles",
-           "efficiency_peak", "estimate", "evaluate", "fmt_value", "hill_fit", "index", "load_targets", "prepare",
+           "estimate", "evaluate", "fmt_value", "hill_fit", "index", "load_targets", "prepare",
            "schema", "score", "spec_from_id", "statistic", "summarize_draws", "target_roles", "to_json",
-           "to_markdown", "zero_load_bound"]
+           "to_markdown"]
