@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import engine
-from .. import excitation as ex
+# engine and excitation (Numba) are imported by the functions that run them:
+# the registry and run_size's callers (the workflow's plan) import this
+# package without compiling or loading any kernel
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,8 @@ def require_frequency(frequency_hz: float) -> float:
 def activation(ps, frequency_hz: float, following_s: float) -> Activation:
     """Train at `frequency_hz` for `activation_duration`, ODE only; the train
     goes on for `following_s` more (the loading or clamp phase)."""
+    from .. import excitation as ex
+
     f = require_frequency(frequency_hz)
     rec = ps.to_record()
     t_act = ps["activation_duration"] * 1e3
@@ -67,6 +70,8 @@ def isotonic(ps, act: Activation, load_pN: float, seed):
     """Loading phase (§8): force control, T(t) = min(load_rate t, T), for
     `loading_duration`, the train going on.  Early-slip retry where the
     parameter set asks for it (§7).  Returns (PhaseResult, n_retries)."""
+    from .. import engine
+
     if not load_pN > 0:
         raise ValueError(f"load must be > 0 pN, got {load_pN!r}")
     return engine.run_phase_retry(ps, act.y, act.t_ms, ps["loading_duration"], act.spikes,
@@ -76,6 +81,8 @@ def isotonic(ps, act: Activation, load_pN: float, seed):
 def isometric(ps, act: Activation, seed):
     """Isometric steady state (§8): after the activation phase, length
     control with the motors for `isometric_duration`."""
+    from .. import engine
+
     return engine.run_phase(ps, act.y, act.t_ms, ps["isometric_duration"], act.spikes,
                             act.t_off_ms, "length", 0.0, seed)
 
@@ -94,6 +101,8 @@ def twitch_stimulus(ps) -> Stimulus:
 
 
 def tetanus_stimulus(ps) -> Stimulus:
+    from .. import excitation as ex
+
     dur = ps["tetanus_duration"] * 1e3
     return Stimulus(ex.spike_train(ps["tetanus_frequency"], 0.0, dur), dur,
                     dur + ps["tetanus_after"] * 1e3)
@@ -109,6 +118,9 @@ def prestimulated(ps, stim: Stimulus, seed):
     §6, for t_pre) followed by the stimulus: two hold segments of one run
     (the spikes are absolute times on its clock).
     Returns (PhaseResult, time_ms from the stimulus onset)."""
+    from .. import engine
+    from .. import excitation as ex
+
     rec = ps.to_record()
     t_pre = ps["t_pre"] * 1e3
     y = ex.rest_state(ps, rec)
@@ -128,6 +140,8 @@ def run_size(kind: str, ps, frequency_hz: float = 0.0, duration_ms: float | None
     bounds are limits.check_run_size): `excitation` (duration_ms, sample_ms,
     t_off_ms) from its train, every other kind from its built-in protocol
     file (`schedule.run_size`; compiling it checks the bounds too)."""
+    from .. import excitation as ex
+
     if kind == "excitation":
         t_off = duration_ms if t_off_ms is None else t_off_ms
         n = ex.spike_count(frequency_hz, 0.0, min(t_off, duration_ms))
