@@ -25,16 +25,16 @@ include: "workflow/rules/common.smk"
 
 
 wildcard_constraints:
-    condition=CONDITION,
-    figset=CONDITION,
-    freq=NUMBER,
-    load=NUMBER,
-    protocol="|".join(SERIES),
+    condition=plan.CONDITION,
+    figset=plan.CONDITION,
+    freq=plan.NUMBER,
+    load=plan.NUMBER,
+    protocol="|".join(plan.SERIES),
     phase=r"-?[0-9]+(\.[0-9]+)?",
     step=r"-?[0-9]+(\.[0-9]+)?",
     pname=r"[A-Za-z0-9_-]+",
-    fig="|".join(FIGURE_NAMES),
-    gset=CONDITION,
+    fig="|".join(FIG.FIGURE_NAMES),
+    gset=plan.CONDITION,
     point="(p|base)[0-9]+",
 
 
@@ -44,7 +44,6 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/attribution.smk"
 include: "workflow/rules/protocols.smk"
-include: "workflow/rules/gsa_common.smk"
 include: "workflow/rules/global_sensitivity.smk"
 
 
@@ -55,12 +54,12 @@ rule all:
     profile)."""
     default_target: True
     input:
-        figure_outputs(),
-        PROTOCOL_OUTPUTS,
+        FIG.figure_outputs(),
+        PLAN.protocol_outputs,
         rules.plot_audit.output,
         rules.validation.output,
         rules.attribution.output,
-        gsa_outputs() if GSA["in_all"] else [],
+        GSA.outputs() if GSA.study["in_all"] else [],
     localrule: True
 
 

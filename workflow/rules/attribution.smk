@@ -1,11 +1,14 @@
-# The attribution study (issue 9): which difference between the paper's text
+# The attribution study: which difference between the paper's text
 # and the authors' program moves which result, one factor at a time.
+
+
+ATT = config["studies"]["attribution"]
 
 
 rule attribution:
     """Targets of paper, reference and every one-in / one-out variant."""
     input:
-        ATTRIBUTION_INPUTS,
+        PLAN.attribution_inputs,
     output:
         json=out("attribution/attribution.json"),
         md=report(
@@ -29,8 +32,8 @@ rule attribution:
     conda:
         ENV
     params:
-        variants=json.dumps(ATT_VARIANTS, sort_keys=True),
-        factors=attribution_factors(),
+        variants=PLAN.attribution_variants,
+        factors=PLAN.attribution_factors,
         options=cli_args(
             ("--fv-frequencies", *map(fmt_num, ATT["frequencies"])),
             ("--clamp-frequencies", *map(fmt_num, ATT["clamp_frequencies"])),

@@ -13,10 +13,8 @@ rule excitation:
     conda:
         ENV
     params:
-        parameters=lambda w: param_subset(w.condition, EXCITATION_GROUPS),
-        args=lambda w: checked(
-            w, "excitation", param_args(w.condition, EXCITATION_GROUPS)
-        ),
+        parameters=lambda w: parameters(w, plan.EXCITATION_GROUPS),
+        args=lambda w: checked(w, "excitation", args(w, plan.EXCITATION_GROUPS)),
         options=cli_args(
             ("--duration-ms", EXC["duration_ms"]), ("--sample-ms", EXC["sample_ms"])
         ),

@@ -16,14 +16,14 @@ rule figure_data:
         ENV
     params:
         builder=lambda w: figure_spec(w)["builder"],
-        options=figure_options,
+        options=lambda w: FIG.figure_options(w.figset, w.fig),
         provenance=PROVENANCE_ARGS,
     shell:
         "myofiber aggregate {params.builder} {input:q} --options {params.options:q} {params.provenance}"
         " --out {output:q} 2> {log:q}"
 
 
-for _fig in FIGURE_NAMES:
+for _fig in FIG.FIGURE_NAMES:
 
     rule:
         """One figure of one figure set, drawn from its dataset (the PNG goes
@@ -35,10 +35,13 @@ for _fig in FIGURE_NAMES:
         output:
             png=report(
                 out(f"figures/{{figset}}/{_fig}.png"),
-                caption=f"../report/{FIGURE_BUILDER[_fig]}.rst",
-                category=FIGURE_CATEGORY[_fig],
+                caption=f"../report/{FIG.FIGURE_BUILDER[_fig]}.rst",
+                category=FIG.FIGURE_CATEGORY[_fig],
                 subcategory="{figset}",
-                labels={"figure": FIGURE_LABEL[_fig], "panels": FIGURE_PANELS[_fig]},
+                labels={
+                    "figure": FIG.FIGURE_LABEL[_fig],
+                    "panels": FIG.FIGURE_PANELS[_fig],
+                },
             ),
             other=[
                 out(f"figures/{{figset}}/{_fig}.{ext}")
@@ -51,7 +54,7 @@ for _fig in FIGURE_NAMES:
         conda:
             ENV
         params:
-            builder=FIGURE_BUILDER[_fig],
+            builder=FIG.FIGURE_BUILDER[_fig],
             style=FIG_STYLE,
         shell:
             "myofiber figure {params.builder} {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"
@@ -60,7 +63,7 @@ for _fig in FIGURE_NAMES:
 rule audit_data:
     """The audit figure's dataset: the figure sets side by side."""
     input:
-        AUDIT_INPUTS,
+        FIG.AUDIT_INPUTS,
     output:
         out("figures/audit.nc"),
     log:
@@ -69,7 +72,7 @@ rule audit_data:
     conda:
         ENV
     params:
-        options=AUDIT_OPTIONS,
+        options=FIG.AUDIT_OPTIONS,
         provenance=PROVENANCE_ARGS,
     shell:
         "myofiber aggregate audit {input:q} --options {params.options:q} {params.provenance}"

@@ -1,16 +1,16 @@
-# Global sensitivity of the central claim (issue 18; docs/sensitivity.md):
+# Global sensitivity of the central claim (docs/sensitivity.md):
 # a Morris screening (SALib) around each set of studies.global_sensitivity.
 # One job per sample point (its F-V curves at the study's frequencies and
 # the length clamps its outputs need, through `myofiber isotonic` and
 # `myofiber isometric`), then one gather job per set (`myofiber morris`).
-# Helpers: workflow/rules/gsa_common.smk.
+# Its plan (points, recipes, seeds, files): myofiber.plan.morris.
 
 
 rule gsa_point:
     """One sample point: its F-V curves at every frequency of the study and
     the length clamps its outputs read, seeded from (base seed, point)."""
     output:
-        gsa_point_files("{gset}", "{point}"),
+        GSA.point_files("{gset}", "{point}"),
     log:
         log_file("sensitivity_global/{gset}/{point}.log"),
     benchmark:
@@ -22,15 +22,15 @@ rule gsa_point:
         runtime=20,
         mem_mb=1000,
     params:
-        args=gsa_args,
-        loads=gsa_loads,
-        seed=lambda w: gsa_recipe(w.point)[0],
-        condition=lambda w: gsa_lib.condition_name(w.gset, w.point),
-        dir=lambda w: gsa_file(w.gset, "points", w.point),
-        freqs=" ".join(GSA_FREQS),
-        clamp_freqs=" ".join(GSA_CLAMP_FREQS),
-        replicates=GSA["replicates"]["isotonic"],
-        clamp_replicates=GSA["replicates"]["isometric"],
+        args=lambda w: GSA.args(w.gset, w.point),
+        loads=lambda w: GSA.loads(w.gset),
+        seed=lambda w: GSA.recipe(w.point)[0],
+        condition=lambda w: GSA.condition(w.gset, w.point),
+        dir=lambda w: GSA.file(w.gset, "points", w.point),
+        freqs=" ".join(GSA.freqs),
+        clamp_freqs=" ".join(GSA.clamp_freqs),
+        replicates=GSA.study["replicates"]["isotonic"],
+        clamp_replicates=GSA.study["replicates"]["isometric"],
         provenance=PROVENANCE_ARGS,
     shell:
         # --out first: each command then reads like the other rules' (tests parse it)
@@ -48,13 +48,13 @@ rule gsa_morris:
     the plot rules)."""
     input:
         points=lambda w: [
-            p for point in GSA_POINTS for p in gsa_point_files(w.gset, point)
+            p for point in GSA.points for p in GSA.point_files(w.gset, point)
         ],
         targets=config["validation"]["targets"],
     output:
-        json=gsa_file("{gset}", "morris.json"),
+        json=GSA.file("{gset}", "morris.json"),
         md=report(
-            gsa_file("{gset}", "morris.md"),
+            GSA.file("{gset}", "morris.md"),
             caption="../report/global_sensitivity.rst",
             category="Global sensitivity",
             subcategory="{gset}",
@@ -68,28 +68,28 @@ rule gsa_morris:
                 subcategory="{gset}",
                 labels={"figure": Path(p).stem, "panels": "one"},
             )
-            for p in gsa_figures("{gset}", "png")
+            for p in GSA.figures("{gset}", "png")
         ],
-        other=[p for ext in FORMATS if ext != "png" for p in gsa_figures("{gset}", ext)],
+        other=[p for ext in FORMATS if ext != "png" for p in GSA.figures("{gset}", ext)],
     log:
         log_file("sensitivity_global/{gset}/morris.log"),
     localrule: True
     conda:
         ENV
     params:
-        factors=json.dumps(GSA["factors"]),
+        factors=json.dumps(GSA.study["factors"]),
         options=cli_args(
-            ("--trajectories", GSA["trajectories"]),
-            ("--levels", GSA["levels"]),
+            ("--trajectories", GSA.study["trajectories"]),
+            ("--levels", GSA.study["levels"]),
             ("--seed", config["seed"]),
-            ("--repeats", GSA["repeats"]),
-            ("--outputs", *GSA["outputs"]),
-            ("--frequencies", *GSA_FREQS),
-            ("--resamples", GSA["resamples"]),
+            ("--repeats", GSA.study["repeats"]),
+            ("--outputs", *GSA.study["outputs"]),
+            ("--frequencies", *GSA.freqs),
+            ("--resamples", GSA.study["resamples"]),
             ("--bootstrap-seed", config["validation"]["bootstrap_seed"]),
             ("--formats", *FORMATS),
         ),
-        figure_dir=lambda w: gsa_file(w.gset, "figures"),
+        figure_dir=lambda w: GSA.file(w.gset, "figures"),
     shell:
         "myofiber morris {input.points:q} --set-name {wildcards.gset:q} --factors {params.factors:q}"
         " {params.options} --targets {input.targets:q} --out-json {output.json:q}"
@@ -100,5 +100,5 @@ rule global_sensitivity:
     """The Morris screening of every set of studies.global_sensitivity (not
     part of `all` unless the config says so: the quick profile does)."""
     input:
-        gsa_outputs(),
+        GSA.outputs(),
     localrule: True

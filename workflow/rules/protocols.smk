@@ -7,7 +7,7 @@ rule protocol:
     """One protocol file for one figure set: every replicate's traces and
     their summaries (myofiber simulate)."""
     input:
-        lambda w: PROTOCOL_FILES[w.pname],
+        lambda w: PLAN.protocol_files[w.pname],
     output:
         out("protocols/{condition}/{pname}.nc"),
     log:
@@ -21,9 +21,9 @@ rule protocol:
         runtime=20,
         mem_mb=2000,
     params:
-        parameters=lambda w: param_subset(w.condition, ALL_GROUPS),
-        args=lambda w: param_args(w.condition),
-        replicates=PR["replicates"],
+        parameters=parameters,
+        args=args,
+        replicates=lambda w: PLAN.protocol_replicates(w.pname, w.condition),
         seed=config["seed"],
         wildcards=wildcards_json,
         provenance=PROVENANCE_ARGS,
@@ -90,8 +90,8 @@ rule work_loop:
         runtime=20,
         mem_mb=2000,
     params:
-        parameters=lambda w: param_subset(w.condition, ALL_GROUPS),
-        args=lambda w: param_args(w.condition),
+        parameters=parameters,
+        args=args,
         variables=work_loop_vars,
         replicates=WL["replicates"],
         seed=config["seed"],
@@ -119,8 +119,8 @@ rule length_step:
         runtime=20,
         mem_mb=2000,
     params:
-        parameters=lambda w: param_subset(w.condition, ALL_GROUPS),
-        args=lambda w: param_args(w.condition),
+        parameters=parameters,
+        args=args,
         frequency=LS["frequency"],
         replicates=LS["replicates"],
         seed=config["seed"],

@@ -21,11 +21,11 @@ rule isotonic:
         runtime=30,
         mem_mb=1000,
     params:
-        parameters=lambda w: param_subset(w.condition, ALL_GROUPS),
-        args=lambda w: param_args(w.condition),
-        loads=lambda w: " ".join(loads_pN(w.condition)),
+        parameters=parameters,
+        args=args,
+        loads=lambda w: " ".join(C.loads_pN(w.condition)),
         replicates=lambda w: checked(
-            w, "isotonic", replicates_of(w.condition, "isotonic")
+            w, "isotonic", C.replicates(w.condition, "isotonic")
         ),
         seed=config["seed"],
         wildcards=wildcards_json,
@@ -52,10 +52,10 @@ rule isometric:
         runtime=20,
         mem_mb=1000,
     params:
-        parameters=lambda w: param_subset(w.condition, ALL_GROUPS),
-        args=lambda w: param_args(w.condition),
+        parameters=parameters,
+        args=args,
         replicates=lambda w: checked(
-            w, "isometric", replicates_of(w.condition, "isometric")
+            w, "isometric", C.replicates(w.condition, "isometric")
         ),
         seed=config["seed"],
         wildcards=wildcards_json,
@@ -81,11 +81,9 @@ rule series:
         runtime=30,
         mem_mb=2000,
     params:
-        parameters=lambda w: param_subset(w.condition, ALL_GROUPS),
-        args=lambda w: param_args(w.condition),
-        replicates=lambda w: checked(
-            w, w.protocol, replicates_of(w.condition, "series")
-        ),
+        parameters=parameters,
+        args=args,
+        replicates=lambda w: checked(w, w.protocol, C.replicates(w.condition, "series")),
         seed=config["seed"],
         wildcards=wildcards_json,
         provenance=PROVENANCE_ARGS,

@@ -4,7 +4,7 @@
 rule validation:
     """The validation report against the paper's numbers (docs/model/targets.md)."""
     input:
-        files=VALIDATION_INPUTS,
+        files=PLAN.validation_inputs,
         targets=config["validation"]["targets"],
     output:
         md=report(
@@ -21,7 +21,7 @@ rule validation:
     conda:
         ENV
     params:
-        columns=VALIDATION_COLUMNS,
+        columns=PLAN.validation_columns,
         seed=config["validation"]["bootstrap_seed"],
     shell:
         "myofiber validate {input.files:q} --targets {input.targets:q} --columns {params.columns:q}"

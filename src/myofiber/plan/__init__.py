@@ -1,0 +1,99 @@
+"""The study plan: the workflow's config turned into conditions, jobs and
+file lists (the Snakemake rules only ask it).
+
+`Plan(config, basedir)` checks the config (a `PlanError`, one line naming
+the key, for a mistake) and holds the conditions with their generated
+variants, the figure table, the validation inputs derived from the targets
+file, the attribution variants, the protocol files and the Morris sample
+points.  Building it imports neither the engine nor Numba's kernels,
+xarray or matplotlib: the checks that need the engine (a job's run size,
+a protocol file's compilation) run when a job is planned (`check_job`,
+`check_protocol`)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from ..protocols import registry
+from ..yamlio import YAMLInputError, load_strict
+from . import inputs, jobs, protocols
+from .conditions import ALL_GROUPS, EXCITATION_GROUPS, Conditions, check_sets
+from .figures import FigureTable
+from .morris import MorrisPlan
+from .names import CONDITION, NUMBER, Files, PlanError, cli_args, fail, fmt_num, wildcards_json
+
+__all__ = ["Plan", "PlanError", "ALL_GROUPS", "EXCITATION_GROUPS", "CONDITION", "NUMBER", "SERIES", "cli_args",
+           "fmt_num", "wildcards_json"]
+
+SERIES = registry.SERIES
+
+
+def check_config_files(paths):
+    """A duplicate key in a config file would otherwise silently keep the last one."""
+    for p in paths:
+        try:
+            load_strict(p)
+        except YAMLInputError as exc:
+            fail(str(exc))
+
+
+class Plan:
+    """The plan of config `config` for the workflow in `basedir` (its
+    config/ holds the parameter sets, overlays, targets and protocol files)."""
+
+    def __init__(self, config, basedir, configfiles=()):
+        check_config_files(configfiles)
+        self.config = config
+        self.basedir = Path(basedir)
+        self.files = Files(config["output_root"])
+        self.excitation = config["excitation"]
+        check_sets(config)
+        self.conditions = Conditions(config, self.basedir / "config" / "params")
+        self.figures = FigureTable(config, self.files)
+        self.targets = self._targets()
+        self.validation_inputs = inputs.validation_inputs(config, self.targets, self.files)
+        self.validation_columns = inputs.validation_columns(config)
+        att = config["studies"]["attribution"]
+        self.attribution_variants = json.dumps(inputs.attribution_names(att["factors"]), sort_keys=True)
+        self.attribution_inputs = inputs.attribution_inputs(att, self.files)
+        self.attribution_factors = json.dumps(self.conditions.overlay_descriptions(att["factors"]), sort_keys=True)
+        self.protocol_files = protocols.protocol_files(config)
+        self.protocol_outputs = [self.files.out("protocols", s, f"{stem}.png")
+                                 for s in config["protocols"]["sets"] for stem in self.protocol_files]
+        self.morris = MorrisPlan(config, self.targets, self.conditions, self.files)
+
+    def _targets(self):
+        from ..validation import load_targets
+
+        try:
+            return load_targets(self.basedir / self.config["validation"]["targets"])
+        except ValueError as exc:
+            fail(f"validation.targets: {exc}")
+
+    @property
+    def provenance_args(self):
+        """The git state of the workflow's own directory, not of wherever the package is installed."""
+        return cli_args(("--workdir-git", os.path.relpath(self.basedir)))
+
+    def check_job(self, kind, condition, frequency_hz=0.0):
+        """PlanError if the job would refuse its values (the CLI's pre-run checks)."""
+        jobs.check_job(self.conditions, kind, condition, frequency_hz, self.excitation)
+
+    def checked(self, value, kind, condition, frequency_hz=0.0):
+        """`value` (a job's param) once the job is checked: a rule's params ask through it."""
+        self.check_job(kind, condition, frequency_hz)
+        return value
+
+    def protocol_replicates(self, stem, condition):
+        """The replicates of a protocol-file job, its file checked for the condition first."""
+        try:
+            path = self.basedir / self.protocol_files[stem]
+        except KeyError:
+            raise PlanError(f"no protocol file named {stem!r}; configured: {sorted(self.protocol_files)}") from None
+        protocols.check_protocol(path, self.conditions.resolved(condition))
+        return self.config["protocols"]["replicates"]
+
+    def work_loop_vars(self, freq, phase):
+        return protocols.work_loop_vars(self.config["studies"]["work_loop"], freq, phase)
