@@ -1,6 +1,6 @@
 """The documented bounds of a run (docs/reliability.md), in one place: the
 CLI checks them before computing, and the workflow checks every job's
-values against the same functions at DAG time (workflow/rules/common.smk;
+values against the same functions at DAG time (myofiber.plan.jobs;
 tests/test_workflow.py pins the schema's numbers to these constants).
 Each check raises ValueError with a one-line message naming the value."""
 
