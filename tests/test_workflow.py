@@ -154,24 +154,6 @@ def test_duplicate_config_key_stops_the_dag(tmp_path):
     _fails_naming(proj, "duplicate key 'seed'")
 
 
-def test_generated_condition_may_not_replace_a_configured_one(tmp_path):
-    proj = _project_copy(tmp_path)
-    _edit(proj, lambda c: c["conditions"].update({"paper-text-gamma_x0.8": {"set": "paper"}}))
-    _fails_naming(proj, "paper-text-gamma_x0.8", "collides")
-
-
-def test_undefined_sensitivity_set_is_a_clear_error(tmp_path):
-    proj = _project_copy(tmp_path)
-    _edit(proj, lambda c: c["studies"]["sensitivity"].update(sets=["nosuch"]))
-    _fails_naming(proj, "studies.sensitivity.sets", "nosuch")
-
-
-def test_factors_that_do_not_compose_the_reference_are_an_error(tmp_path):
-    proj = _project_copy(tmp_path)
-    _edit(proj, lambda c: c["studies"]["attribution"]["factors"].remove("ref_k10"))
-    _fails_naming(proj, "do not compose", "k10")
-
-
 def _replicate_refs(node, under=False):
     """The $ref of every replicate count of the schema (a `replicates` key or a value below one)."""
     out = []
@@ -199,17 +181,17 @@ def test_schema_bounds_are_the_cli_constants():
     assert len(refs) >= 8 and set(refs) == {"#/$defs/replicate_count"}, refs
 
 
-@pytest.mark.parametrize("edit, needles", [
-    (lambda c: c["replicates"].update(isotonic=1_000_000_000), ["1000000000 is greater than the maximum of 10000"]),
-    (lambda c: c["excitation"].update(frequencies=[40, 5000]),
-     ["excitation at 5000 Hz: --frequency 5000 Hz is above 1000 Hz"]),
-    (lambda c: c["excitation"].update(duration_ms=1e9), ["excitation", "records, above 1000000"]),
-])
-def test_dry_run_refuses_what_the_jobs_would_refuse(tmp_path, edit, needles):
-    # issue 17 (5, 6): the jobs' own bounds (myofiber.limits, protocols.run_size) stop the DAG
+def test_schema_refuses_replicates_above_the_cli_bound(config):
+    config["replicates"]["isotonic"] = 1_000_000_000
+    _rejects(config, "1000000000 is greater than the maximum of 10000")
+
+
+def test_dry_run_refuses_what_the_jobs_would_refuse(tmp_path):
+    # the jobs' own bounds (myofiber.limits, protocols.run_size) stop the DAG; the plan's
+    # tests (tests/test_plan.py) cover the other config mistakes without a dry run
     proj = _project_copy(tmp_path)
-    _edit(proj, edit)
-    _fails_naming(proj, *needles)
+    _edit(proj, lambda c: c["excitation"].update(frequencies=[40, 5000]))
+    _fails_naming(proj, "excitation at 5000 Hz: --frequency 5000 Hz is above 1000 Hz")
 
 
 def test_injection_through_a_target_gives_no_job():
