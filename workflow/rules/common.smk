@@ -30,12 +30,12 @@ out, log_file = PLAN.files.out, PLAN.files.log
 cli_args, fmt_num, wildcards_json = plan.cli_args, plan.fmt_num, plan.wildcards_json
 
 
-def parameters(w, groups=plan.ALL_GROUPS):
+def job_parameters(w, groups=plan.ALL_GROUPS):
     """The resolved values a job reads: a change in any of them reruns it."""
     return C.param_subset(w.condition, groups)
 
 
-def args(w, groups=plan.ALL_GROUPS):
+def job_args(w, groups=plan.ALL_GROUPS):
     """The job's recipe as options (only the overrides `groups` read)."""
     return C.param_args(w.condition, groups)
 

@@ -13,8 +13,8 @@ rule excitation:
     conda:
         ENV
     params:
-        parameters=lambda w: parameters(w, plan.EXCITATION_GROUPS),
-        args=lambda w: checked(w, "excitation", args(w, plan.EXCITATION_GROUPS)),
+        parameters=lambda w: job_parameters(w, plan.EXCITATION_GROUPS),
+        args=lambda w: checked(w, "excitation", job_args(w, plan.EXCITATION_GROUPS)),
         options=cli_args(
             ("--duration-ms", EXC["duration_ms"]), ("--sample-ms", EXC["sample_ms"])
         ),

@@ -21,8 +21,8 @@ rule protocol:
         runtime=20,
         mem_mb=2000,
     params:
-        parameters=parameters,
-        args=args,
+        parameters=job_parameters,
+        args=job_args,
         replicates=lambda w: PLAN.protocol_replicates(w.pname, w.condition),
         seed=config["seed"],
         wildcards=wildcards_json,
@@ -90,8 +90,8 @@ rule work_loop:
         runtime=20,
         mem_mb=2000,
     params:
-        parameters=parameters,
-        args=args,
+        parameters=job_parameters,
+        args=job_args,
         variables=work_loop_vars,
         replicates=WL["replicates"],
         seed=config["seed"],
@@ -119,8 +119,8 @@ rule length_step:
         runtime=20,
         mem_mb=2000,
     params:
-        parameters=parameters,
-        args=args,
+        parameters=job_parameters,
+        args=job_args,
         frequency=LS["frequency"],
         replicates=LS["replicates"],
         seed=config["seed"],

@@ -21,8 +21,8 @@ rule isotonic:
         runtime=30,
         mem_mb=1000,
     params:
-        parameters=parameters,
-        args=args,
+        parameters=job_parameters,
+        args=job_args,
         loads=lambda w: " ".join(C.loads_pN(w.condition)),
         replicates=lambda w: checked(
             w, "isotonic", C.replicates(w.condition, "isotonic")
@@ -52,8 +52,8 @@ rule isometric:
         runtime=20,
         mem_mb=1000,
     params:
-        parameters=parameters,
-        args=args,
+        parameters=job_parameters,
+        args=job_args,
         replicates=lambda w: checked(
             w, "isometric", C.replicates(w.condition, "isometric")
         ),
@@ -81,8 +81,8 @@ rule series:
         runtime=30,
         mem_mb=2000,
     params:
-        parameters=parameters,
-        args=args,
+        parameters=job_parameters,
+        args=job_args,
         replicates=lambda w: checked(w, w.protocol, C.replicates(w.condition, "series")),
         seed=config["seed"],
         wildcards=wildcards_json,
