@@ -19,11 +19,10 @@ except plan.PlanError as exc:
 C, FIG, GSA = PLAN.conditions, PLAN.figures, PLAN.morris
 ENV = "../envs/myofiber.yaml"
 PROVENANCE_ARGS = PLAN.provenance_args
-EXC, WL, LS, PR = (
+EXC, WL, LS = (
     config["excitation"],
     config["studies"]["work_loop"],
     config["studies"]["length_steps"],
-    config["protocols"],
 )
 FORMATS, FIG_STYLE = FIG.FORMATS, FIG.FIG_STYLE
 out, log_file = PLAN.files.out, PLAN.files.log

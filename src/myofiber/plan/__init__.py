@@ -8,7 +8,7 @@ file, the attribution variants, the protocol files and the Morris sample
 points.  Building it imports neither the engine nor Numba's kernels,
 xarray or matplotlib: the checks that need the engine (a job's run size,
 a protocol file's compilation) run when a job is planned (`check_job`,
-`check_protocol`)."""
+`protocol_replicates`)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ import os
 from pathlib import Path
 
 from ..protocols import registry
+from ..validation import load_targets
 from ..yamlio import YAMLInputError, load_strict
 from . import inputs, jobs, protocols
 from .conditions import ALL_GROUPS, EXCITATION_GROUPS, Conditions, check_sets
@@ -65,8 +66,6 @@ class Plan:
         self.morris = MorrisPlan(config, self.targets, self.conditions, self.files)
 
     def _targets(self):
-        from ..validation import load_targets
-
         try:
             return load_targets(self.basedir / self.config["validation"]["targets"])
         except ValueError as exc:
@@ -79,7 +78,7 @@ class Plan:
 
     def check_job(self, kind, condition, frequency_hz=0.0):
         """PlanError if the job would refuse its values (the CLI's pre-run checks)."""
-        jobs.check_job(self.conditions, kind, condition, frequency_hz, self.excitation)
+        jobs.check_job(self.conditions, self.excitation, kind, condition, frequency_hz)
 
     def checked(self, value, kind, condition, frequency_hz=0.0):
         """`value` (a job's param) once the job is checked: a rule's params ask through it."""

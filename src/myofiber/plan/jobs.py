@@ -3,23 +3,21 @@ plan instead: a job that would refuse its values stops the DAG.
 
 The same functions as the CLI's pre-run checks (myofiber.limits for the
 frequency, replicates and records; protocols.run_size for the size of a
-run); protocols is imported on the first check, not when the plan is built."""
+run; it loads the engine on the first check, not when the plan is built)."""
 
 from __future__ import annotations
 
-from .. import limits
+from .. import limits, protocols
 from .names import fail
 
 CLAMPS = ("excitation", "isotonic", "isometric")  # the other kinds are series protocols
 
 
-def check_job(conditions, kind, name, frequency_hz=0.0, excitation=None):
+def check_job(conditions, excitation, kind, name, frequency_hz=0.0):
     """Raise PlanError naming the condition, the kind and the frequency if
     the job `kind` (excitation, isotonic, isometric or a series protocol) of
     condition `name` would refuse its values.  `excitation`: the config's
     excitation section (duration_ms, sample_ms)."""
-    from .. import protocols
-
     ps = conditions.resolved(name)
     f = float(frequency_hz)
     clamp = kind in CLAMPS
