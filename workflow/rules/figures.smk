@@ -2,13 +2,13 @@
 # simulation files) and their panels, registered in the Snakemake report
 # (PNG only) by category, figure set and figure.  What each figure is built
 # from, its caption and its place in the report come from the figure
-# registry (myofiber.figures.registry, read in common.smk).
+# registry (myofiber.figures.registry, through the study plan, myofiber.plan).
 
 
 rule figure_data:
     """One figure's dataset for one figure set, from its simulation files."""
     input:
-        lambda w: figure_inputs(figure_job(w)),
+        lambda w: FIG.figure_inputs(w.figset, w.fig),
     output:
         out("figures/{figset}/{fig}.nc"),
     log:
@@ -18,14 +18,14 @@ rule figure_data:
         ENV
     params:
         builder=lambda w: figure_job(w).figure.name,
-        options=figure_options,
+        options=lambda w: FIG.figure_options(w.figset, w.fig),
         provenance=PROVENANCE_ARGS,
     shell:
         "myofiber aggregate {params.builder} {input:q} --options {params.options:q} {params.provenance}"
         " --out {output:q} 2> {log:q}"
 
 
-for _fig, _job in FIGURE_JOBS.items():
+for _fig, _job in FIG.jobs.items():
 
     rule:
         """One figure of one figure set, drawn from its dataset (the PNG goes
@@ -62,7 +62,7 @@ for _fig, _job in FIGURE_JOBS.items():
 rule audit_data:
     """The audit figure's dataset: the figure sets side by side."""
     input:
-        AUDIT_INPUTS,
+        FIG.AUDIT_INPUTS,
     output:
         out("figures/audit.nc"),
     log:
@@ -71,7 +71,7 @@ rule audit_data:
     conda:
         ENV
     params:
-        options=AUDIT_OPTIONS,
+        options=FIG.AUDIT_OPTIONS,
         provenance=PROVENANCE_ARGS,
     shell:
         "myofiber aggregate audit {input:q} --options {params.options:q} {params.provenance}"
@@ -85,10 +85,10 @@ rule plot_audit:
     output:
         png=report(
             out("figures/audit.png"),
-            caption=f"../report/{AUDIT.caption}",
-            category=AUDIT.category,
+            caption=f"../report/{FIG.audit.caption}",
+            category=FIG.audit.category,
             subcategory="all sets",
-            labels={"figure": AUDIT.label, "panels": AUDIT.panels},
+            labels={"figure": FIG.audit.label, "panels": FIG.audit.panels},
         ),
         other=[out(f"figures/audit.{ext}") for ext in FORMATS if ext != "png"],
     log:

@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# the engine and the excitation model are imported by the functions that run
-# them: the CLI imports this package (its registry) to build its help
+# engine and excitation (Numba) are imported by the functions that run them:
+# the CLI (its help), the registry and run_size's callers (the workflow's
+# plan) import this package without compiling or loading any kernel
 
 
 @dataclass(frozen=True)
