@@ -779,11 +779,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", required=True, help="output NetCDF file")
     sp.set_defaults(func=cmd_aggregate)
 
-    sp = _sub(sub, "figure", "draw a figure from its dataset(s)",
-              "Draw a figure from the dataset(s) 'aggregate' built for it.",
+    from .figures.registry import FIGURES  # light: no matplotlib
+
+    sp = _sub(sub, "figure", "draw a figure from its dataset",
+              "Draw a figure from the dataset 'aggregate' built for it.",
               "myofiber figure fig3 fig3.nc --out fig3.png fig3.pdf")
-    sp.add_argument("figure", help="figure name, e.g. fig3")
-    sp.add_argument("inputs", nargs="+", help="figure dataset(s) (NetCDF)")
+    sp.add_argument("figure", help=f"figure name: {', '.join(FIGURES)}")
+    sp.add_argument("inputs", nargs="+", help="the figure's dataset (NetCDF)")
     sp.add_argument("--style", default="", help="JSON style options (dpi, width_in, height_in [inches], "
                                                 "font_size [pt], cmap)")
     sp.add_argument("--out", nargs="+", required=True, help="output file(s); format from the suffix")
