@@ -54,7 +54,7 @@ studies:
   audit: {sets: [paper-text, authors-code], frequencies: [40, 100]}             # audit figure
   isometric: {frequencies: [20, 40, 100]}                                        # length-clamp force
   series: {protocols: [twitch, tetanus, twitch_control]}                         # Fig. S1; twitch control
-  attribution:                                                                   # issue 9: factor by factor
+  attribution:                                                                   # docs/attribution.md: factor by factor
     paper: paper-text
     reference: authors-code
     factors: [ref_stiffness, ref_k10, ref_madppi_srx, ref_beta, ref_pi_release, ref_full_stroke, ref_ap,
@@ -63,7 +63,7 @@ studies:
     clamp_frequencies: [20, 40]
     loads_TB: [0.04, 0.08, 0.12, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.1]
     replicates: {isotonic: 24, isometric: 32, series: 200}
-  global_sensitivity:                                                            # issue 18: Morris screening
+  global_sensitivity:                                                            # docs/sensitivity.md: Morris screening
     # Not part of `all` (42 min on 2 cores, measured: README); docs/sensitivity.md.
     # A factor scales a parameter over a range (a multiplicative `scale`) or
     # switches an overlay off / on; `why` gives the range's reason.
@@ -93,7 +93,7 @@ studies:
     repeats: 10
     resamples: 1000
     in_all: false
-  work_loop:                                                                     # issue 16: imposed length change
+  work_loop:                                                                     # docs/protocols.md: imposed length change
     sets: [paper-text, authors-code]
     cycle_hz: 5            # mouse soleus: maximum power, 34 W/kg, at 5 Hz cycles (J Exp Biol 198:491, 1995)
     amplitude_nm: 30       # 60 nm peak to peak = 4.7% of a 1.29 um half-sarcomere (soleus at 2.58 um, ibid.); Josephson 1985 (J Exp Biol 114:493): 5.5%; dogfish red fibres (J Exp Biol 185:195): 7%
@@ -104,7 +104,7 @@ studies:
     loop_frequencies: [20, 40, 100]
     loop_phase: -0.1
     replicates: 32
-  length_steps:                                                                  # issue 16: Ford, Huxley & Simmons 1977
+  length_steps:                                                                  # docs/protocols.md: Ford, Huxley & Simmons 1977
     sets: [paper-text, authors-code]
     frequency: 100
     steps_nm: [-10, -8, -6, -5, -4, -3, -2, -1, 1, 2, 4]

@@ -104,3 +104,13 @@ def test_help_imports_no_plotting_data_or_engine_module(argv):
     r = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stderr.strip().splitlines()[-1] == "[]"
+
+
+def test_the_old_name_of_the_excitation_run_warns_and_gives_the_same_dataset():
+    from myofiber.protocols import paper
+
+    ps = P.resolve()
+    with pytest.warns(DeprecationWarning, match="excitation_trace"):
+        old = io.to_dataset(ps, 40.0, 5.0, 1.0)
+    new = paper.excitation_trace(ps, 40.0, 5.0, 1.0)
+    xr.testing.assert_identical(old, new)

@@ -72,6 +72,7 @@ def test_no_stimulus_control_same_seeds_no_spike():
     ctl = pp.series_ensemble("twitch", ps, 2, base_seed=4, stimulate=False)
     p_tw, p_ctl = json.loads(tw.attrs["protocol"]), json.loads(ctl.attrs["protocol"])
     assert p_tw["stimulated"] is True and p_ctl["stimulated"] is False
+    assert p_tw["kind"] == "twitch" and p_ctl["kind"] == "twitch_control"  # the control is its own kind on disk
     assert p_ctl["stimulus_spikes_ms"] == [] and p_tw["stimulus_spikes_ms"] == [0.0]
     assert tw.attrs["seeds"] == ctl.attrs["seeds"]
     pre = tw["time"].values < 0

@@ -168,3 +168,22 @@ def test_relations_between_parameters_are_checked(paper):
         P.resolve(overrides=["h_max=10", "h_ap=10"])
     with pytest.raises(ParameterError, match=r"h_ap <= h_max fails"):
         P.resolve(overrides=["h_ap=0.1"])
+
+
+def test_the_parameter_set_names_are_defined_once():
+    """limits.PARAMETER_SETS: the CLI's --set choices and the workflow
+    schema's enum are those names (a YAML schema cannot import them, so the
+    test pins it), and each resolves."""
+    from pathlib import Path
+
+    from myofiber import cli, limits
+
+    root = Path(__file__).resolve().parents[1]
+    schema = yaml.safe_load((root / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    assert schema["$defs"]["condition"]["properties"]["set"]["enum"] == list(limits.PARAMETER_SETS)
+    commands = cli.build_parser()._subparsers._group_actions[0].choices
+    for name in ("excitation", "isotonic", "bench", "export-sbml"):
+        (opt,) = [a for a in commands[name]._actions if "--set" in a.option_strings]
+        assert tuple(opt.choices) == limits.PARAMETER_SETS, name
+    for s in limits.PARAMETER_SETS:
+        assert P.resolve(s).set_name == s

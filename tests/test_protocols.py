@@ -335,3 +335,18 @@ def test_new_protocol_needs_no_code(tmp_path):
     # held where the force phase left it, while the force phase moved it
     assert np.all(np.isnan(x[:, 0]) | (np.abs(x[:, hold] - x[:, hold][:, :1]) < 1e-9).all(axis=1))
     assert np.all(ds["slipped"].values == 0) and np.ptp(x[:, ~hold], axis=1).min() > 1.0
+
+
+def test_burst_phase_and_onset_are_inverses():
+    """The work loop's burst phase (cycles from the start of shortening) and
+    its onset in ms: one definition each way, and each undoes the other."""
+    from myofiber.protocols import work_loop
+
+    period = 250.0
+    for phase in (-0.45, -0.25, -0.1, 0.0, 0.1, 0.25, 0.5):
+        start = work_loop.burst_start_ms(phase, period)
+        assert 0.0 <= start < period
+        assert work_loop.burst_phase(start, period) == pytest.approx(phase, abs=1e-12)
+    for start in (0.0, 50.0, 125.0, 126.0, 249.0):
+        assert work_loop.burst_start_ms(work_loop.burst_phase(start, period), period) == pytest.approx(start)
+    assert work_loop.burst_phase(0.75 * period, period) == pytest.approx(-0.25)  # still stretched

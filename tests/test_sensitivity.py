@@ -1,4 +1,4 @@
-"""The global sensitivity study (issue 18; sensitivity.py): the schema's
+"""The global sensitivity study (morris.py): the schema's
 outputs, SALib's units, the noise floor, `significant`, the claim's
 robustness, the factor recipes and bad input.  The analysis is tested on
 synthetic outputs (a real Morris run of the stochastic model takes many
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from myofiber import sensitivity as S
+from myofiber import morris as S
 from myofiber import validation as V
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -284,3 +284,11 @@ def test_build_from_files_gives_a_document_that_passes_its_schema(tmp_path):
     _fv_file(paths[0], S.condition_name("s", "p0"), 1, 40, 1500, rng)
     with pytest.raises(ValueError, match="base seed 1"):
         S.build(paths, "s", factors, 3, 4, 9, 3, outputs, [40, 100], targets, n_boot=20, point_boot=10)
+
+
+def test_the_old_module_name_warns_and_gives_the_same_functions():
+    import myofiber.sensitivity as old
+
+    with pytest.warns(DeprecationWarning, match="myofiber.morris"):
+        assert old.claim is S.claim and old.output_ids is S.output_ids
+

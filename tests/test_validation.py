@@ -321,6 +321,22 @@ def test_paired_control_removes_shared_drift(tmp_path):
     assert plain.sem > 0
 
 
+@pytest.mark.parametrize("kind", ["twitch_control", "twitch"])
+def test_a_control_file_of_either_form_reads_as_the_control(tmp_path, kind):
+    """The control is its own kind on disk (twitch_control); files written
+    before say kind twitch with stimulated false, and read the same."""
+    stim = write(tmp_path, "tw.nc", twitch_ds("c", n=30, t_peak=42.0, amp=5.0, drift=30.0, seed=2))
+    c = twitch_ds("c", n=30, t_peak=42.0, amp=5.0, drift=30.0, seed=2, stimulated=False)
+    c.attrs["protocol"] = json.dumps(json.loads(c.attrs["protocol"]) | {"kind": kind})
+    ctrl = write(tmp_path, "tw0.nc", c)
+    paired = TWITCH | {"id": "p", "paired_control": True}
+    rep = validation.build([stim, ctrl], targets_doc(paired, resamples=50), {"paper": {"base": "c"}})
+    row = _row(rep, "paper", "p")
+    assert row.value == 42.0 and row.sem == 0.0 and ctrl in row.extra["inputs"]
+    with xr.open_dataset(ctrl) as ds:
+        assert ds.attrs["title"] == "myofiber twitch ensemble, no-stimulus control, condition c"
+
+
 def test_paired_control_with_other_seeds_is_an_error(tmp_path):
     stim = write(tmp_path, "tw.nc", twitch_ds("c", n=5))
     c = twitch_ds("c", n=5, stimulated=False)

@@ -131,7 +131,7 @@ parameters:
   # reference-only model differences (MODEL.md §11); off in `paper`
   madppi_srx_factor: {value: 0.0, unit: "1", group: motors, constraint: nonnegative, source: "MODEL.md §11 (M.ADP.Pi -> SRX at factor*k10*exp(-F/T01); reference: 0.01)"}
   full_stroke_pi_rupture_only: {value: false, unit: "1", group: motors, constraint: any, source: "MODEL.md §11 (AM*ADP.Pi at d = Ls: reference ruptures only, to M.ATP)"}
-  # switches of the motor feedbacks (on in both sets; issue 6 overlays turn them off)
+  # switches of the motor feedbacks (on in both sets; the twitch study's overlays turn them off)
   thick_feedback: {value: true, unit: "1", group: motors, constraint: any, source: "MODEL.md §6 (SRX rates see F_thick; off: F_thick = 0 in them)"}
   # --- 7. Stochastic simulation ----------------------------------------------
   ru_feedback: {value: true, unit: "1", group: simulation, constraint: any, source: "MODEL.md §4 (A follows the attached motors; off: A held at its starting value)"}

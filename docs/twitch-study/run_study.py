@@ -1,4 +1,4 @@
-"""Resting state and twitch study (issue 6; docs/twitch-study.md).
+"""Resting state and twitch study (docs/twitch-study.md).
 
     python docs/twitch-study/run_study.py [--replicates 100] [--seed 6] [--out results/twitch-study]
 
@@ -23,8 +23,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from myofiber import engine, io, observables  # noqa: E402
-from myofiber.protocols import paper as ensemble  # noqa: E402
+from myofiber import engine, ensemble, io, observables  # noqa: E402
+from myofiber.protocols import paper  # noqa: E402
 from myofiber import excitation as ex  # noqa: E402
 from myofiber import params as P  # noqa: E402
 
@@ -91,13 +91,13 @@ def main():
         rest = rest_clamp(ps, args.replicates, args.seed)
         io.write_netcdf(rest, out / f"rest_{name}.nc")
         print(f"[{name}] twitch", file=sys.stderr)
-        tw = ensemble.series_ensemble("twitch", ps, args.replicates, args.seed)
+        tw = paper.series_ensemble("twitch", ps, args.replicates, args.seed)
         tw.attrs.update(io.provenance(ps, sys.argv, protocol=tw.attrs["protocol"], seeds=tw.attrs["seeds"]))
         io.write_netcdf(tw, out / f"twitch_{name}.nc")
         clamp = {}
         for f_hz in (20.0, 40.0):
             print(f"[{name}] isometric {f_hz:g} Hz", file=sys.stderr)
-            im = ensemble.isometric_ensemble(ps, f_hz, args.replicates, args.seed)
+            im = paper.isometric_ensemble(ps, f_hz, args.replicates, args.seed)
             im.attrs.update(io.provenance(ps, sys.argv, protocol=im.attrs["protocol"], seeds=im.attrs["seeds"]))
             io.write_netcdf(im, out / f"isometric_{name}_{f_hz:g}Hz.nc")
             clamp[f"{f_hz:g}Hz"] = {"mean": float(im["isometric_force_mean"]), "sem": float(im["isometric_force_sem"]),

@@ -20,7 +20,7 @@ from pathlib import Path
 import xarray as xr
 
 from . import io
-from .protocols import paper as ensemble
+from .protocols import paper
 from .cli.checks import _check_finite_results, _frequency, _jobs, _replicates
 from .params import ParamSet, resolve
 
@@ -90,7 +90,7 @@ def excitation_trace(ps: ParamSet | None = None, frequency: float = 40.0, durati
         raise ValueError(f"need 0 < sample_ms <= duration_ms, got {sample_ms!r}, {duration_ms!r}")
     if out is not None:
         io.check_writable(out, "out")
-    ds = io.to_dataset(ps, frequency, duration_ms, sample_ms, t_off_ms)
+    ds = paper.excitation_trace(ps, frequency, duration_ms, sample_ms, t_off_ms)
     _check_finite_results(ds, list(ds.data_vars), "excitation")
     return _finish(ds, ps, f"excitation_trace(frequency={frequency:g}, duration_ms={duration_ms:g})", out)
 
@@ -105,7 +105,7 @@ def _ensemble_checks(ps, replicates, jobs, work_items, out):
 def _series(kind: str, ps, replicates, seed, jobs, stimulate, out):
     ps = _ps(ps)
     _ensemble_checks(ps, replicates, jobs, replicates, out)
-    ds = ensemble.series_ensemble(kind, ps, replicates, seed, jobs, stimulate=stimulate)
+    ds = paper.series_ensemble(kind, ps, replicates, seed, jobs, stimulate=stimulate)
     _check_finite_results(ds, ["force"], kind)
     return _finish(ds, ps, f"{kind}(replicates={replicates}, seed={seed})", out)
 
@@ -149,7 +149,7 @@ def isometric(ps: ParamSet | None = None, frequency: float = 40.0, replicates: i
     ps = _ps(ps)
     _frequency(frequency, ps)
     _ensemble_checks(ps, replicates, jobs, replicates, out)
-    ds = ensemble.isometric_ensemble(ps, frequency, replicates, seed, jobs)
+    ds = paper.isometric_ensemble(ps, frequency, replicates, seed, jobs)
     _check_finite_results(ds, ["isometric_force", "force"], "isometric")
     return _finish(ds, ps, f"isometric(frequency={frequency:g}, replicates={replicates}, seed={seed})", out)
 
@@ -180,7 +180,7 @@ def force_velocity(ps: ParamSet | None = None, frequency: float = 40.0,
     if not loads or not all(x > 0 for x in loads) or len(set(loads)) != len(loads):
         raise ValueError(f"loads must be > 0 pN, at least one, none twice; got {loads}")
     _ensemble_checks(ps, replicates, jobs, replicates * len(loads), out)
-    ds = ensemble.isotonic_ensemble(ps, frequency, loads, replicates, seed, jobs)
+    ds = paper.isotonic_ensemble(ps, frequency, loads, replicates, seed, jobs)
     _check_finite_results(ds, ["velocity"], "isotonic")
     return _finish(ds, ps, f"force_velocity(frequency={frequency:g}, loads={loads}, replicates={replicates}, "
                            f"seed={seed})", out)

@@ -1,4 +1,4 @@
-"""The attribution study (issue 9 §3; docs/attribution.md): which of the
+"""The attribution study (docs/attribution.md): which of the
 differences between the `paper` set and the authors' program (docs/model/reference-set.md) moves which result.
 
 Variants: `paper`, `reference`, per factor "one in" (paper + the factor)
@@ -116,7 +116,7 @@ def _num(x):
 
 
 def build(paths, variants, factors, fv_frequencies, clamp_frequencies, seed: int = 0, n_boot: int = N_BOOT) -> dict:
-    """The attribution document (shape of issue 9 §3, plus `ignored`)."""
+    """The attribution document (schemas/attribution.schema.json)."""
     check_variants(variants, factors)
     cols = _columns(variants)
     idx, ignored = val.index(paths, cols)

@@ -33,7 +33,7 @@ makes t the new start and takes the rest of the step ahead again.  So the
 ODE advances by whole grid steps, the step schedule is never changed, and
 swings, Pi release, hydrolysis and SRX flips cost no ODE work.
 
-Schedule (issue 16; the pattern of Myokit's pacing: the loop asks only for
+Schedule (docs/protocols.md; the pattern of Myokit's pacing: the loop asks only for
 the next breakpoint and the control value now).  A run is a list of
 contiguous control segments (`Segment`, packed by `pack_segments` into
 the rows SEG_* of one float64 array): length control (the loaded node at

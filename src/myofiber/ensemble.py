@@ -198,7 +198,7 @@ def summarize(ds: xr.Dataset, names) -> xr.Dataset:
 
 def verify_summaries(ds: xr.Dataset, names, where: str = "input") -> None:
     """The stored summaries of `names` (those present of mean, sd, sem, n)
-    are those of the per-replicate data (issue 17): a file whose summaries
+    are those of the per-replicate data (docs/reliability.md): a file whose summaries
     disagree with its data is refused, not passed on.  ValueError naming
     the variable and the first coordinate where they differ."""
     fresh = summarize(ds[list(names)].copy(), names)
@@ -244,10 +244,6 @@ def _attrs(kind, base_seed, labels, protocol):
 def _check_replicates(n):
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"replicates must be a positive integer, got {n!r}")
-
-
-def default_jobs() -> int:
-    return int(os.environ.get("MYOFIBER_JOBS", "1"))
 
 
 def concat_loads(datasets) -> xr.Dataset:

@@ -1,5 +1,5 @@
-"""NetCDF output with provenance (DEVELOPERS.md: every output says where it
-came from).  Files are written to a temporary name in the target directory
+"""NetCDF output with provenance: every output says where it came from
+(docs/reliability.md).  Files are written to a temporary name in the target directory
 and renamed into place, so a killed job never leaves a file that looks
 complete."""
 
@@ -174,7 +174,7 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def check_outputs(outputs, inputs=(), size: float = 0.0) -> list[Path]:
-    """The one output rule (issue 17), before computing.  `outputs`: paths or
+    """The one output rule (docs/reliability.md), before computing.  `outputs`: paths or
     (option, path) pairs; `inputs`: the command's input files; `size`: an
     estimate of the bytes written (all outputs).  Every output can be
     written (check_writable); an existing one is a regular file: a FIFO,
@@ -305,15 +305,12 @@ def _title(ds: xr.Dataset) -> str:
     elif kind:
         from .protocols import registry
 
-        e = registry.entry(kind)
+        e = registry.entry(registry.kind_of(proto))
         what = e.title if e is not None else f"{kind} protocol ensemble"
     if figure:
         what = f"data of figure {figure}"
     elif what is None:
         what = "output"
-    if kind == "twitch" or kind == "tetanus":
-        if proto.get("stimulated") is False:
-            what += ", no-stimulus control"
     if "frequency_hz" in proto and not figure:
         what += f", {float(proto['frequency_hz']):g} Hz"
     return f"myofiber {what}" + (f", condition {cond}" if cond else "")
@@ -414,29 +411,17 @@ def lineage(path: str | Path, _chain: tuple[str, ...] = ()) -> dict:
     return node
 
 
-# ---- the excitation run as a dataset (moved from excitation.py) ----------------
 def to_dataset(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
                t_off_ms: float | None = None) -> xr.Dataset:
-    """Excitation run as an xarray Dataset (time in ms from stimulation onset)."""
-    from . import excitation
+    """Deprecated name of protocols.paper.excitation_trace: it runs the
+    excitation model, which this module (files and provenance) does not."""
+    import warnings
 
-    times, states, V = excitation.simulate(ps, frequency_hz, duration_ms, sample_ms, t_off_ms)
-    der = excitation.derived_outputs(states, ps)
-    data = {
-        "V": (("time",), V, {"units": "mV", "long_name": "T-tubule membrane potential"}),
-        "r_open": (("time",), der["r_open"], {"units": "1", "long_name": "RyR open fraction"}),
-        "Ca_MP": (("time",), der["Ca_MP"], {"units": "umol/L", "long_name": "volume-weighted myoplasmic [Ca2+]"}),
-        "R_active": (("time",), der["R_active"],
-                     {"units": "1", "long_name": "fraction of active regulatory units (D2 + A)/Tn_tot"}),
-    }
-    for i, (name, unit) in enumerate(zip(excitation.STATE_NAMES, excitation.STATE_UNITS)):
-        data[name] = (("time",), states[:, i], {"units": udunits(unit), "long_name": f"excitation state {name}"})
-    ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "ms", "long_name": "time from stimulation onset"})})
-    ds = ds.assign_coords(frequency=((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"}))
-    t_off = duration_ms if t_off_ms is None else t_off_ms
-    ds.attrs["protocol"] = json.dumps({"kind": "excitation", "frequency_hz": frequency_hz,
-                                       "duration_ms": duration_ms, "sample_ms": sample_ms, "t_off_ms": t_off})
-    return ds
+    from .protocols import paper
+
+    warnings.warn("myofiber.io.to_dataset runs a simulation: call myofiber.protocols.paper.excitation_trace",
+                  DeprecationWarning, stacklevel=2)
+    return paper.excitation_trace(ps, frequency_hz, duration_ms, sample_ms, t_off_ms)
 
 
 # the model's molar concentrations (params, docs/model/parameters.md) in UDUNITS spelling:

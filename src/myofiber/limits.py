@@ -6,7 +6,11 @@ Each check raises ValueError with a one-line message naming the value."""
 
 from __future__ import annotations
 
-# 10x the largest study count (the ~1,000-replicate twitch of issue 9);
+# the parameter sets a run starts from: the paper's text and the authors'
+# program (docs/model/reference-set.md); the CLI's --set and the workflow's
+# recipes (its schema's enum, pinned by a test) take these names
+PARAMETER_SETS = ("paper", "reference")
+# 10x the largest study count (the ~1,000-replicate twitch of docs/validation.md);
 # memory grows linearly with it
 MAX_REPLICATES = 10_000
 # records of one run (excitation samples, engine record points): above this

@@ -127,7 +127,7 @@ def filament_overlap(x_load_nm: float, ps) -> float:
 
 def half_window_velocities(t, x_load, t0, t1) -> tuple[float, float]:
     """Velocity (as `shortening_velocity`) over each half of [t0, t1]: a
-    decelerating slide at light loads (issue 9 §4) shows as unequal halves."""
+    decelerating slide at light loads shows as unequal halves."""
     tm = 0.5 * (t0 + t1)
     return shortening_velocity(t, x_load, t0, tm), shortening_velocity(t, x_load, tm, t1)
 
@@ -248,7 +248,7 @@ def relaxation_half_time(time_ms, force, t_end_ms: float) -> float:
     return _crossing(t, f, i0 + below[0], level) - t_end_ms
 
 
-# ---- work loops (issue 16) -------------------------------------------------------
+# ---- work loops (docs/protocols.md) -------------------------------------------------------
 def cycle_bounds(time_ms, t_start_ms: float, period_ms: float, n_cycles: int) -> np.ndarray:
     """Indices into the record grid of the n_cycles + 1 cycle boundaries
     t_start + k period; each must be a record time (within 1e-6 ms)."""

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import figures
 from .figures import plt
-from .sensitivity import factor_name, figure_names
+from .morris import factor_name, figure_names
 
 
 def _stamp(doc):

@@ -1,5 +1,5 @@
 """A strict YAML loader: safe, and a duplicate key is an error instead of the
-last one silently winning (issue 12, finding 5).  Used for the parameter
+last one silently winning (docs/reliability.md).  Used for the parameter
 files and meant for the workflow's config files too."""
 
 from __future__ import annotations

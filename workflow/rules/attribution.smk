@@ -1,4 +1,4 @@
-# The attribution study (issue 9): which difference between the paper's text
+# The attribution study (docs/attribution.md): which difference between the paper's text
 # and the authors' program moves which result, one factor at a time.
 
 

@@ -1,4 +1,4 @@
-# Global sensitivity of the central claim (issue 18; docs/sensitivity.md):
+# Global sensitivity of the central claim (docs/sensitivity.md):
 # a Morris screening (SALib) around each set of studies.global_sensitivity.
 # One job per sample point (its F-V curves at the study's frequencies and
 # the length clamps its outputs need, through `myofiber isotonic` and

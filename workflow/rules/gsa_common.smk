@@ -1,9 +1,9 @@
-# Helpers of the global sensitivity study (workflow/rules/global_sensitivity.smk;
-# issue 18): the sample points, their recipes and seeds, the file names.
+# Helpers of the global sensitivity study (workflow/rules/global_sensitivity.smk,
+# docs/sensitivity.md): the sample points, their recipes and seeds, the file names.
 # The design is drawn only when a point job is built (SALib is imported
 # then, not on every parse); its size is known without it.
 
-from myofiber import sensitivity as gsa_lib
+from myofiber import morris as gsa_lib
 from myofiber.params import load_spec
 from myofiber.validation import load_targets
 

@@ -176,7 +176,7 @@ properties:
         type: object
         additionalProperties: false
         required: [paper, reference, factors, frequencies, clamp_frequencies, loads_TB, replicates]
-        description: "factor-by-factor attribution of the paper's text against the authors' program (issue 9)"
+        description: "factor-by-factor attribution of the paper's text against the authors' program (docs/attribution.md)"
         properties:
           paper: {$ref: "#/$defs/condition_name", description: "the condition the one-in variants start from"}
           reference: {$ref: "#/$defs/condition_name", description: "the condition the factors compose"}
@@ -238,7 +238,7 @@ properties:
         type: object
         additionalProperties: false
         required: [sets, factors, trajectories, levels, outputs, frequencies, loads_TB, replicates, repeats, resamples, in_all]
-        description: "Morris screening of the central claim around each set (issue 18; docs/sensitivity.md)"
+        description: "Morris screening of the central claim around each set (docs/sensitivity.md)"
         properties:
           sets: {$ref: "#/$defs/set_list"}
           factors:

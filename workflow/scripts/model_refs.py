@@ -23,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 MODEL_DOCS = ROOT / "docs" / "model"
 DEFAULT_PATHS = ("src", "docs", "README.md", "tests", "workflow", "config")
-SUFFIXES = {".py", ".md", ".yaml", ".yml", ".json", ".smk", ".txt", ".cfg", ".toml"}
+SUFFIXES = {".py", ".md", ".rst", ".yaml", ".yml", ".json", ".smk", ".txt", ".cfg", ".toml"}
 # files that name the old form on purpose: this script, its test, the
 # parameter-table generator, and paper.yaml, whose `source:` fields the generator turns into
 # links (left as they are so that the base file needs no edit)

@@ -56,7 +56,7 @@ def _replicates(n: int) -> int:
 
 def _run_size(kind: str, ps, compiled=None, **kw) -> float:
     """Refuse a run whose estimated excitation steps or records exceed the
-    documented limits (issue 17, finding 6); returns its records.  `compiled`:
+    documented limits (docs/reliability.md); returns its records.  `compiled`:
     the protocol file `simulate` runs (else the paper protocol `kind`)."""
     from .. import protocols
     from ..protocols import schedule
@@ -82,7 +82,7 @@ def _jobs(jobs: int, work_items: int) -> int:
 
 def _check_finite_results(ds, names, what):
     """A run whose observables are NaN without having slipped is a failure of
-    the model or its parameters, not a result (issue 12, finding 2)."""
+    the model or its parameters, not a result (docs/reliability.md)."""
     import numpy as np
 
     for name in names:

@@ -14,7 +14,7 @@ from pathlib import Path
 from .. import limits
 
 MAX_REPLICATES = limits.MAX_REPLICATES
-PARAMETER_SETS = ("paper", "reference")
+PARAMETER_SETS = limits.PARAMETER_SETS
 # a condition name (the workflow's pattern: it names directories)
 CONDITION_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 

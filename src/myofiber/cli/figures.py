@@ -24,8 +24,8 @@ FV_VARIABLES = ("load", "frequency", "slipped", "n_slipped")
 
 
 def _check_isotonic_input(path, ds, summarised) -> None:
-    """An isotonic file's content before aggregate uses it (issue 17,
-    finding 3): positive loads, parseable JSON attributes, no NaN in a run
+    """An isotonic file's content before aggregate uses it
+    (docs/reliability.md): positive loads, parseable JSON attributes, no NaN in a run
     that did not slip, summaries that are those of the replicates."""
     import numpy as np
 

@@ -65,7 +65,7 @@ def cmd_attribution(args) -> int:
 
 
 def cmd_morris(args) -> int:
-    from .. import io, sensitivity, sensitivity_figures, validation
+    from .. import io, morris, sensitivity_figures, validation
 
     formats = list(dict.fromkeys(args.formats))
     for fmt in formats:
@@ -83,17 +83,17 @@ def cmd_morris(args) -> int:
         raise UsageError(f"--repeats must be >= 2 (the noise floor needs two repeats), got {args.repeats}")
     targets = validation.load_targets(args.targets)
     try:
-        sensitivity.check_factors(factors)
-        sensitivity.required_files(args.outputs, targets, args.frequencies)
+        morris.check_factors(factors)
+        morris.required_files(args.outputs, targets, args.frequencies)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    doc = sensitivity.build(args.inputs, args.set_name, factors, args.trajectories, args.levels, args.seed,
+    doc = morris.build(args.inputs, args.set_name, factors, args.trajectories, args.levels, args.seed,
                             args.repeats, args.outputs, args.frequencies, targets, n_boot=args.resamples,
                             conf_level=args.conf_level, boot_seed=args.bootstrap_seed,
                             point_boot=args.point_resamples)
     command = _command(args) if args.command_note is None else args.command_note
     doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs], targets=str(args.targets))
-    texts = [(args.out_json, sensitivity.to_json(doc, targets)), (args.out_md, sensitivity.to_markdown(doc, command))]
+    texts = [(args.out_json, morris.to_json(doc, targets)), (args.out_md, morris.to_markdown(doc, command))]
     if args.figure_dir:
         sensitivity_figures.draw(doc, args.figure_dir, formats, style)
     _write_texts(texts)
@@ -117,7 +117,7 @@ def register(sub) -> None:
     sp.add_argument("--command-note", default=None, help="command to record in the report (default: this one)")
     sp.set_defaults(func=cmd_validate)
 
-    sp = _sub(sub, "attribution", "attribution study: paper vs reference, factor by factor (issue 9)",
+    sp = _sub(sub, "attribution", "attribution study: paper vs reference, factor by factor (docs/attribution.md)",
               "Targets of the paper and reference variants and of every one-in / one-out factor variant, "
               "their shifts with paired-bootstrap sems, a table and a matrix figure.",
               "myofiber attribution results/fv/attr-*/*.nc ... --variants JSON --factors JSON "
@@ -137,7 +137,7 @@ def register(sub) -> None:
     sp.add_argument("--command-note", default=None, help="command to record (default: this one)")
     sp.set_defaults(func=cmd_attribution)
 
-    sp = _sub(sub, "morris", "global sensitivity: Morris screening around a figure set (issue 18)",
+    sp = _sub(sub, "morris", "global sensitivity: Morris screening around a figure set (docs/sensitivity.md)",
               "Morris elementary effects (SALib) of validation targets over the sample points' F-V curves "
               "and clamps, a noise floor from repeats of the set's own point, and the claim's robustness.",
               "myofiber morris results/sensitivity_global/paper-text/points/*/*.nc --set-name paper-text "

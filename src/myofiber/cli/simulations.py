@@ -14,6 +14,7 @@ from .common import (NETCDF_OVERHEAD, VARIABLE_BYTES, UsageError, _add_ensemble,
 
 def cmd_excitation(args) -> int:
     from .. import io
+    from ..protocols import paper
 
     ps = _params(args)
     _positive("--duration-ms", args.duration_ms)
@@ -28,7 +29,7 @@ def cmd_excitation(args) -> int:
     records = _run_size("excitation", ps, frequency_hz=args.frequency, duration_ms=args.duration_ms,
                         sample_ms=args.sample_ms, t_off_ms=args.t_off_ms)
     io.check_outputs([("--out", args.out)], size=NETCDF_OVERHEAD + records * VARIABLE_BYTES * 40)
-    ds = io.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
+    ds = paper.excitation_trace(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
     _check_finite_results(ds, [v for v in ds.data_vars], "excitation")
     ds.attrs.update(io.provenance(ps, _command(args), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
     io.write_netcdf(ds, args.out, command=args.argv)
@@ -66,7 +67,7 @@ def _ensemble_checks(args, ps, work_items, compiled=None):
 
 
 def cmd_isotonic(args) -> int:
-    from ..protocols import paper as ensemble
+    from ..protocols import paper
 
     ps = _params(args)
     _frequency(args.frequency, ps)
@@ -77,26 +78,26 @@ def cmd_isotonic(args) -> int:
         raise UsageError(f"--load-pN lists a load twice: {args.load_pN}")
     _ensemble_checks(args, ps, args.replicates * len(args.load_pN))
     prog = _progress(args, f"isotonic {args.frequency:g} Hz", list(args.load_pN))
-    ds = ensemble.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
+    ds = paper.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
                                     progress=prog)
     _check_finite_results(ds, ["velocity"], "isotonic")
     return _write_ensemble(ds, ps, args, prog)
 
 
 def cmd_isometric(args) -> int:
-    from ..protocols import paper as ensemble
+    from ..protocols import paper
 
     ps = _params(args)
     _frequency(args.frequency, ps)
     _ensemble_checks(args, ps, args.replicates)
     prog = _progress(args, f"isometric {args.frequency:g} Hz")
-    ds = ensemble.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
+    ds = paper.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
     _check_finite_results(ds, ["isometric_force", "force"], "isometric")
     return _write_ensemble(ds, ps, args, prog)
 
 
 def cmd_series(args) -> int:
-    from ..protocols import paper as ensemble
+    from ..protocols import paper
 
     ps = _params(args)
     _ensemble_checks(args, ps, args.replicates)
@@ -104,7 +105,7 @@ def cmd_series(args) -> int:
     control = name.endswith("_control") or getattr(args, "no_stimulus", False)
     kind = name.removesuffix("_control")
     prog = _progress(args, name)
-    ds = ensemble.series_ensemble(kind, ps, args.replicates, args.seed, args.jobs, stimulate=not control,
+    ds = paper.series_ensemble(kind, ps, args.replicates, args.seed, args.jobs, stimulate=not control,
                                   progress=prog)
     _check_finite_results(ds, ["force"], name)
     return _write_ensemble(ds, ps, args, prog)

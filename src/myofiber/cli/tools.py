@@ -7,7 +7,7 @@ import json
 import sys
 
 from .checks import _finite, _frequency
-from .common import UsageError, _add_params, _nonneg_int, _params, _sub
+from .common import PARAMETER_SETS, UsageError, _add_params, _nonneg_int, _params, _sub
 
 
 def cmd_bench(args) -> int:
@@ -66,7 +66,7 @@ def register(sub) -> None:
               "One isotonic replicate (activation, then loading) timed per wall and CPU second: events/s of the "
               "whole coupled replicate, of the motors alone (R_active frozen), and their ratio.",
               "myofiber bench --repeat 1")
-    sp.add_argument("--set", default="paper", choices=("paper", "reference"), help="parameter set")
+    sp.add_argument("--set", default="paper", choices=PARAMETER_SETS, help="parameter set")
     sp.add_argument("--frequency", type=_finite, default=40.0, help="stimulation frequency, Hz")
     sp.add_argument("--load", type=_finite, default=100.0, help="load, pN")
     sp.add_argument("--seed", type=_nonneg_int, default=1, help="seed of the first replicate")

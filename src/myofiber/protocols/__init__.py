@@ -107,11 +107,6 @@ def tetanus_stimulus(ps) -> Stimulus:
                     dur + ps["tetanus_after"] * 1e3)
 
 
-def without_spikes(stim: Stimulus) -> Stimulus:
-    """The paired no-stimulus control of `stim`: the same record, no spike."""
-    return Stimulus(np.empty(0), stim.t_off_ms, stim.after_ms)
-
-
 def prestimulated(ps, stim: Stimulus, seed):
     """Pre-stimulation phase (length control, V = V0, motors started as in
     §6, for t_pre) followed by the stimulus: two hold segments of one run
@@ -135,7 +130,7 @@ def prestimulated(ps, stim: Stimulus, seed):
 def run_size(kind: str, ps, frequency_hz: float = 0.0, duration_ms: float | None = None,
              sample_ms: float | None = None, t_off_ms: float | None = None) -> tuple[float, float]:
     """(excitation steps, records) of one replicate of protocol `kind`, from
-    rest through its last phase, estimated before the run (issue 17; the
+    rest through its last phase, estimated before the run (docs/reliability.md; the
     bounds are limits.check_run_size): `excitation` (duration_ms, sample_ms,
     t_off_ms) from its train, every other kind from its built-in protocol
     file (`schedule.run_size`; compiling it checks the bounds too)."""

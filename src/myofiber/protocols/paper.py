@@ -4,10 +4,12 @@ tetanus.  Each compiles its built-in protocol file (`builtin/*.yaml`) and
 runs it through the same entry as any protocol file
 (`schedule.run_replicate`); what is particular to each is only its
 observables and the layout of its file, which the figures and the
-validation read."""
+validation read.  `excitation_trace` runs the excitation model alone
+(Fig. 2)."""
 
 from __future__ import annotations
 
+import json
 import math
 from functools import partial
 
@@ -18,7 +20,7 @@ from .. import ensemble as ens
 from .. import observables as obs
 from . import registry, schedule, simulate
 
-__all__ = ["builtin", "isotonic_ensemble", "isometric_ensemble", "series_ensemble"]
+__all__ = ["builtin", "excitation_trace", "isotonic_ensemble", "isometric_ensemble", "series_ensemble"]
 
 
 def builtin(name: str, ps, **variables) -> schedule.Compiled:
@@ -27,7 +29,7 @@ def builtin(name: str, ps, **variables) -> schedule.Compiled:
 
 
 def _protocol_attrs(ds, c, base_seed, labels, **protocol):
-    ds.attrs.update(ens._attrs(c.name if c.name != "twitch_control" else "twitch", base_seed, labels, protocol))
+    ds.attrs.update(ens._attrs(c.name, base_seed, labels, protocol))
     ds.attrs["protocol_sha256"] = c.spec.sha256
     ds.attrs["protocol_text"] = c.spec.text
     return ds
@@ -173,3 +175,32 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
     t_off = c.t_off_ms - c.origin_ms if math.isfinite(c.t_off_ms) else "inf"
     return _protocol_attrs(ds, c, base_seed, [c.seed_label], replicates=replicates, t_pre_s=ps["t_pre"],
                            stimulated=bool(stimulate), stimulus_spikes_ms=spikes, t_off_ms=t_off, after_ms=after)
+
+
+# ---- the excitation model alone ---------------------------------------------------
+def excitation_trace(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
+                     t_off_ms: float | None = None) -> xr.Dataset:
+    """The excitation model alone under a stimulus train (Fig. 2), as an
+    xarray Dataset: every state, the membrane potential, the RyR open
+    fraction, the myoplasmic calcium and R_active, time in ms from the
+    stimulation onset."""
+    from .. import excitation
+    from ..io import udunits
+
+    times, states, V = excitation.simulate(ps, frequency_hz, duration_ms, sample_ms, t_off_ms)
+    der = excitation.derived_outputs(states, ps)
+    data = {
+        "V": (("time",), V, {"units": "mV", "long_name": "T-tubule membrane potential"}),
+        "r_open": (("time",), der["r_open"], {"units": "1", "long_name": "RyR open fraction"}),
+        "Ca_MP": (("time",), der["Ca_MP"], {"units": "umol/L", "long_name": "volume-weighted myoplasmic [Ca2+]"}),
+        "R_active": (("time",), der["R_active"],
+                     {"units": "1", "long_name": "fraction of active regulatory units (D2 + A)/Tn_tot"}),
+    }
+    for i, (name, unit) in enumerate(zip(excitation.STATE_NAMES, excitation.STATE_UNITS)):
+        data[name] = (("time",), states[:, i], {"units": udunits(unit), "long_name": f"excitation state {name}"})
+    ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "ms", "long_name": "time from stimulation onset"})})
+    ds = ds.assign_coords(frequency=((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"}))
+    t_off = duration_ms if t_off_ms is None else t_off_ms
+    ds.attrs["protocol"] = json.dumps({"kind": "excitation", "frequency_hz": frequency_hz,
+                                       "duration_ms": duration_ms, "sample_ms": sample_ms, "t_off_ms": t_off})
+    return ds

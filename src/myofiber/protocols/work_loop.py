@@ -39,6 +39,22 @@ def _sine_phase(c, options):
     return sines[0]
 
 
+
+def burst_start_ms(phase: float, period_ms: float) -> float:
+    """The burst onset, ms after the start of a cycle, of a burst at `phase`
+    (a fraction of the cycle from the start of shortening; negative while
+    the fibre is still stretched).  The inverse of burst_phase."""
+    return (float(phase) % 1.0) * float(period_ms)
+
+
+def burst_phase(start_ms: float, period_ms: float) -> float:
+    """The burst onset as a fraction of the cycle from the start of
+    shortening (the sine's phase 90 deg starts each cycle at the longest
+    length), in (-0.5, 0.5]: negative while the fibre is still stretched.
+    The inverse of burst_start_ms."""
+    p = float(start_ms) / float(period_ms)
+    return p - 1.0 if p > 0.5 else p
+
 def analyse(ds, c, ps, options):
     unknown = set(options) - OPTIONS
     if unknown:
