@@ -40,6 +40,7 @@ nav:
       - Work loops: work-loop.md
   - Reliability: reliability.md
   - Python API: api.md
+  - Contributing: contributing.md
 
 hooks:
   - docs/hooks.py
