@@ -9,7 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..sensitivity import CLAIM_CENTER, CLAIM_HALF_WIDTH, CLAIM_MAX_SPREAD, factor_name, figure_names
+from ..morris import CLAIM_CENTER, CLAIM_HALF_WIDTH, CLAIM_MAX_SPREAD, factor_name, figure_names
 from .save import footer, save
 from .style import plt, resolve
 

@@ -10,6 +10,7 @@ import numpy as np
 import xarray as xr
 
 from .. import ensemble as ens
+from ..protocols import work_loop
 from . import axes as A
 from . import data as D
 from .save import save
@@ -25,11 +26,8 @@ def _var(r, name):
 
 
 def burst_phase(r) -> float:
-    """The burst onset as a fraction of the cycle from the start of
-    shortening (the sine's phase 90 deg starts each cycle at the longest
-    length), in (-0.5, 0.5]: negative while the fibre is still stretched."""
-    p = _var(r, "burst_start_ms") / _var(r, "period_ms")
-    return p - 1.0 if p > 0.5 else p
+    """The burst phase of a work-loop run (protocols.work_loop.burst_phase of its variables)."""
+    return work_loop.burst_phase(_var(r, "burst_start_ms"), _var(r, "period_ms"))
 
 
 @D.requires("condition", "loop_frequencies", "loop_phase")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import sensitivity as gsa
+from .. import morris as gsa
 from ..params import load_spec
 from .names import PlanError, fail, fmt_num
 

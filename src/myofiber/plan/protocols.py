@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..protocols.work_loop import burst_start_ms
 from .names import cli_args, fail
 
 
@@ -35,7 +36,7 @@ def work_loop_vars(wl, freq, phase):
     """The work-loop protocol's variables for a (frequency, phase): the
     study's fractions of a cycle turned into times."""
     period = 1000.0 / float(wl["cycle_hz"])
-    start = (float(phase) % 1.0) * period
+    start = burst_start_ms(phase, period)
     pairs = {
         "frequency_hz": freq,
         "cycle_hz": wl["cycle_hz"],

@@ -14,15 +14,15 @@ import math
 
 import numpy as np
 
-from .. import ensemble as ens
 from .. import observables as obs
-from .schedule import ProtocolError
 
 OPTIONS = {"phase", "settle_cycles"}
 PER_REPLICATE = ("net_work", "atp_per_cycle", "loop_efficiency", "net_power")
 
 
 def _sine_phase(c, options):
+    from .schedule import ProtocolError
+
     sines = [ph for ph in c.phases if ph.control.get("sine_amplitude_nm") is not None
              and ph.control.get("sine_frequency_hz")]
     if "phase" in options:
@@ -39,7 +39,28 @@ def _sine_phase(c, options):
     return sines[0]
 
 
+
+def burst_start_ms(phase: float, period_ms: float) -> float:
+    """The burst onset, ms after the start of a cycle, of a burst at `phase`
+    (a fraction of the cycle from the start of shortening; negative while
+    the fibre is still stretched).  The inverse of burst_phase."""
+    return (float(phase) % 1.0) * float(period_ms)
+
+
+def burst_phase(start_ms: float, period_ms: float) -> float:
+    """The burst onset as a fraction of the cycle from the start of
+    shortening (the sine's phase 90 deg starts each cycle at the longest
+    length), in (-0.5, 0.5]: negative while the fibre is still stretched.
+    The inverse of burst_start_ms."""
+    p = float(start_ms) / float(period_ms)
+    return p - 1.0 if p > 0.5 else p
+
 def analyse(ds, c, ps, options):
+    # the engine (through schedule) and xarray only when a run is analysed:
+    # the study plan reads the burst-phase rules below at every DAG parse
+    from .. import ensemble as ens
+    from .schedule import ProtocolError
+
     unknown = set(options) - OPTIONS
     if unknown:
         raise ProtocolError(f"protocol {c.spec.origin}: analysis: unknown option(s) {sorted(unknown)}; "
