@@ -230,3 +230,90 @@ def test_bench_cli_options(capsys):
     assert "--repeat" in err and err.count("\n") == 1
     assert cli.main(["bench", "--load", "-5", "--repeat", "1"]) == 2
     assert "--load" in capsys.readouterr().err
+
+
+# ---- progress and chunks (a run returns to Python at bounded intervals) -----------
+def _schedule_run(ps, act, seed=3):
+    """A run over a length hold, a length step and a force ramp (boundaries,
+    a varying control value, refactorisations)."""
+    y, t_act, spikes, t_off = act
+    segs = [engine.Segment(t_act + 30.0, "length"), engine.Segment(t_act + 60.0, "length", step_nm=-4.0),
+            engine.Segment(t_act + 120.0, "force", load_pN=150.0, ramp_pN_per_s=5000.0)]
+    rec_ms, rec_s = engine.uniform_records(t_act, 0.12, ps["record_dt"])
+    return engine.run_segments(ps, y, t_act, segs, rec_ms, spikes, t_off, seed, record_t_s=rec_s)
+
+
+def test_chunked_kernel_is_bit_identical(paper, activated, monkeypatch):
+    """The kernel returns to Python every CHUNK_WORK units of work and
+    resumes with the same arithmetic: the same sample path for any chunk
+    size (here about 200 calls against one)."""
+    monkeypatch.setattr(engine, "CHUNK_WORK", 10 ** 12)
+    whole = _schedule_run(paper, activated)
+    monkeypatch.setattr(engine, "CHUNK_WORK", 37)
+    chunked = _schedule_run(paper, activated)
+    assert whole.diagnostics["n_events"] + whole.diagnostics["n_grid_steps"] > 100 * 37
+    for x, y in zip(_arrays(whole) + [whole.cycle_t_start], _arrays(chunked) + [chunked.cycle_t_start]):
+        assert x.dtype == y.dtype and np.array_equal(x, y, equal_nan=True)
+    for k in ("n_events", "n_null_events", "n_updates", "n_refactor", "n_ode_partial_steps", "events_by_type",
+              "state_time", "guard_time"):
+        assert whole.diagnostics[k] == chunked.diagnostics[k], k
+    for k, v in whole.motor_state_end.items():
+        assert np.array_equal(v, chunked.motor_state_end[k]), k
+
+
+_STALL_SCRIPT = """
+import sys
+import numpy as np
+from myofiber import engine
+from myofiber import excitation as ex
+from myofiber.params import resolve
+from myofiber.protocols import schedule
+case = sys.argv[1]
+if case == "overflow":
+    # the runaway of a -4000 nm length step after 50 ms of a 100 Hz train:
+    # the compressed motors' rates overflow, the total rate is inf
+    ps = resolve("paper")
+    c = schedule.compile_protocol(schedule.load_text(
+        "name: pre\\nrecord_ms: 1\\nphases:\\n  - {name: pre, duration_ms: 50, control: {mode: length}, "
+        "stimulus: {train: {frequency_hz: 100}}}\\n", "pre"), ps)
+    pre, _ = schedule.run_replicate(c, ps, np.random.SeedSequence(0))
+    t0 = pre.motor_state_end["t_end_ms"]
+    segs, rec = [engine.Segment(t0 + 1.0, "length", step_nm=-4000.0)], np.array([t0, t0 + 1.0])
+    y0, state0 = pre.y_exc_end, pre.motor_state_end
+else:
+    # finite rates so large (SRX <-> M.ATP at 1e13 /s) that a run would take days
+    ps = resolve("paper", overrides={"k01": 1e13, "k10": 1e13})
+    t0, segs, rec, state0 = 0.0, [engine.Segment(5.0, "length")], np.array([0.0, 5.0]), None
+    y0 = ex.rest_state(ps, ps.to_record())
+    c = None
+spikes = c.spikes_ms if c is not None else np.zeros(0)
+t_off = c.t_off_ms if c is not None else 0.0
+try:
+    engine.run_segments(ps, y0, t0, segs, rec, spikes, t_off, 5, state0)
+except engine.StalledRun as exc:
+    print("STALLED", exc)
+    sys.exit(0)
+print("no error")
+sys.exit(1)
+"""
+
+
+@pytest.mark.parametrize("case, needle", [("overflow", "the total event rate is inf"),
+                                          ("fast", "more than 100,000 events within one excitation step")])
+def test_a_run_without_progress_stops_with_a_clear_error(case, needle):
+    """Rates that overflow to inf (the -4000 nm step: the Gillespie waiting
+    time is 0 and the selection NaN, so the run looped for ever) or rates so
+    large that the clock hardly moves: the engine gives up with StalledRun
+    (a ValueError: the CLI's exit 2) naming the time, the tension and the
+    loaded end.  Run in a subprocess: the timeout guards against the hang."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+    out = subprocess.run([sys.executable, "-c", _STALL_SCRIPT, case], capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "STALLED the run stopped making progress" in out.stdout and needle in out.stdout, out.stdout
+    assert "loaded end at" in out.stdout and "thick-filament tension" in out.stdout

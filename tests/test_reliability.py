@@ -718,3 +718,46 @@ def test_one_replicate_summaries_give_no_runtime_warning():
 ])
 def test_condition_names_and_workdir_git_are_checked(tmp_path, capsys, extra, needle):
     _fails(capsys, ISO + extra + ["--out", str(tmp_path / "x.nc")], needle, tmp_path)
+
+
+# ---- a long single replicate answers SIGTERM and SIGINT (the kernel returns in chunks) --
+_MARKED_CLI = """
+import sys
+from myofiber import cli, engine
+real = engine.run_segments
+def marked(*a, **k):
+    print("engine started", file=sys.stderr, flush=True)
+    return real(*a, **k)
+engine.run_segments = marked
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_single_long_replicate_answers_a_signal(tmp_path, sig):
+    # a 300 s tetanus, one replicate: the signal arrives inside the engine,
+    # which returns to Python every engine.CHUNK_WORK units of work; before,
+    # it was heard only when the whole kernel call returned.  The wait's
+    # timeout guards against a hang, it measures no speed.
+    out = tmp_path / "x.nc"
+    env = dict(os.environ, PYTHONPATH=SRC)
+    proc = subprocess.Popen([sys.executable, "-c", _MARKED_CLI, "tetanus", "--replicates", "1",
+                             "--param", "tetanus_duration=300", "--out", str(out)],
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path,
+                            preexec_fn=_sigint_default)
+    try:
+        line = proc.stderr.readline()
+        while line and "engine started" not in line:
+            line = proc.stderr.readline()
+        assert "engine started" in line
+        time.sleep(1.0)  # inside the kernel
+        proc.send_signal(sig)
+        assert proc.wait(timeout=30) == 128 + sig
+        err = proc.stderr.read()
+        what = "interrupted" if sig == signal.SIGINT else "terminated by SIGTERM"
+        assert "Traceback" not in err and err.strip().splitlines()[-1] == f"myofiber tetanus: {what}; nothing written"
+        assert list(tmp_path.iterdir()) == []
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

@@ -77,6 +77,13 @@ the switch from length control, after the load's elastic jump), or no
 motor attached at an update: the run stops and is flagged (never raises);
 the records after it are NaN (ints -1).  Length segments never slip.
 
+Progress and signals: a total rate that is not finite, or more than
+STALL_DRAWS draws within one excitation step, ends the run with StalledRun
+(forces or rates far outside the model; an overflow of the force-dependent
+rates once looped for ever).  The kernel returns to Python every CHUNK_WORK
+units of work with its loop state and resumes there (the same sample path),
+so a signal ends any run within a fraction of a second.
+
 Storage: motors live in the packed arrays of `motors` (`mint`, `mflt`),
 the site owners in `owner`; the mechanics in mechanics.MechWork (mi, mf,
 band); the records in `recf`/`reci` and the cycles in `cyc` (rows below).
@@ -106,7 +113,7 @@ from .motors import (ATT, CNTS, CONST, CYC, D, FRC, G_ATT, G_BIND, JS, KS, MADPP
 
 __all__ = ["PhaseResult", "Segment", "run_segments", "run_segments_retry", "uniform_records",
            "pack_segments", "check_record_memory", "record_bytes", "run_phase", "run_phase_retry",
-           "make_seed", "bind_bound"]
+           "make_seed", "bind_bound", "StalledRun"]
 
 # rows of the records: recf (float64) and reci (int64), one column per record time
 RX, RF, RR, RCA, RFM = range(5)
@@ -116,9 +123,24 @@ N_RECI = 3
 # rows of the per-cycle array: start, end (s from the phase start), swing (nm)
 C_T0, C_T1, C_SW = range(3)
 # scalar inputs of the kernel (ctl, float64): start time (ms), end of the AP
-# train (ms), R_active held fixed (< 0: not), the loaded node's start position (nm)
-K_T0, K_TOFF, K_RFIXED, K_X0 = range(4)
-N_CTL = 4
+# train (ms), R_active held fixed (< 0: not), the loaded node's start position
+# (nm), the work of one call (CHUNK_WORK), the draws allowed in one excitation
+# step (STALL_DRAWS)
+K_T0, K_TOFF, K_RFIXED, K_X0, K_CHUNK, K_STALL = range(6)
+N_CTL = 6
+# the kernel's loop state between calls: lsi (int64), lsf (float64)
+L_STARTED, L_DONE, L_STALL, L_K, L_S, L_NATT, L_NCYC, L_FORCE, L_VARIES = range(9)
+N_LSI = 9
+L_T, L_TS, L_XSTART, L_VAL, L_R, L_GFAC, L_F, L_ATT, L_BND, L_XCUR, L_XREF, L_FMACC, L_TSLIP = range(13)
+N_LSF = 13
+# work (events, rejected proposals, grid steps; about 1 us each) of one kernel
+# call: the run returns to Python this often, so a signal ends it within a
+# fraction of a second (a default isotonic loading phase is about 30,000)
+CHUNK_WORK = 50_000
+# draws allowed within one excitation step (<= h_max): a valid run makes a few
+# (total rates ~1e4-1e5 /s); 1e5 would mean rates above 1e9 /s, far beyond
+# the model's, and a run that would take days
+STALL_DRAWS = 100_000
 # rows of the packed schedule (`seg`, float64, one column per segment; see
 # `Segment` for the laws).  The phase is in radians here.
 (SEG_TEND, SEG_MODE, SEG_STEP, SEG_VEL, SEG_AMP, SEG_FREQ, SEG_PHASE, SEG_LOAD,
@@ -133,8 +155,8 @@ N_IDIAG = 16
 # an algorithmic constant, not a model parameter; it costs about
 # R_SLACK / R_active extra (rejected) binding proposals
 R_SLACK = 1e-3
-F_TSLIP, F_GUARD_TIME, F_MAXBW = range(3)
-N_FDIAG = 3
+F_TSLIP, F_GUARD_TIME, F_MAXBW, F_STALL_T, F_STALL_A0, F_STALL_F, F_STALL_X = range(7)
+N_FDIAG = 7
 # initial capacity (columns) of the per-cycle array at most; it grows as needed
 CYCLES_INITIAL_MAX = 1 << 20
 
@@ -618,7 +640,8 @@ def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
 # ---- the event loop ------------------------------------------------------------
 @njit(cache=True)
 def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi, mf, band,
-               recf, reci, cyc, ev_count, st_time, st_entries, idiag, fdiag):
+               recf, reci, cyc, ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
+               lsi, lsf):
     """Run the schedule `seg` (rows SEG_*, one column per segment) from
     excitation time ctl[K_T0] (ms) with records at the times rec_t (ms,
     rec_t[0] = ctl[K_T0], rec_t[-1] = the last segment's end).  Fills the
@@ -628,31 +651,50 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     and R_hi (`_r_bound`) bounds R_active over the step.  A binding proposal
     that passed the site thinning takes the partial step from (ta, ya) to t
     for R_active(t) (§7 thinning); a binding or detachment at t (A changes,
-    §4) moves the start to t, A synced, and takes the rest of the step ahead."""
+    §4) moves the start to t, A synced, and takes the rest of the step ahead.
+
+    Chunks: the call returns at the first grid point after ctl[K_CHUNK]
+    units of work (events, rejected proposals and grid steps), its loop
+    state in lsi/lsf (rows L_*), and the next call resumes there with the
+    same arithmetic, so the caller can answer a signal in between; lsi[L_DONE]
+    says the run is complete.  ws, grp, each, ya, yb are the caller's and
+    persist between the calls.  Progress (lsi[L_STALL], docs/model/engine.md):
+    a total rate that is not finite (inf or NaN: no waiting time can be
+    drawn) or more than ctl[K_STALL] draws within one excitation step ends
+    the run, flagged for the caller to raise."""
     t0, t_off, r_fixed, x0 = ctl[K_T0], ctl[K_TOFF], ctl[K_RFIXED], ctl[K_X0]
+    stall_max = ctl[K_STALL]
     beta, pref = mo.bind_constants(p)
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)  # constant over a run
-    grp = np.zeros(N_GROUPS)
-    each = np.zeros(N_GROUPS + 1)
-    ws = ex.make_workspace(p)
     J, w, v, ip, dia, straight = ws  # unpacked once: the grid steps take the arrays
     fixed = r_fixed >= 0.0
-    s, n_seg, ts, x_start = 0, seg.shape[1], t0, x0  # current segment, its start time and position
-    force_ctl = seg[SEG_MODE, 0] == MODE_FORCE
-    val = _seg_value(seg, 0, t0, t0, x0)
-    varies = _seg_varies(seg, 0, val)
-    n_att, ok, R = _start(p, y, force_ctl, val, r_fixed, x0, mint, mflt, mi, mf, band, idiag)
-    gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta, k_pi, k_reb)
-    x_cur = x_cur if ok else (x0 if force_ctl else val)
-    x_ref = x_cur  # slip reference: the position where the current run of force control began
-    _group_rates(p, F, gfac, R, pref * bnd, each)
-    t = t0
-    ya, yb, ta = y.copy(), y.copy(), t0  # start of the current step (or its rest) and scratch
-    n_cyc = 0
-    fm_acc = 0.0
-    t_slip = 0.0 if force_ctl and (n_att == 0 or not ok) else np.nan  # NaN: not slipped
-    _record(recf, reci, 0, x_cur, F, R, y, p, mint, n_att, 0, 0.0)
-    k = 0
+    n_seg = seg.shape[1]
+    if lsi[L_STARTED] == 0:
+        s, ts, x_start = 0, t0, x0  # current segment, its start time and position
+        force_ctl = seg[SEG_MODE, 0] == MODE_FORCE
+        val = _seg_value(seg, 0, t0, t0, x0)
+        varies = _seg_varies(seg, 0, val)
+        n_att, ok, R = _start(p, y, force_ctl, val, r_fixed, x0, mint, mflt, mi, mf, band, idiag)
+        gfac, F, att, bnd, x_cur = _refresh(p, mint, mflt, mi, mf, n_att, beta, k_pi, k_reb)
+        x_cur = x_cur if ok else (x0 if force_ctl else val)
+        x_ref = x_cur  # slip reference: the position where the current run of force control began
+        _group_rates(p, F, gfac, R, pref * bnd, each)
+        t = t0
+        ya[:], yb[:] = y, y  # start of the current step (or its rest) and scratch
+        n_cyc = 0
+        fm_acc = 0.0
+        t_slip = 0.0 if force_ctl and (n_att == 0 or not ok) else np.nan  # NaN: not slipped
+        _record(recf, reci, 0, x_cur, F, R, y, p, mint, n_att, 0, 0.0)
+        k = 0
+        lsi[L_STARTED] = 1
+    else:  # resume at the grid point where the previous call returned
+        k, s, n_att, n_cyc = lsi[L_K], lsi[L_S], lsi[L_NATT], lsi[L_NCYC]
+        force_ctl, varies = lsi[L_FORCE] != 0, lsi[L_VARIES] != 0
+        t, ts, x_start, val, R = lsf[L_T], lsf[L_TS], lsf[L_XSTART], lsf[L_VAL], lsf[L_R]
+        gfac, F, att, bnd = lsf[L_GFAC], lsf[L_F], lsf[L_ATT], lsf[L_BND]
+        x_cur, x_ref, fm_acc, t_slip = lsf[L_XCUR], lsf[L_XREF], lsf[L_FMACC], lsf[L_TSLIP]
+    ta = t
+    work_end = idiag[I_EVENTS] + idiag[I_NULL] + idiag[I_GRID] + ctl[K_CHUNK]
     while k < recf.shape[1] - 1 and math.isnan(t_slip):
         t_rec = rec_t[k + 1]
         t_bnd = seg[SEG_TEND, s]
@@ -664,8 +706,17 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
             R_hi = _r_bound(R, _r_active(y, p, r_fixed))
         _bind_rates(gfac, R_hi, pref * bnd, each)  # the other rates change with the forces only
+        n_draws = 0
         while True:
             a0 = _totals(mint, each, att, grp)
+            n_draws += 1
+            if not a0 < math.inf or n_draws > stall_max:
+                # no progress: inf or NaN leaves no waiting time to draw; so many
+                # draws in one step mean rates far beyond the model's
+                lsi[L_STALL] = 1 if not a0 < math.inf else 2
+                fdiag[F_STALL_T], fdiag[F_STALL_A0], fdiag[F_STALL_F] = t, a0, F
+                fdiag[F_STALL_X] = x_cur
+                break
             if method == 0:
                 dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
                 if not (t + dt < t_grid):
@@ -732,7 +783,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             if _slip(p, force_ctl, n_att, x_cur, x_ref):
                 t_slip = (t - t0) * 1e-3
                 break
-        if not math.isnan(t_slip):
+        if not math.isnan(t_slip) or lsi[L_STALL] != 0:
             break
         # ---- grid point: the ODE at the step's end, new load, new rates
         fm_acc += _accumulate(mint, st_time, (t_grid - t) * 1e-3, F, n_att, gfac, fdiag)
@@ -772,6 +823,14 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             k += 1
             _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, ev_count[mo.EV_HYD], fm_acc)
             fm_acc = 0.0
+        if k < recf.shape[1] - 1 and idiag[I_EVENTS] + idiag[I_NULL] + idiag[I_GRID] >= work_end:
+            # the chunk's work is done: hand the loop state back, resume here next call
+            lsi[L_K], lsi[L_S], lsi[L_NATT], lsi[L_NCYC] = k, s, n_att, n_cyc
+            lsi[L_FORCE], lsi[L_VARIES] = 1 if force_ctl else 0, 1 if varies else 0
+            lsf[L_T], lsf[L_TS], lsf[L_XSTART], lsf[L_VAL], lsf[L_R] = t, ts, x_start, val, R
+            lsf[L_GFAC], lsf[L_F], lsf[L_ATT], lsf[L_BND] = gfac, F, att, bnd
+            lsf[L_XCUR], lsf[L_XREF], lsf[L_FMACC], lsf[L_TSLIP] = x_cur, x_ref, fm_acc, t_slip
+            return cyc, t, x_cur
     slipped = not math.isnan(t_slip)
     if slipped:
         _blank_after_slip(recf, reci, k)
@@ -780,6 +839,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     idiag[I_NCYC] = n_cyc
     idiag[I_HYD] = ev_count[mo.EV_HYD]
     fdiag[F_TSLIP] = t_slip
+    lsi[L_DONE] = 1
     return cyc, t, x_cur
 
 
@@ -1066,9 +1126,20 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
     ctl = np.zeros(N_CTL)
     ctl[K_T0], ctl[K_TOFF], ctl[K_X0] = t0_ms, t_off_ms, x0
     ctl[K_RFIXED] = -1.0 if r_active_fixed is None else float(r_active_fixed)
-    cyc, t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, seg, rec_t, 0 if method == "direct" else 1,
-                                   mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
-                                   ev_count, st_time, st_entries, idiag, fdiag)
+    ctl[K_CHUNK], ctl[K_STALL] = CHUNK_WORK, STALL_DRAWS
+    # the kernel's state between its calls (chunks of CHUNK_WORK): a signal
+    # raises here, between two calls, within a fraction of a second
+    ws = ex.make_workspace(rec)
+    grp, each = np.zeros(N_GROUPS), np.zeros(N_GROUPS + 1)
+    ya, yb = y.copy(), y.copy()
+    lsi, lsf = np.zeros(N_LSI, np.int64), np.zeros(N_LSF)
+    while not lsi[L_DONE]:
+        cyc, t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, seg, rec_t, 0 if method == "direct" else 1,
+                                       mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
+                                       ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
+                                       lsi, lsf)
+        if lsi[L_STALL]:
+            raise StalledRun(_stall_message(lsi[L_STALL], fdiag, t0_ms, seg))
     n_cyc = int(idiag[I_NCYC])
     diagnostics = {
         "n_events": int(idiag[I_EVENTS]),
@@ -1106,6 +1177,25 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
         t_slip=float(fdiag[F_TSLIP]) if slipped else float("nan"), diagnostics=diagnostics,
         y_exc_end=y, motor_state_end=state_end, cycle_t_start=cyc[C_T0, :n_cyc].copy(),
     )
+
+
+class StalledRun(ValueError):
+    """A replicate that stopped making progress (docs/model/engine.md): its
+    total event rate is not finite, or it needs more than STALL_DRAWS draws
+    within one excitation step.  Both mean forces or rates far outside what
+    the model represents; the message names the time and the state."""
+
+
+def _stall_message(code, fdiag, t0_ms, seg):
+    t = float(fdiag[F_STALL_T])
+    s = min(int(np.searchsorted(seg[SEG_TEND], t, side="right")), seg.shape[1] - 1)
+    where = (f"the run stopped making progress at t = {t - t0_ms:.6g} ms from its start (segment {s}; "
+             f"thick-filament tension {fdiag[F_STALL_F]:.6g} pN, loaded end at {fdiag[F_STALL_X]:.6g} nm): ")
+    if code == 1:
+        return where + (f"the total event rate is {float(fdiag[F_STALL_A0])} (an overflow of the force-dependent "
+                        "rates: forces far beyond what the rate laws represent)")
+    return where + (f"more than {STALL_DRAWS:,} events within one excitation step (rates far beyond "
+                    "the model's)")
 
 
 def run_segments_retry(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_ms, seed,
