@@ -186,7 +186,7 @@ def force_velocity(ps: ParamSet | None = None, frequency: float = 40.0,
                            f"seed={seed})", out)
 
 
-def simulate(protocol, ps: ParamSet | None = None, replicates: int = 8, seed: int = 0, jobs: int = 1, *,
+def simulate(protocol: str | Path, ps: ParamSet | None = None, replicates: int = 8, seed: int = 0, jobs: int = 1, *,
              variables: Mapping[str, float] | None = None, out: str | Path | None = None) -> xr.Dataset:
     """Any protocol file (docs/protocols.md), as `myofiber simulate`.
 
