@@ -62,12 +62,12 @@ def test_figure_builders_take_datasets_and_return_the_figure(tmp_path):
 def test_first_compilation_is_announced_once(tmp_path, monkeypatch, capsys):
     from numba.core import config
 
-    import myofiber
+    from myofiber import jit
 
     monkeypatch.delenv("MYOFIBER_COMPILE_NOTICE", raising=False)
     monkeypatch.setattr(config, "CACHE_DIR", str(tmp_path / "empty"))
-    myofiber._compile_notice()
-    myofiber._compile_notice()
+    jit.compile_notice()
+    jit.compile_notice()
     err = capsys.readouterr().err
     assert err.count("compiling the engine, about a minute, once per version") == 1
     # with a compiled engine in the cache: silent
@@ -75,5 +75,5 @@ def test_first_compilation_is_announced_once(tmp_path, monkeypatch, capsys):
     (tmp_path / "full" / "x").mkdir(parents=True)
     (tmp_path / "full" / "x" / "engine.run_kernel-525.py311.nbi").write_bytes(b"")
     monkeypatch.setattr(config, "CACHE_DIR", str(tmp_path / "full"))
-    myofiber._compile_notice()
+    jit.compile_notice()
     assert capsys.readouterr().err == ""

@@ -668,7 +668,7 @@ def test_messages_name_the_culprit(tmp_path, capsys, files, fig2_file, case):
 # ---- finding 9: the minor ones ---------------------------------------------------------------
 def test_an_unwritable_numba_cache_is_said_once():
     env = dict(os.environ, PYTHONPATH=SRC, NUMBA_CACHE_DIR="/proc/self/no-cache")  # read-only, even for root
-    out = subprocess.run([sys.executable, "-c", "import myofiber, myofiber.io"], env=env, capture_output=True,
+    out = subprocess.run([sys.executable, "-c", "import myofiber.engine, myofiber.motors"], env=env, capture_output=True,
                          text=True, timeout=60)
     assert out.returncode == 0
     lines = [ln for ln in out.stderr.splitlines() if "cannot be written" in ln]
@@ -676,7 +676,7 @@ def test_an_unwritable_numba_cache_is_said_once():
 
 
 def test_caches_of_other_source_versions_are_pruned_but_the_recent_ones_kept(tmp_path):
-    import myofiber
+    from myofiber import jit
 
     day, now = 86400.0, time.time()
     ages = {"numba-a": 10 * day, "numba-b": 5 * day, "numba-c": 3 * day, "numba-d": 2 * day,
@@ -687,13 +687,13 @@ def test_caches_of_other_source_versions_are_pruned_but_the_recent_ones_kept(tmp
         os.utime(tmp_path / name, (now - age, now - age))
     current = tmp_path / "numba-new"
     current.mkdir()
-    removed = myofiber._prune_caches(str(current), keep=3, stale_s=day)
+    removed = jit._prune_caches(str(current), keep=3, stale_s=day)
     # kept: the 3 most recent (e, f, d), the fresh one, a directory not a Numba cache
     assert sorted(os.path.basename(r) for r in removed) == ["numba-a", "numba-b", "numba-c"]
     assert sorted(os.listdir(tmp_path)) == ["numba-d", "numba-e", "numba-f", "numba-new", "other"]
     # the second of two processes finds nothing more to remove, and no error
-    assert myofiber._prune_caches(str(current), keep=3, stale_s=day) == []
-    assert myofiber._prune_caches(str(tmp_path / "gone" / "numba-x")) == []
+    assert jit._prune_caches(str(current), keep=3, stale_s=day) == []
+    assert jit._prune_caches(str(tmp_path / "gone" / "numba-x")) == []
 
 
 def test_one_replicate_summaries_give_no_runtime_warning():

@@ -4,94 +4,7 @@ The model is described in docs/model/ (equations, state diagram, algorithm,
 parameters); docs/model.md says where each part lives in the code.
 """
 
-import hashlib
-import os
-from pathlib import Path
-
 __version__ = "0.2.0"
-
-
-def _numba_cache_dir() -> str:
-    """A Numba cache directory keyed by the hash of the package's source.
-
-    Numba invalidates a cached function when its own file changes, not when
-    a function it calls from another module does (e.g. the engine's kernel
-    keeps a stale copy of an edited excitation step).  Keying the cache on
-    every module's source makes compiled code always match the source.
-    Below NUMBA_CACHE_DIR if set, else the package's __pycache__ (or the
-    user's cache directory when the package is not writable)."""
-    pkg = Path(__file__).resolve().parent
-    h = hashlib.sha256()
-    for f in sorted(pkg.glob("*.py")):
-        h.update(f.name.encode())
-        h.update(f.read_bytes())
-    base = os.environ.get("NUMBA_CACHE_DIR")
-    if not base:
-        base = str(pkg / "__pycache__") if os.access(pkg, os.W_OK) else str(
-            Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "myofiber")
-    return os.path.join(base, f"numba-{h.hexdigest()[:16]}")
-
-
-def _cache_writable(path: str) -> bool:
-    """Can compiled kernels be saved in `path`?  (A probe file: os.access
-    says yes to root on a read-only file system.)"""
-    try:
-        os.makedirs(path, exist_ok=True)
-        probe = os.path.join(path, f".probe-{os.getpid()}")
-        with open(probe, "w"):
-            pass
-        os.unlink(probe)
-        return True
-    except OSError:
-        return False
-
-
-KEEP_CACHES = 3           # other source versions' caches kept (a switch of branch back and forth)
-STALE_CACHE_S = 86400.0   # and none touched within this time is removed (a run of another version)
-
-
-def _prune_caches(current: str, keep: int = KEEP_CACHES, stale_s: float = STALE_CACHE_S) -> list[str]:
-    """Remove the caches of other source versions beside `current` (each
-    edit of the package makes a new one, ~5 MB), except the `keep` most
-    recently used and any used within `stale_s` seconds.  Best effort: a
-    cache another process removes or still holds is left to it."""
-    import shutil
-    import time
-
-    base, mine = os.path.split(current)
-    try:
-        others = [e for e in os.scandir(base) if e.name.startswith("numba-") and e.name != mine and e.is_dir()]
-        others.sort(key=lambda e: e.stat().st_mtime, reverse=True)
-    except OSError:
-        return []
-    now, removed = time.time(), []
-    for e in others[keep:]:
-        try:
-            if now - e.stat().st_mtime > stale_s:
-                shutil.rmtree(e.path)
-                removed.append(e.path)
-        except OSError:
-            pass
-    return removed
-
-
-def _set_numba_cache() -> None:
-    import sys
-
-    from numba.core import config
-
-    config.CACHE_DIR = _numba_cache_dir()
-    if not os.path.isdir(config.CACHE_DIR):  # a new source version: the time to drop old ones
-        _prune_caches(config.CACHE_DIR)
-    if not _cache_writable(config.CACHE_DIR):
-        # Numba then tries its other locations and, failing those, silently
-        # compiles every kernel again in each run (about 90 s)
-        print(f"myofiber: warning: the Numba cache {config.CACHE_DIR} cannot be written; the kernels may be "
-              "compiled again in every run (about 90 s). Set NUMBA_CACHE_DIR to a writable directory.",
-              file=sys.stderr)
-
-
-_set_numba_cache()
 
 
 # ---- the Python API (myofiber.api), imported on first use -----------------------
@@ -114,18 +27,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(_API) | set(_SUBMODULES))
-
-
-def _compile_notice() -> None:
-    """Say once (per process tree, on stderr) that the engine is being
-    compiled when its Numba cache for this source does not exist yet, so a
-    first call's minute of silence is not taken for a hang."""
-    if os.environ.get("MYOFIBER_COMPILE_NOTICE"):
-        return
-    os.environ["MYOFIBER_COMPILE_NOTICE"] = "1"  # inherited by worker processes
-    from numba.core import config
-
-    if not any(Path(config.CACHE_DIR).rglob("engine.run_kernel-*.nbi")):
-        import sys
-
-        print("myofiber: compiling the engine, about a minute, once per version", file=sys.stderr, flush=True)

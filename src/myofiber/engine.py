@@ -94,9 +94,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from .jit import njit
 
-from . import _compile_notice
+from .jit import compile_notice
 from . import excitation as ex
 from . import mechanics as mech
 from . import motors as mo
@@ -1005,7 +1005,7 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
     method: "direct" (Gillespie direct) or "frm" (plain First Reaction).
     r_active_fixed: if given, R_active is held at this value and the
     excitation ODE is not integrated (tests)."""
-    _compile_notice()
+    compile_notice()
     if method not in ("direct", "frm"):
         raise ValueError(f"method must be 'direct' or 'frm', got {method!r}")
     if not np.isfinite(t0_ms):

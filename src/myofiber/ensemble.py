@@ -21,8 +21,8 @@ from functools import partial
 import numpy as np
 import xarray as xr
 
-from . import _compile_notice
 from . import observables as obs
+from .jit import compile_notice
 
 
 def condition_key(label: str) -> int:
@@ -116,7 +116,7 @@ def _map(fn, items, jobs: int, desc: str, progress=None):
     (in order) instead of drawing the terminal bar.  SIGTERM and SIGHUP
     raise `Terminated` (in the main thread), which stops the pool; workers
     also end when the parent dies."""
-    _compile_notice()  # before the workers start: they inherit that it was said
+    compile_notice()  # before the workers start: they inherit that it was said
     bar = _progress(len(items), desc) if progress is None else None
     out = []
     fn = partial(_timed, fn)

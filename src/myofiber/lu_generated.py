@@ -5,7 +5,7 @@ numerics.ros2_factor + numerics.sparse_solve for the plan with hash
 PLAN_HASH, in the same order (bit-identical results, no index loads).
 """
 
-from numba import njit
+from .jit import njit
 
 PLAN_HASH = 6100357398139585041
 

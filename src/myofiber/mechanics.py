@@ -56,7 +56,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from .jit import njit
 
 __all__ = [
     "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre",

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from .jit import njit
 
 # ---- motor states (docs/model/myosin-cycle.md, Fig. 1c) -------------------------------------
 SRX = 0       # super-relaxed, detached

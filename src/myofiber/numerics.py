@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from .jit import njit
 
 __all__ = ["GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
            "straight_line_source",
@@ -288,7 +288,7 @@ def straight_line_source(ip, dia, command: str) -> str:
         "PLAN_HASH, in the same order (bit-identical results, no index loads).",
         '"""',
         "",
-        "from numba import njit",
+        "from .jit import njit",
         "",
         f"PLAN_HASH = {plan_hash(np.array(ip, np.int64))}",
         "",
