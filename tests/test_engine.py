@@ -317,3 +317,39 @@ def test_a_run_without_progress_stops_with_a_clear_error(case, needle):
     assert out.returncode == 0, out.stdout + out.stderr
     assert "STALLED the run stopped making progress" in out.stdout and needle in out.stdout, out.stdout
     assert "loaded end at" in out.stdout and "thick-filament tension" in out.stdout
+
+
+# ---- the ODE's grid steps may reuse the factor (ROS2 as a W-method) --------------
+def _ode_alone(paper, mode, n_reuse, t_end=200.0, freq=100.0):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import check_ode_reuse as cr
+
+    p = paper.to_record()
+    y = ex.rest_state(paper, p)
+    ws = ex.make_workspace(p)
+    wg, wst = np.zeros_like(ws[1]), np.array([-1.0, 0.0, 0.0])
+    R, CA = np.zeros(20_000), np.zeros(20_000)
+    spikes = ex.spike_train(freq, 0.0, t_end)
+    k = cr._run(y, p, spikes, t_end, t_end, ws, wg, wst, mode, float(n_reuse), R, CA)
+    return R[:k], y
+
+
+def test_grid_steps_without_reuse_are_fresh_steps(paper):
+    """ros2_grid with no reuse is ros2_stages(fresh=True), bit for bit."""
+    r0, y0 = _ode_alone(paper, 0, 0)
+    r1, y1 = _ode_alone(paper, 1, 0)
+    assert np.array_equal(r0, r1) and np.array_equal(y0, y1)
+
+
+def test_reused_factor_stays_within_the_bound_slack(paper):
+    """With ODE_REUSE_STEPS R_active moves by less than half of R_SLACK (the
+    bound's slack) through a 100 Hz train (3.8e-4 measured; the ODE's own
+    step error is about 5e-5); a factor never reused would give no
+    difference."""
+    r0, _ = _ode_alone(paper, 0, 0)
+    r8, _ = _ode_alone(paper, 1, engine.ODE_REUSE_STEPS)
+    d = np.max(np.abs(r8 - r0))
+    assert 0.0 < d < engine.R_SLACK / 2.0, d

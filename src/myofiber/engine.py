@@ -125,9 +125,9 @@ C_T0, C_T1, C_SW = range(3)
 # scalar inputs of the kernel (ctl, float64): start time (ms), end of the AP
 # train (ms), R_active held fixed (< 0: not), the loaded node's start position
 # (nm), the work of one call (CHUNK_WORK), the draws allowed in one excitation
-# step (STALL_DRAWS)
-K_T0, K_TOFF, K_RFIXED, K_X0, K_CHUNK, K_STALL = range(6)
-N_CTL = 6
+# step (STALL_DRAWS), the grid steps that may reuse a factor (ODE_REUSE_STEPS)
+K_T0, K_TOFF, K_RFIXED, K_X0, K_CHUNK, K_STALL, K_REUSE = range(7)
+N_CTL = 7
 # the kernel's loop state between calls: lsi (int64), lsf (float64)
 L_STARTED, L_DONE, L_STALL, L_K, L_S, L_NATT, L_NCYC, L_FORCE, L_VARIES = range(9)
 N_LSI = 9
@@ -141,6 +141,10 @@ CHUNK_WORK = 50_000
 # (total rates ~1e4-1e5 /s); 1e5 would mean rates above 1e9 /s, far beyond
 # the model's, and a run that would take days
 STALL_DRAWS = 100_000
+# grid steps of the ODE between action potentials that reuse the Jacobian and
+# LU factor of the latest fresh grid step of the same h (`ex.ros2_grid`, ROS2
+# as a W-method); 0: every grid step fresh (the sample paths of 3603603)
+ODE_REUSE_STEPS = 8
 # rows of the packed schedule (`seg`, float64, one column per segment; see
 # `Segment` for the laws).  The phase is in radians here.
 (SEG_TEND, SEG_MODE, SEG_STEP, SEG_VEL, SEG_AMP, SEG_FREQ, SEG_PHASE, SEG_LOAD,
@@ -149,8 +153,8 @@ N_SEG = 9
 MODE_LENGTH, MODE_FORCE = 0.0, 1.0  # values of the SEG_MODE row
 # integer / float diagnostics
 (I_EVENTS, I_UPDATES, I_CLAMPS, I_SLIPPED, I_NCYC, I_REFACT, I_MECHFAIL, I_GRID, I_ODE_PART,
- I_HYD, I_VIOL, I_NULL, I_BOUND, I_RVIOL, I_RREJ, I_ODE_AHEAD) = range(16)
-N_IDIAG = 16
+ I_HYD, I_VIOL, I_NULL, I_BOUND, I_RVIOL, I_RREJ, I_ODE_AHEAD, I_ODE_REUSE) = range(17)
+N_IDIAG = 17
 # absolute slack of the bound of R_active over an excitation step (`_r_bound`):
 # an algorithmic constant, not a model parameter; it costs about
 # R_SLACK / R_active extra (rejected) binding proposals
@@ -641,7 +645,7 @@ def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
 @njit(cache=True)
 def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi, mf, band,
                recf, reci, cyc, ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
-               lsi, lsf):
+               lsi, lsf, wg, wst):
     """Run the schedule `seg` (rows SEG_*, one column per segment) from
     excitation time ctl[K_T0] (ms) with records at the times rec_t (ms,
     rec_t[0] = ctl[K_T0], rec_t[-1] = the last segment's end).  Fills the
@@ -663,7 +667,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     drawn) or more than ctl[K_STALL] draws within one excitation step ends
     the run, flagged for the caller to raise."""
     t0, t_off, r_fixed, x0 = ctl[K_T0], ctl[K_TOFF], ctl[K_RFIXED], ctl[K_X0]
-    stall_max = ctl[K_STALL]
+    stall_max, n_reuse = ctl[K_STALL], ctl[K_REUSE]
     beta, pref = mo.bind_constants(p)
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)  # constant over a run
     J, w, v, ip, dia, straight = ws  # unpacked once: the grid steps take the arrays
@@ -703,7 +707,9 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
         if not fixed:
             # the whole step ahead: its end bounds R_active over it
             ya[:], ta = y, t
-            ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
+            if ex.ros2_grid(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, wg, wst,
+                            n_reuse):
+                idiag[I_ODE_REUSE] += 1
             R_hi = _r_bound(R, _r_active(y, p, r_fixed))
         _bind_rates(gfac, R_hi, pref * bnd, each)  # the other rates change with the forces only
         n_draws = 0
@@ -1126,18 +1132,19 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
     ctl = np.zeros(N_CTL)
     ctl[K_T0], ctl[K_TOFF], ctl[K_X0] = t0_ms, t_off_ms, x0
     ctl[K_RFIXED] = -1.0 if r_active_fixed is None else float(r_active_fixed)
-    ctl[K_CHUNK], ctl[K_STALL] = CHUNK_WORK, STALL_DRAWS
+    ctl[K_CHUNK], ctl[K_STALL], ctl[K_REUSE] = CHUNK_WORK, STALL_DRAWS, ODE_REUSE_STEPS
     # the kernel's state between its calls (chunks of CHUNK_WORK): a signal
     # raises here, between two calls, within a fraction of a second
     ws = ex.make_workspace(rec)
     grp, each = np.zeros(N_GROUPS), np.zeros(N_GROUPS + 1)
     ya, yb = y.copy(), y.copy()
     lsi, lsf = np.zeros(N_LSI, np.int64), np.zeros(N_LSF)
+    wg, wst = np.zeros_like(ws[1]), np.array([-1.0, 0.0, 0.0])  # the reusable factor, its (h, V, age)
     while not lsi[L_DONE]:
         cyc, t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, seg, rec_t, 0 if method == "direct" else 1,
                                        mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
                                        ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
-                                       lsi, lsf)
+                                       lsi, lsf, wg, wst)
         if lsi[L_STALL]:
             raise StalledRun(_stall_message(lsi[L_STALL], fdiag, t0_ms, seg))
     n_cyc = int(idiag[I_NCYC])
@@ -1152,6 +1159,7 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
         "n_refactor": int(idiag[I_REFACT]),
         "n_ode_partial_steps": int(idiag[I_ODE_PART]),
         "n_ode_ahead_steps": int(idiag[I_ODE_AHEAD]),
+        "n_ode_reused_steps": int(idiag[I_ODE_REUSE]),
         "events_by_type": {name: int(ev_count[k]) for k, name in enumerate(mo.EVENT_NAMES)},
         "d2_clamps": int(idiag[I_CLAMPS]),
         "guard_time": float(fdiag[F_GUARD_TIME]),

@@ -488,6 +488,54 @@ def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
     nu.ros2_update(y, h, k1, k2)
 
 
+@njit(cache=True, _nrt=False)
+def ros2_grid(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, wg, wst, n_reuse):
+    """A grid step of the engine: ros2_stages(..., fresh=True), or the same
+    step with the Jacobian and LU factor W = I - g h0 J0 of an earlier fresh
+    step (ROS2 is a W-method: second order for any matrix W, Verwer et al.
+    1999; only its error constant changes).  Allowed with the straight-line
+    LU, h within 1e-9 of that step's h0, and fewer than n_reuse steps since
+    it; wg holds its factor, wst = (h0, -, steps since).  f(t, y) and f_t
+    are always fresh; J is left as it was (partial steps from this start,
+    fresh=False, factor it with their own h).  Returns whether W was reused."""
+    if straight and abs(h - wst[0]) <= 1e-9 * wst[0] and wst[2] < n_reuse:
+        f0, k1, ytmp, f1, k2, ft = v[V_F0], v[V_K1], v[V_YTMP], v[V_F1], v[V_K2], v[V_FT]
+        V, dVdt = membrane_potential(t, p, spikes, t_off)
+        kD, kmD = sensor_rates(V, p)
+        v[V_MISC, 2], v[V_MISC, 3], v[V_MISC, 4] = V, kD, kmD
+        ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
+        if dVdt != 0.0:  # as in ros2_stages
+            sv = dVdt / (8.0 * p.K_V)
+            ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
+        else:
+            for i in range(N_RYR):
+                ft[i] = 0.0
+        rhs_calcium(y, p, f0)
+        for i in range(N_RYR, N_STATE):
+            ft[i] = 0.0
+        gh = GAMMA_ROS2 * h
+        for i in range(N_STATE):
+            k1[i] = f0[i] + gh * ft[i]
+        lug.solve(wg, k1)
+        nu.ros2_predict(ytmp, y, h, k1)
+        V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
+        if V1 != V:
+            kD, kmD = sensor_rates(V1, p)
+        ryr_flux(ytmp, kD, kmD, p.kR, p.kmR, p.gamma, f1)
+        rhs_calcium(ytmp, p, f1)
+        for i in range(N_STATE):
+            k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
+        lug.solve(wg, k2)
+        nu.ros2_update(y, h, k1, k2)
+        wst[2] += 1.0
+        return True
+    ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, True)
+    for i in range(w.shape[0]):
+        wg[i] = w[i]
+    wst[0], wst[2] = h, 0.0
+    return False
+
+
 # ---- step schedule ---------------------------------------------------------
 @njit(cache=True)
 def next_step_end(t, t_end, p, spikes, t_off):
