@@ -345,11 +345,12 @@ def test_grid_steps_without_reuse_are_fresh_steps(paper):
 
 
 def test_reused_factor_stays_within_the_bound_slack(paper):
-    """With ODE_REUSE_STEPS R_active moves by less than half of R_SLACK (the
-    bound's slack) through a 100 Hz train (3.8e-4 measured; the ODE's own
-    step error is about 5e-5); a factor never reused would give no
+    """With a factor reused for 8 grid steps (the reuse measured in
+    benchmarks/NOTES-engine.md) R_active moves by less than half of R_SLACK
+    (the bound's slack) through a 100 Hz train (3.8e-4 measured; the ODE's
+    own step error is about 5e-5); a factor never reused would give no
     difference."""
     r0, _ = _ode_alone(paper, 0, 0)
-    r8, _ = _ode_alone(paper, 1, engine.ODE_REUSE_STEPS)
+    r8, _ = _ode_alone(paper, 1, 8)
     d = np.max(np.abs(r8 - r0))
     assert 0.0 < d < engine.R_SLACK / 2.0, d

@@ -143,8 +143,10 @@ CHUNK_WORK = 50_000
 STALL_DRAWS = 100_000
 # grid steps of the ODE between action potentials that reuse the Jacobian and
 # LU factor of the latest fresh grid step of the same h (`ex.ros2_grid`, ROS2
-# as a W-method); 0: every grid step fresh (the sample paths of 3603603)
-ODE_REUSE_STEPS = 8
+# as a W-method); 0: every grid step fresh (the sample paths of 3603603).  Off
+# until a full validation run and a quiet-machine bench confirm the reuse of 8
+# steps measured in benchmarks/NOTES-engine.md (about +14% per CPU second).
+ODE_REUSE_STEPS = 0
 # rows of the packed schedule (`seg`, float64, one column per segment; see
 # `Segment` for the laws).  The phase is in radians here.
 (SEG_TEND, SEG_MODE, SEG_STEP, SEG_VEL, SEG_AMP, SEG_FREQ, SEG_PHASE, SEG_LOAD,
