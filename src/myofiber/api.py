@@ -19,9 +19,8 @@ from pathlib import Path
 
 import xarray as xr
 
-from . import io
+from . import checks, io, limits
 from .protocols import paper as ensemble
-from .cli import _check_finite_results, _frequency, _jobs, _replicates
 from .params import ParamSet, resolve
 
 __all__ = ["load_params", "excitation_trace", "twitch", "tetanus", "isometric", "force_velocity", "simulate"]
@@ -53,7 +52,19 @@ def load_params(set: str = "paper", overlays: Sequence[str] = (), *, scale: Mapp
 
 
 def _ps(ps: ParamSet | None) -> ParamSet:
-    return resolve() if ps is None else ps
+    if ps is None:
+        return resolve()
+    if not isinstance(ps, ParamSet):
+        raise ValueError(f"ps must be a ParamSet (from myofiber.load_params) or None, got {type(ps).__name__}")
+    return ps
+
+
+def _outputs(out, inputs=(), size: float = 0.0) -> None:
+    """The CLI's output rule (io.check_outputs) for `out=`, before computing."""
+    if out is not None:
+        if not isinstance(out, (str, Path)):
+            raise ValueError(f"out must be a path (str or Path) or None, got {type(out).__name__}")
+        io.check_outputs([("out", out)], inputs=inputs, size=size)
 
 
 def _finish(ds: xr.Dataset, ps: ParamSet, call: str, out: str | Path | None) -> xr.Dataset:
@@ -85,28 +96,35 @@ def excitation_trace(ps: ParamSet | None = None, frequency: float = 40.0, durati
         The Dataset of `myofiber excitation`, time in ms.
     """
     ps = _ps(ps)
-    _frequency(frequency, ps, allow_zero=True)
-    if not (duration_ms > 0 and 0 < sample_ms <= duration_ms):
-        raise ValueError(f"need 0 < sample_ms <= duration_ms, got {sample_ms!r}, {duration_ms!r}")
-    if out is not None:
-        io.check_writable(out, "out")
+    checks.frequency(frequency, ps, "frequency", allow_zero=True)
+    checks.records(duration_ms, sample_ms, ("duration_ms", "sample_ms"))
+    if t_off_ms is not None and checks.number(t_off_ms, "t_off_ms") < 0:
+        raise ValueError(f"t_off_ms must be >= 0, got {t_off_ms!r}")
+    records = checks.run_size("excitation", ps, frequency_hz=frequency, duration_ms=duration_ms,
+                              sample_ms=sample_ms, t_off_ms=t_off_ms)
+    _outputs(out, size=limits.NETCDF_OVERHEAD + records * limits.VARIABLE_BYTES * 40)
     ds = io.to_dataset(ps, frequency, duration_ms, sample_ms, t_off_ms)
-    _check_finite_results(ds, list(ds.data_vars), "excitation")
+    checks.finite_results(ds, list(ds.data_vars), "excitation")
     return _finish(ds, ps, f"excitation_trace(frequency={frequency:g}, duration_ms={duration_ms:g})", out)
 
 
-def _ensemble_checks(ps, replicates, jobs, work_items, out):
-    _replicates(replicates)
-    _jobs(jobs, work_items)
-    if out is not None:
-        io.check_writable(out, "out")
+def _ensemble_checks(kind, ps, replicates, seed, jobs, loads, out, compiled=None, inputs=(), **kw):
+    """The CLI's checks of an ensemble (`_ensemble_checks` there), naming
+    the keyword arguments; `loads`: the number of loads (1 but for F-V)."""
+    checks.replicates(replicates, "replicates")
+    checks.seed(seed, "seed")
+    checks.jobs(jobs, replicates * loads, "jobs")
+    records = checks.run_size(kind, ps, compiled, **kw)
+    _outputs(out, inputs, limits.ensemble_bytes(kind, records, replicates * loads))
 
 
 def _series(kind: str, ps, replicates, seed, jobs, stimulate, out):
     ps = _ps(ps)
-    _ensemble_checks(ps, replicates, jobs, replicates, out)
+    if not isinstance(stimulate, bool):
+        raise ValueError(f"stimulate must be True or False, got {stimulate!r}")
+    _ensemble_checks(kind, ps, replicates, seed, jobs, 1, out)
     ds = ensemble.series_ensemble(kind, ps, replicates, seed, jobs, stimulate=stimulate)
-    _check_finite_results(ds, ["force"], kind)
+    checks.finite_results(ds, ["force"], kind)
     return _finish(ds, ps, f"{kind}(replicates={replicates}, seed={seed})", out)
 
 
@@ -147,10 +165,10 @@ def isometric(ps: ParamSet | None = None, frequency: float = 40.0, replicates: i
         (mean of the last 0.3 s), `force` (replicate, time) and summaries.
     """
     ps = _ps(ps)
-    _frequency(frequency, ps)
-    _ensemble_checks(ps, replicates, jobs, replicates, out)
+    checks.frequency(frequency, ps, "frequency")
+    _ensemble_checks("isometric", ps, replicates, seed, jobs, 1, out, frequency_hz=frequency)
     ds = ensemble.isometric_ensemble(ps, frequency, replicates, seed, jobs)
-    _check_finite_results(ds, ["isometric_force", "force"], "isometric")
+    checks.finite_results(ds, ["isometric_force", "force"], "isometric")
     return _finish(ds, ps, f"isometric(frequency={frequency:g}, replicates={replicates}, seed={seed})", out)
 
 
@@ -175,13 +193,11 @@ def force_velocity(ps: ParamSet | None = None, frequency: float = 40.0,
         replicate), `<name>_mean`, `_sd`, `_sem`, `_n` per load, `slipped`.
     """
     ps = _ps(ps)
-    _frequency(frequency, ps)
-    loads = [float(x) for x in loads]
-    if not loads or not all(x > 0 for x in loads) or len(set(loads)) != len(loads):
-        raise ValueError(f"loads must be > 0 pN, at least one, none twice; got {loads}")
-    _ensemble_checks(ps, replicates, jobs, replicates * len(loads), out)
+    checks.frequency(frequency, ps, "frequency")
+    loads = checks.loads(loads, "loads")
+    _ensemble_checks("isotonic", ps, replicates, seed, jobs, len(loads), out, frequency_hz=frequency)
     ds = ensemble.isotonic_ensemble(ps, frequency, loads, replicates, seed, jobs)
-    _check_finite_results(ds, ["velocity"], "isotonic")
+    checks.finite_results(ds, ["velocity"], "isotonic")
     return _finish(ds, ps, f"force_velocity(frequency={frequency:g}, loads={loads}, replicates={replicates}, "
                            f"seed={seed})", out)
 
@@ -215,8 +231,15 @@ def simulate(protocol, ps: ParamSet | None = None, replicates: int = 8, seed: in
     from .protocols import simulate as sim
 
     ps = _ps(ps)
-    c = schedule.compile_protocol(schedule.load(protocol), ps, dict(variables or {}))
-    _ensemble_checks(ps, replicates, jobs, replicates, out)
+    if not isinstance(protocol, (str, Path)):
+        raise ValueError(f"protocol must be a file path or a built-in's name, got {type(protocol).__name__}")
+    if variables is not None and not isinstance(variables, Mapping):
+        raise ValueError(f"variables must be a mapping of names to numbers, got {type(variables).__name__}")
+    vals = {k: checks.number(v, f"variables[{k!r}]") for k, v in (variables or {}).items()}
+    c = schedule.compile_protocol(schedule.load(protocol), ps, vals)
+    inputs = [protocol] if Path(protocol).is_file() else []
+    _ensemble_checks("simulate", ps, replicates, seed, jobs, 1, out, compiled=c, inputs=inputs)
+    sim.check_size(c, replicates)
     ds = sim.simulate(c, ps, replicates, seed, jobs)
-    _check_finite_results(ds, ["force"], f"protocol {c.name}")
+    checks.finite_results(ds, ["force"], f"protocol {c.name}")
     return _finish(ds, ps, f"simulate({c.name!r}, replicates={replicates}, seed={seed})", out)

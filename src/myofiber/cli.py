@@ -8,13 +8,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import re
 import sys
 import time
 from pathlib import Path
 
-from . import __version__, limits
+from . import __version__, checks, limits
 from .params import ParameterError, resolve
 
 # Documented upper bounds (docs/reliability.md), owned by limits.py (the
@@ -101,87 +100,11 @@ def _params(args):
     return resolve(args.set, args.overlay, args.param, base_dir=base)
 
 
-def _positive(name: str, value: float) -> float:
-    if not value > 0:
-        raise UsageError(f"{name} must be > 0, got {value!r}")
-    return value
-
-
-def _cpus() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover (not Linux)
-        return os.cpu_count() or 1
-
-
-def _frequency(f: float, ps, allow_zero: bool = False) -> float:
-    if allow_zero and f <= 0:
-        return f
-    if not f > 0:
-        raise UsageError(f"--frequency must be > 0 Hz for this protocol (it needs stimulation), got {f!r}")
-    try:
-        return limits.check_frequency(f, ps["h_ap"])
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-
-
-def _replicates(n: int) -> int:
-    try:
-        return limits.check_replicates(n)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-
-
-def _run_size(kind: str, ps, compiled=None, **kw) -> float:
-    """Refuse a run whose estimated excitation steps or records exceed the
-    documented limits (issue 17, finding 6); returns its records.  `compiled`:
-    the protocol file `simulate` runs (else the paper protocol `kind`)."""
-    from . import protocols
-    from .protocols import schedule
-
-    if compiled is not None:
-        steps, records = schedule.run_size(compiled, ps)
-    else:
-        steps, records = protocols.run_size(kind, ps, **kw)
-    try:
-        limits.check_run_size(steps, records)
-    except ValueError as exc:
-        raise UsageError(f"{exc}; nothing run") from None
-    return records
-
-
-def _jobs(jobs: int, work_items: int) -> int:
-    top = min(work_items, _cpus())
-    if not 1 <= jobs <= top:
-        raise UsageError(f"--jobs must be in [1, {top}] (min of the {work_items} replicate run(s) and "
-                         f"{_cpus()} CPU(s)), got {jobs}")
-    return jobs
-
-
 def _command(args) -> str:
     """The real command line (main's argv, not sys.argv), shell-quoted."""
     import shlex
 
     return shlex.join(args.argv)
-
-
-def _check_finite_results(ds, names, what):
-    """A run whose observables are NaN without having slipped is a failure of
-    the model or its parameters, not a result (issue 12, finding 2)."""
-    import numpy as np
-
-    for name in names:
-        if name not in ds:
-            continue
-        v = ds[name]
-        bad = ~np.isfinite(v.values)
-        if "slipped" in ds and ds["slipped"].dims == v.dims:
-            bad &= ds["slipped"].values == 0
-        if bad.any():
-            idx = np.argwhere(bad)[0]
-            where = ", ".join(f"{d} {v[d].values[i] if d in v.coords else i}" for d, i in zip(v.dims, idx))
-            raise UsageError(f"{what}: {name} is not finite at {where} without a slip "
-                             f"({int(bad.sum())} value(s)); nothing written")
 
 
 class _Progress:
@@ -216,20 +139,15 @@ def cmd_excitation(args) -> int:
     from . import io
 
     ps = _params(args)
-    _positive("--duration-ms", args.duration_ms)
-    _positive("--sample-ms", args.sample_ms)
-    _frequency(args.frequency, ps, allow_zero=True)
-    try:
-        limits.check_records(args.duration_ms, args.sample_ms)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    checks.records(args.duration_ms, args.sample_ms)
+    checks.frequency(args.frequency, ps, allow_zero=True)
     if args.t_off_ms is not None and args.t_off_ms < 0:
         raise UsageError(f"--t-off-ms must be >= 0, got {args.t_off_ms!r}")
-    records = _run_size("excitation", ps, frequency_hz=args.frequency, duration_ms=args.duration_ms,
+    records = checks.run_size("excitation", ps, frequency_hz=args.frequency, duration_ms=args.duration_ms,
                         sample_ms=args.sample_ms, t_off_ms=args.t_off_ms)
     io.check_outputs([("--out", args.out)], size=NETCDF_OVERHEAD + records * VARIABLE_BYTES * 40)
     ds = io.to_dataset(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
-    _check_finite_results(ds, [v for v in ds.data_vars], "excitation")
+    checks.finite_results(ds, [v for v in ds.data_vars], "excitation")
     ds.attrs.update(io.provenance(ps, _command(args), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
     io.write_netcdf(ds, args.out, command=args.argv)
     return 0
@@ -250,43 +168,33 @@ def _write_ensemble(ds, ps, args, progress=None):
     return 0
 
 
-# the free-space estimate of a NetCDF output: 8 bytes a value (float64; zlib
-# usually makes it less) plus the header and provenance attributes (a
-# one-replicate isotonic file is ~0.3 MB)
-VARIABLE_BYTES = 8
-NETCDF_OVERHEAD = 1 << 19
+VARIABLE_BYTES = limits.VARIABLE_BYTES
+NETCDF_OVERHEAD = limits.NETCDF_OVERHEAD
 
 
 def _ensemble_checks(args, ps, work_items, compiled=None):
     from . import io
 
-    _replicates(args.replicates)
-    _jobs(args.jobs, work_items)
+    checks.replicates(args.replicates)
+    checks.jobs(args.jobs, work_items)
     # `series twitch_control` runs the twitch's record without its spike
     kind = args.command if args.command != "series" else args.protocol.removesuffix("_control")
-    records = _run_size(kind, ps, compiled, frequency_hz=getattr(args, "frequency", 0.0))
-    # isotonic: ~40 numbers per load and replicate; clamps: 5 traces per replicate
-    per_run = 40 if kind == "isotonic" else 5 * records
+    records = checks.run_size(kind, ps, compiled, frequency_hz=getattr(args, "frequency", 0.0))
     inputs = [args.protocol] if compiled is not None and Path(args.protocol).is_file() else []
-    io.check_outputs([("--out", args.out)], inputs=inputs,
-                     size=NETCDF_OVERHEAD + work_items * per_run * VARIABLE_BYTES)
+    io.check_outputs([("--out", args.out)], inputs=inputs, size=limits.ensemble_bytes(kind, records, work_items))
 
 
 def cmd_isotonic(args) -> int:
     from .protocols import paper as ensemble
 
     ps = _params(args)
-    _frequency(args.frequency, ps)
-    for x in args.load_pN:
-        if not x > 0:
-            raise UsageError(f"--load-pN values must be > 0, got {x!r}")
-    if len(set(args.load_pN)) != len(args.load_pN):
-        raise UsageError(f"--load-pN lists a load twice: {args.load_pN}")
+    checks.frequency(args.frequency, ps)
+    checks.loads(args.load_pN)
     _ensemble_checks(args, ps, args.replicates * len(args.load_pN))
     prog = _progress(args, f"isotonic {args.frequency:g} Hz", list(args.load_pN))
     ds = ensemble.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
                                     progress=prog)
-    _check_finite_results(ds, ["velocity"], "isotonic")
+    checks.finite_results(ds, ["velocity"], "isotonic")
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -294,11 +202,11 @@ def cmd_isometric(args) -> int:
     from .protocols import paper as ensemble
 
     ps = _params(args)
-    _frequency(args.frequency, ps)
+    checks.frequency(args.frequency, ps)
     _ensemble_checks(args, ps, args.replicates)
     prog = _progress(args, f"isometric {args.frequency:g} Hz")
     ds = ensemble.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
-    _check_finite_results(ds, ["isometric_force", "force"], "isometric")
+    checks.finite_results(ds, ["isometric_force", "force"], "isometric")
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -313,7 +221,7 @@ def cmd_series(args) -> int:
     prog = _progress(args, name)
     ds = ensemble.series_ensemble(kind, ps, args.replicates, args.seed, args.jobs, stimulate=not control,
                                   progress=prog)
-    _check_finite_results(ds, ["force"], name)
+    checks.finite_results(ds, ["force"], name)
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -342,13 +250,13 @@ def cmd_simulate(args) -> int:
     try:
         spec = schedule.load(args.protocol)
         c = schedule.compile_protocol(spec, ps, _variables(args.var))
-        simulate.check_size(c, _replicates(args.replicates))
+        simulate.check_size(c, checks.replicates(args.replicates))
     except schedule.ProtocolError as exc:
         raise UsageError(str(exc)) from None
     _ensemble_checks(args, ps, args.replicates, compiled=c)
     prog = _progress(args, f"protocol {c.name}")
     ds = simulate.simulate(c, ps, args.replicates, args.seed, args.jobs, progress=prog)
-    _check_finite_results(ds, ["force"], f"protocol {c.name}")
+    checks.finite_results(ds, ["force"], f"protocol {c.name}")
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -385,7 +293,7 @@ def _check_isotonic_input(path, ds, summarised) -> None:
         raise UsageError(f"{path}: 'slipped' must be 0 or 1")
     if (ds["n_slipped"].values != ds["slipped"].sum("replicate").values).any():
         raise UsageError(f"{path}: n_slipped does not match 'slipped'")
-    _check_finite_results(ds, summarised, str(path))
+    checks.finite_results(ds, summarised, str(path))
     try:
         ensemble.verify_summaries(ds, summarised, str(path))
     except ValueError as exc:
@@ -508,23 +416,13 @@ def _check_outputs(*pairs, inputs=()) -> None:
 
 
 def _write_texts(outputs) -> None:
-    """Write [(path, text)] atomically (temp name with the PID, then rename);
-    the caller checked every output first (_check_outputs): all or nothing."""
-    import os
-    from pathlib import Path
-
+    """Write [(path, text)] atomically (io.write_text); the caller checked
+    every output first (_check_outputs): all or nothing."""
     from . import io
 
-    outputs = [(Path(p), t) for p, t in outputs if p]
     for path, text in outputs:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = io.temp_path(path)
-        try:
-            tmp.write_text(text)
-            tmp.replace(path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
+        if path:
+            io.write_text(path, text)
 
 
 def cmd_validate(args) -> int:
@@ -645,18 +543,16 @@ def cmd_export_sbml(args) -> int:
     ps = _params(args)
     if args.frequency < 0:
         raise UsageError(f"--frequency must be >= 0 Hz (0: rest), got {args.frequency!r}")
-    _frequency(args.frequency, ps, allow_zero=True)
+    checks.frequency(args.frequency, ps, allow_zero=True)
     if args.t_off_ms is not None and not args.t_off_ms > 0:
         raise UsageError(f"--t-off-ms must be > 0, got {args.t_off_ms!r}")
+    io.check_outputs([("--out", args.out)], size=1 << 20)
     try:
         from . import sbml
         text = sbml.build_sbml(ps, args.frequency, args.t_off_ms)
     except ImportError as exc:
         raise UsageError(f"export-sbml needs python-libsbml ({exc.name} is not installed)") from None
-    out = io.check_writable(args.out)
-    tmp = io.temp_path(out)
-    tmp.write_text(text)
-    tmp.replace(out)
+    out = io.write_text(args.out, text)
     print(f"export-sbml: {ps.set_name} set, {args.frequency:g} Hz, parameters {ps.hash()} -> {out}",
           file=sys.stderr)
     return 0
@@ -665,7 +561,9 @@ def cmd_export_sbml(args) -> int:
 def cmd_crate(args) -> int:
     from . import crate
 
-    out = crate.build_crate(args.root, args.workflow_dir)
+    out, skipped = crate.build_crate(args.root, args.workflow_dir)
+    for link in skipped:
+        print(f"crate: skipped {link}: a symbolic link that leaves the root", file=sys.stderr)
     print(f"crate: {args.root} is a Workflow Run RO-Crate -> {out}", file=sys.stderr)
     return 0
 

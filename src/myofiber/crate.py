@@ -14,6 +14,7 @@ Needs the `rocrate` library (pinned in environment.txt)."""
 from __future__ import annotations
 
 import json
+import os
 import shutil
 from pathlib import Path
 
@@ -36,27 +37,83 @@ FORMATS = {".nc": "application/x-netcdf", ".png": "image/png", ".pdf": "applicat
            ".html": "text/html", ".yaml": "application/yaml"}
 
 
-def _copy_workflow(src: Path, dst: Path) -> list[Path]:
-    if dst.exists():
-        shutil.rmtree(dst)
-    copied = []
+# written into the crate's workflow copy: a copy holding it was made by
+# `crate`, so a later crate may replace it; any other directory is left alone
+MARK = ".myofiber-crate"
+
+
+def _check_places(root: Path, src: Path) -> None:
+    """The crate's copy must not overlap what it copies: refused when the
+    root is a copied part of the workflow directory or lies inside one
+    (`crate config --workflow-dir .`), or contains one (`crate .`, or a
+    workflow directory inside the root); and an existing ROOT/workflow is
+    replaced only if an earlier crate made it."""
+    r = root.resolve()
     for rel in WORKFLOW_FILES:
-        s = src / rel
-        if s.is_dir():
-            shutil.copytree(s, dst / rel, ignore=shutil.ignore_patterns("__pycache__", ".*"))
-        elif s.is_file():
-            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(s, dst / rel)
-    for f in sorted(dst.rglob("*")):
-        if f.is_file():
-            copied.append(f)
-    return copied
+        part = (src / rel).resolve()
+        if not part.exists():
+            continue
+        if r == part or r.is_relative_to(part):
+            raise io.InputError(f"{root}: is inside the workflow's {rel} (--workflow-dir {src}), which the crate "
+                                "copies into the root; name the pipeline's output root")
+        if part.is_relative_to(r):
+            raise io.InputError(f"{root}: contains the workflow's {rel} (--workflow-dir {src}); the crate's copy "
+                                f"would replace it; name the pipeline's output root")
+    dst = root / COPY
+    if dst.is_symlink() or (dst.exists() and not (dst.is_dir() and (dst / MARK).is_file())):
+        raise io.InputError(f"{dst}: exists and was not made by myofiber crate; refusing to replace it")
+
+
+def _copy_workflow(src: Path, dst: Path) -> list[Path]:
+    """Copy the workflow definition to `dst` through a temp directory beside
+    it, then swap it in (only an earlier crate's copy is replaced)."""
+    tmp = io.temp_path(dst)
+    old = dst.with_name(tmp.name + ".old")
+    try:
+        tmp.mkdir()
+        for rel in WORKFLOW_FILES:
+            s = src / rel
+            if s.is_dir():
+                shutil.copytree(s, tmp / rel, ignore=shutil.ignore_patterns("__pycache__", ".*"))
+            elif s.is_file():
+                (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(s, tmp / rel)
+        (tmp / MARK).write_text("made by myofiber crate; a later crate replaces this directory\n")
+        if dst.exists():
+            dst.rename(old)
+        tmp.rename(dst)
+    finally:
+        for d in (tmp, old):
+            if d.exists():
+                shutil.rmtree(d)
+    return [f for f in sorted(dst.rglob("*")) if f.is_file() and f.name != MARK]
+
+
+def _files(root: Path) -> tuple[list[Path], list[Path]]:
+    """The root's files (not following directory links), and the symbolic
+    links among them that leave the root (skipped: the crate would list
+    data it does not hold)."""
+    inside, outside = [], []
+    r = root.resolve()
+    for top, dirs, names in os.walk(root):
+        dirs.sort()
+        for d in list(dirs):  # a directory link is not followed; one that leaves the root is said
+            if (Path(top) / d).is_symlink():
+                dirs.remove(d)
+                if not (Path(top) / d).resolve().is_relative_to(r):
+                    outside.append(Path(top) / d)
+        for n in sorted(names):
+            f = Path(top) / n
+            if f.is_symlink() and not f.resolve().is_relative_to(r):
+                outside.append(f)
+            elif f.is_file():
+                inside.append(f)
+    return inside, outside
 
 
 def _netcdf_properties(path: Path, root: Path) -> tuple[dict, list[str], dict]:
     """(properties, the crate ids of its inputs, its software versions)."""
-    with io.read_netcdf(path) as ds:
-        a = dict(ds.attrs)
+    a = dict(io.read_checked(path).attrs)
     props: dict = {"encodingFormat": FORMATS[".nc"]}
     extra = []
     for key in ("parameters_hash", "condition", "git_commit", "git_dirty", "myofiber_location"):
@@ -72,7 +129,13 @@ def _netcdf_properties(path: Path, root: Path) -> tuple[dict, list[str], dict]:
     if "command" in a:
         props["description"] = f"made by: {a['command']}"
     inputs = []
-    for p in json.loads(a.get("inputs", "[]") or "[]"):
+    try:
+        listed = json.loads(a.get("inputs", "[]") or "[]")
+    except json.JSONDecodeError:
+        raise io.InputError(f"{path}: attribute 'inputs' is not JSON") from None
+    if not isinstance(listed, list) or not all(isinstance(p, str) for p in listed):
+        raise io.InputError(f"{path}: attribute 'inputs' is not a list of paths")
+    for p in listed:
         q = (path.parent / p).resolve()
         if q.is_relative_to(root.resolve()):
             inputs.append(q.relative_to(root.resolve()).as_posix())
@@ -83,10 +146,12 @@ def _netcdf_properties(path: Path, root: Path) -> tuple[dict, list[str], dict]:
     return props | {"_extra": extra}, inputs, software
 
 
-def build_crate(root: str | Path, workflow_dir: str | Path = ".", name: str | None = None) -> Path:
+def build_crate(root: str | Path, workflow_dir: str | Path = ".", name: str | None = None) -> tuple[Path, list[Path]]:
     """Make `root` (an output root of the pipeline) a Workflow Run RO-Crate:
     copy the workflow definition from `workflow_dir` into `root/workflow/`
-    and write `root/ro-crate-metadata.json`.  Returns the metadata file."""
+    and write `root/ro-crate-metadata.json`; nothing else is written or
+    removed (_check_places).  Returns the metadata file and the symbolic
+    links skipped because they leave the root."""
     from rocrate.model.contextentity import ContextEntity
     from rocrate.rocrate import ROCrate
 
@@ -95,6 +160,10 @@ def build_crate(root: str | Path, workflow_dir: str | Path = ".", name: str | No
         raise io.InputError(f"{root}: not a directory (the pipeline's output root)")
     if not (src / "Snakefile").is_file():
         raise io.InputError(f"{src}: no Snakefile (the workflow's directory)")
+    _check_places(root, src)
+    out = root / METADATA
+    io.check_outputs([("crate metadata", out)], size=1 << 20)
+    files, skipped = _files(root)
     copied = _copy_workflow(src, root / COPY)
     crate = ROCrate()
     crate.name = name or f"myofiber pipeline run ({root.as_posix()})"
@@ -116,9 +185,9 @@ def build_crate(root: str | Path, workflow_dir: str | Path = ".", name: str | No
                      if f.relative_to(root).as_posix() != f"{COPY}/Snakefile"]
 
     results, lineage, software, created = [], {}, {"myofiber": __version__}, []
-    for f in sorted(root.rglob("*")):
+    for f in files:
         rel = f.relative_to(root).as_posix()
-        if (not f.is_file() or rel == METADATA or rel.startswith(f"{COPY}/") or f.name.startswith(".")
+        if (rel == METADATA or rel.startswith(f"{COPY}/") or f.name.startswith(".")
                 or ".snakemake" in f.parts):
             continue
         props = {"encodingFormat": FORMATS.get(f.suffix, "application/octet-stream"), "contentSize": f.stat().st_size}
@@ -159,8 +228,5 @@ def build_crate(root: str | Path, workflow_dir: str | Path = ".", name: str | No
         "@type": "CreativeWork", "name": name, "version": pid.rsplit("/", 1)[-1]})) for pid, name in PROFILES.items()]
     crate.root_dataset["conformsTo"] = profiles
     # only the metadata is written (atomically): every data entity is already in place
-    out = root / METADATA
-    tmp = io.temp_path(out)
-    tmp.write_text(json.dumps(crate.metadata.generate(), indent=2))
-    tmp.replace(out)
-    return out
+    io.write_text(out, json.dumps(crate.metadata.generate(), indent=2))
+    return out, skipped

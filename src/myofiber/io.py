@@ -229,6 +229,26 @@ def _write_error(path: Path, exc: BaseException) -> OSError:
     return OSError(errno.EIO, f"write failed ({type(exc).__name__}: {exc})", str(path))
 
 
+def write_text(path: str | Path, text: str) -> Path:
+    """Atomic text write: a temp name in the same directory (temp_path),
+    then rename; a failure leaves neither the temp nor a partial file and
+    is an OSError naming the path.  The caller checked the output first
+    (check_outputs)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temp_path(path)
+    try:
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise _write_error(path, exc) from None
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
 def relative_inputs(ds: xr.Dataset, out: str | Path) -> xr.Dataset:
     """Rewrite the `inputs` attribute (paths as given, relative to the cwd)
     relative to the directory of `out`, the file that will list them, so

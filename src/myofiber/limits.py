@@ -57,3 +57,34 @@ def check_run_size(steps: float, records: float) -> None:
     if steps > MAX_EXCITATION_STEPS:
         raise ValueError(f"the run needs about {steps:.3g} excitation steps, above {MAX_EXCITATION_STEPS:.3g} "
                          "(check h_max, h_ap, h_rest, ap_fine_window and the durations)")
+
+
+# the free-space estimate of a NetCDF output: 8 bytes a value (float64; zlib
+# usually makes it less) plus the header and provenance attributes (a
+# one-replicate isotonic file is ~0.3 MB)
+VARIABLE_BYTES = 8
+NETCDF_OVERHEAD = 1 << 19
+
+
+def ensemble_bytes(kind: str, records: float, work_items: int) -> float:
+    """Estimated bytes of an ensemble's file: an isotonic run keeps ~40
+    numbers a load and replicate, a clamp or protocol run 5 traces a record."""
+    per_run = 40 if kind == "isotonic" else 5 * records
+    return NETCDF_OVERHEAD + work_items * per_run * VARIABLE_BYTES
+
+
+# a length ramp or sine is applied piecewise constant over the excitation
+# grid's steps of at most h_max (docs/protocols.md): within one step the
+# loaded end may move at most one binding-site spacing la, and a sine
+# period must span this many steps
+SINE_STEPS_PER_PERIOD = 20
+
+
+def max_speed(h_max_ms: float, la_nm: float) -> float:
+    """The fastest the loaded end may be driven (nm/s): la per step h_max."""
+    return la_nm / (h_max_ms * 1e-3)
+
+
+def max_sine_frequency(h_max_ms: float) -> float:
+    """The highest sine frequency (Hz) the grid h_max resolves."""
+    return 1000.0 / (SINE_STEPS_PER_PERIOD * h_max_ms)

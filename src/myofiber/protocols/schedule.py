@@ -219,13 +219,28 @@ class Compiled:
         raise KeyError(name)
 
 
+def _is_angle(u) -> bool:
+    # UDUNITS treats an angle as dimensionless; its definition is in radians
+    return "rad" in u.definition.split()
+
+
 @functools.lru_cache(maxsize=None)
 def _factor(src_unit: str, unit: str) -> float:
-    """The factor from src_unit to unit (cf-units; ValueError if they are
-    not convertible).  One multiplication, as the former code's `* 1e3`."""
+    """The factor from src_unit to unit: one multiplication, as the former
+    code's `* 1e3`.  Only a linear conversion between units of one dimension
+    is one: cf-units also converts reciprocals (ms -> Hz), offsets
+    (degC -> K) and a pure number to an angle, and each is refused with a
+    ValueError saying why."""
     import cf_units
 
-    return cf_units.Unit(src_unit).convert(1.0, cf_units.Unit(unit))
+    a, b = cf_units.Unit(src_unit), cf_units.Unit(unit)
+    if not (a.is_convertible(b) and (a / b).is_dimensionless()):
+        raise ValueError("a different dimension")
+    if _is_angle(a) != _is_angle(b):
+        raise ValueError("an angle needs an angle unit" if _is_angle(b) else "an angle is not a number")
+    if a.convert(0.0, b) != 0.0:
+        raise ValueError("not a linear conversion (an offset)")
+    return a.convert(1.0, b)
 
 
 class _Resolver:
@@ -259,9 +274,9 @@ class _Resolver:
             if src_unit != unit:
                 try:
                     v = v * _factor(src_unit, unit)
-                except ValueError:
+                except ValueError as exc:
                     raise ProtocolError(f"protocol {self.spec.origin}: {where}: {key}: {src} {name} is in "
-                                        f"{src_unit}, not convertible to {unit}") from None
+                                        f"{src_unit}, not convertible to {unit} ({exc})") from None
         else:
             v = float(value)
         if not math.isfinite(v):
@@ -396,9 +411,12 @@ def _segment(spec, ph_doc, res, where, t_end, ps):
     w = where + ", control"
     if c["mode"] == "force":
         load = _positive(spec, w, "load_pN", res(c["load_pN"], "load_pN", w))
-        ramp = res(c.get("ramp_pN_per_s", 0.0), "ramp_pN_per_s", w)
-        if ramp < 0:
-            raise _err(spec, w, f"ramp_pN_per_s must be >= 0, got {ramp:g}")
+        ramp = 0.0  # no ramp: a force step (the engine's ramp 0)
+        if "ramp_pN_per_s" in c:
+            # T = min(R t, T) with R = 0 would be no load at all, not the step the engine makes of it
+            ramp = res(c["ramp_pN_per_s"], "ramp_pN_per_s", w)
+            if not ramp > 0:
+                raise _err(spec, w, f"ramp_pN_per_s must be > 0, got {ramp:g} (omit it for a force step)")
         return engine.Segment(t_end_ms=t_end, mode="force", load_pN=load, ramp_pN_per_s=ramp), \
             {"mode": "force", "load_pN": load, "ramp_pN_per_s": ramp}
     kw = {"step_nm": res(c.get("step_nm", 0.0), "step_nm", w),
@@ -407,9 +425,61 @@ def _segment(spec, ph_doc, res, where, t_end, ps):
         s = c["sine"]
         ws = w + ".sine"
         kw["sine_amplitude_nm"] = res(s["amplitude_nm"], "amplitude_nm", ws)
-        kw["sine_frequency_hz"] = _positive(spec, ws, "frequency_hz", res(s["frequency_hz"], "frequency_hz", ws))
+        f = _positive(spec, ws, "frequency_hz", res(s["frequency_hz"], "frequency_hz", ws))
+        f_max = limits.max_sine_frequency(ps["h_max"])
+        if f > f_max:
+            raise _err(spec, ws, f"frequency_hz {f:g} Hz is above {f_max:g} Hz: a period must span at least "
+                                 f"{limits.SINE_STEPS_PER_PERIOD} excitation grid steps (h_max = {ps['h_max']:g} ms)")
+        kw["sine_frequency_hz"] = f
         kw["sine_phase_deg"] = res(s.get("phase_deg", 0.0), "phase_deg", ws)
+    speed = abs(kw["velocity_nm_per_s"]) + 2 * math.pi * kw.get("sine_frequency_hz", 0.0) * abs(
+        kw.get("sine_amplitude_nm", 0.0))
+    v_max = limits.max_speed(ps["h_max"], ps["la"])
+    if speed > v_max:
+        keys = " + ".join(k for k, on in (("velocity_nm_per_s", kw["velocity_nm_per_s"]),
+                                          ("sine (2 pi f A)", "sine" in c)) if on)
+        raise _err(spec, w, f"{keys}: the loaded end would move at {speed:.4g} nm/s, above {v_max:.4g} nm/s "
+                            f"(one site spacing la = {ps['la']:g} nm per grid step h_max = {ps['h_max']:g} ms)")
     return engine.Segment(t_end_ms=t_end, mode="length", **kw), dict(mode="length", **kw)
+
+
+def excursion_bounds(ps) -> tuple[float, float]:
+    """The loaded end's displacements (nm) beyond which the thin filament's
+    binding sites no longer face any motor (docs/model/mechanics.md): the
+    sites span (N_sites - 1) la from the rest position, the motors their
+    nodes' positions on the thick filament."""
+    from .. import mechanics
+
+    _, nodes = mechanics.geometry(ps)
+    return float(nodes.min() * ps["lm"] - (ps["N_sites"] - 1) * ps["la"]), float(nodes.max() * ps["lm"])
+
+
+def _check_excursion(spec, phases, labels, ps) -> None:
+    """Every length phase keeps the loaded end inside excursion_bounds,
+    measured from the position where the run of length phases it belongs
+    to starts (the rest position for the first one; after force control the
+    end is wherever the load left it)."""
+    lo_b, hi_b = excursion_bounds(ps)
+    x = 0.0
+    for ph in phases:
+        if ph.mode != "length":
+            x = 0.0
+            continue
+        c = ph.control
+        d = (ph.t_end_ms - ph.t_start_ms) * 1e-3
+        amp, ph0 = c.get("sine_amplitude_nm", 0.0), math.radians(c.get("sine_phase_deg", 0.0))
+        a = x + c["step_nm"]
+        ramp = c["velocity_nm_per_s"] * d
+        lo = a + min(0.0, ramp) - abs(amp) - amp * math.sin(ph0)
+        hi = a + max(0.0, ramp) + abs(amp) - amp * math.sin(ph0)
+        if lo < lo_b or hi > hi_b:
+            used = ", ".join(f"{k} {c[k]:g}" for k in ("step_nm", "velocity_nm_per_s", "sine_amplitude_nm")
+                             if c.get(k))
+            raise _err(spec, labels[ph.index] + ", control",
+                       f"{used}: the loaded end would reach {lo if lo < lo_b else hi:.4g} nm, outside "
+                       f"[{lo_b:.4g}, {hi_b:.4g}] nm, beyond which no motor faces a binding site "
+                       "(the filaments' overlap)")
+        x = a + ramp + amp * (math.sin(2 * math.pi * c.get("sine_frequency_hz", 0.0) * d + ph0) - math.sin(ph0))
 
 
 def compile_protocol(spec: ProtocolSpec, ps, variables: dict | None = None) -> Compiled:
@@ -447,6 +517,7 @@ def compile_protocol(spec: ProtocolSpec, ps, variables: dict | None = None) -> C
             seg, ctl = _segment(spec, p, res, labels[k], ends[k], ps)
             segments.append(seg)
         phases.append(Phase(k, p.get("name", f"phase{k + 1}"), modes[k], starts[k], ends[k], ctl, rec))
+    _check_excursion(spec, phases, labels, ps)
     spikes, t_off = _trains(spec, ps, res, phases_doc, starts, ends, labels)
     t0 = starts[first_mech]
     record_ms, record_s = _records(spec, phases[first_mech:], t0, float(ps["record_dt"]))
