@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["YAMLInputError", "StrictLoader", "load_strict", "loads_strict"]
+__all__ = ["YAMLInputError", "StrictLoader", "load_strict", "loads_strict", "read_regular", "MAX_NODES"]
 
 
 class YAMLInputError(ValueError):
@@ -16,8 +16,48 @@ class YAMLInputError(ValueError):
     message names the file (and the line, where known)."""
 
 
+# the nodes a document may hold with every alias expanded: anchors and
+# aliases let a few lines stand for 10^9 items (a "billion laughs"), which
+# the construction and every later walk over the data would then visit
+MAX_NODES = 100_000
+
+
+def _expanded_size(node, memo: dict, budget: int) -> int:
+    """Nodes of `node`'s tree with every alias expanded, counted up to just
+    past `budget` (an alias is the same node object, so `memo` keeps this
+    linear in the distinct nodes)."""
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    n = 1
+    if isinstance(node, yaml.SequenceNode):
+        children = node.value
+    elif isinstance(node, yaml.MappingNode):
+        children = [x for pair in node.value for x in pair]
+    else:
+        children = ()
+    for child in children:
+        n += _expanded_size(child, memo, budget)
+        if n > budget:
+            break
+    memo[key] = n
+    return n
+
+
 class StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate mapping keys."""
+    """SafeLoader that refuses duplicate mapping keys and documents whose
+    aliases expand beyond MAX_NODES nodes."""
+
+    max_nodes = MAX_NODES
+
+    def get_single_data(self):
+        node = self.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, {}, self.max_nodes) > self.max_nodes:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"the document's aliases expand it beyond {self.max_nodes} nodes", node.start_mark)
+        return self.construct_document(node)
 
 
 def _construct_mapping(loader: StrictLoader, node: yaml.MappingNode, deep: bool = False):
@@ -57,13 +97,32 @@ def loads_strict(text: str, origin: str = "<string>"):
         raise YAMLInputError(f"malformed YAML in {origin}: {_one_line(exc)}") from None
 
 
+# a larger file is not a hand-written configuration or protocol
+MAX_BYTES = 1 << 20
+
+
+def read_regular(path: str | Path, max_bytes: int = MAX_BYTES) -> str:
+    """The text of a regular file of at most `max_bytes`: anything else (a
+    FIFO or device, which would block or never end; a directory) is refused
+    before it is opened.  OSError / ValueError naming the file."""
+    import stat
+
+    path = Path(path)
+    st = path.stat()
+    if not stat.S_ISREG(st.st_mode):
+        raise ValueError(f"{path}: not a regular file")
+    if st.st_size > max_bytes:
+        raise ValueError(f"{path}: {st.st_size} bytes, above the {max_bytes} bytes a YAML input may have")
+    return path.read_text()
+
+
 def load_strict(path: str | Path):
     """Read and parse one YAML file strictly; errors name the file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = read_regular(path)
     except FileNotFoundError:
         raise YAMLInputError(f"YAML file not found: {path}") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise YAMLInputError(f"cannot read YAML file {path}: {exc}") from None
     return loads_strict(text, str(path))

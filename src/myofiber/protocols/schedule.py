@@ -43,7 +43,7 @@ import numpy as np
 from .. import engine, limits
 from .. import excitation as ex
 from ..params import ParameterError
-from ..yamlio import YAMLInputError, loads_strict
+from ..yamlio import YAMLInputError, loads_strict, read_regular
 
 __all__ = ["ProtocolError", "ProtocolSpec", "Compiled", "Phase", "load", "load_text", "compile_protocol",
            "builtin_path", "BUILTIN_DIR", "unit_of_key", "run_size"]
@@ -146,10 +146,10 @@ def load_text(text: str, origin: str) -> ProtocolSpec:
 def load(source) -> ProtocolSpec:
     """A protocol from a file path, or a built-in's name (registry)."""
     p = Path(source)
-    if p.suffix in (".yaml", ".yml") or p.is_file():
+    if p.suffix in (".yaml", ".yml") or (p.exists() and not p.is_dir()):
         try:
-            text = p.read_text()
-        except (OSError, UnicodeDecodeError) as exc:
+            text = read_regular(p)  # a FIFO or a device would block here
+        except (OSError, UnicodeDecodeError, ValueError) as exc:
             raise ProtocolError(f"protocol {p}: cannot read it ({exc.__class__.__name__}: {exc})") from None
         return load_text(text, str(p))
     return _builtin(str(source))
