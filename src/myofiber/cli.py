@@ -271,6 +271,7 @@ def _figure(figures, name):
 
 
 FV_VARIABLES = ("load", "frequency", "slipped", "n_slipped")
+FV_UNITS = {"load": "pN", "frequency": "Hz", "slipped": "1", "n_slipped": "1", "TB": "1"}
 
 
 def _check_isotonic_input(path, ds, summarised) -> None:
@@ -279,7 +280,7 @@ def _check_isotonic_input(path, ds, summarised) -> None:
     that did not slip, summaries that are those of the replicates."""
     import numpy as np
 
-    from . import ensemble
+    from . import ensemble, io
 
     loads = ds["load"].values
     if not (np.isfinite(loads) & (loads > 0)).all():
@@ -289,6 +290,8 @@ def _check_isotonic_input(path, ds, summarised) -> None:
             json.loads(ds.attrs.get(key, "null"))
         except (TypeError, json.JSONDecodeError):
             raise UsageError(f"{path}: attribute {key!r} is not JSON") from None
+    io.check_units(ds, path, ensemble.declared_units(summarised, FV_UNITS))
+    _check_parameters(path, ds)
     if not np.isin(ds["slipped"].values, (0, 1)).all():
         raise UsageError(f"{path}: 'slipped' must be 0 or 1")
     if (ds["n_slipped"].values != ds["slipped"].sum("replicate").values).any():
@@ -298,6 +301,18 @@ def _check_isotonic_input(path, ds, summarised) -> None:
         ensemble.verify_summaries(ds, summarised, str(path))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+
+
+def _check_parameters(path, ds) -> None:
+    """The resolved values an input records are those of declared parameters."""
+    from .params import check_values
+
+    try:
+        values = json.loads(ds.attrs.get("parameters", "null"))
+    except (TypeError, json.JSONDecodeError):
+        raise UsageError(f"{path}: attribute 'parameters' is not JSON") from None
+    if values is not None:
+        check_values(values, f"{path}: attribute 'parameters'")
 
 
 def _input_bytes(paths) -> int:
@@ -333,7 +348,7 @@ def cmd_aggregate(args) -> int:
         if args.window_ms is not None:
             kwargs["window_ms"] = args.window_ms
         for p in args.inputs:  # each input is a readable simulation file (the builder checks kinds)
-            io.read_checked(p)
+            _check_parameters(p, io.read_checked(p))
         ds = builder(args.inputs, **kwargs)
     ds.attrs["command"] = _command(args)
     io.relative_inputs(ds, args.out)

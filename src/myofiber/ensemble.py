@@ -154,6 +154,16 @@ def _map(fn, items, jobs: int, desc: str, progress=None):
 STATS = ("mean", "sd", "sem", "n")
 
 
+def declared_units(names, extra=None) -> dict:
+    """{variable: unit} of observables `names` and their summaries (units
+    of observables.py; `_n` is a count), plus `extra`."""
+    out = dict(extra or {})
+    for name in names:
+        unit = obs.UNITS.get(name, "1")
+        out |= {name: unit, f"{name}_mean": unit, f"{name}_sd": unit, f"{name}_sem": unit, f"{name}_n": "1"}
+    return out
+
+
 def summary_attrs(name: str, stat: str, units: str, long_name: str | None = None) -> dict:
     """CF attributes of a summary over `replicate` (CF `realization`): the
     mean and sd carry cell_methods, the sem says what it is in its long_name

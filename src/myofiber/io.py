@@ -305,6 +305,25 @@ def check_dataset(ds: xr.Dataset, name, kinds: str | tuple[str, ...] = (), varia
     return ds
 
 
+def check_units(ds: xr.Dataset, name, expected) -> None:
+    """Each variable of `expected` ({name: unit}) present in `ds` carries that
+    unit (the same unit in UDUNITS terms: "pN nm" is "pN*nm"); a file whose
+    numbers are in another unit, even a convertible one, is refused rather
+    than mixed with others.  InputError naming the file and variable."""
+    import cf_units
+
+    for var, unit in expected.items():
+        if var not in ds.variables:
+            continue
+        got = ds[var].attrs.get("units")
+        try:
+            same = got is not None and cf_units.Unit(got) == cf_units.Unit(unit)
+        except ValueError:
+            same = False
+        if not same:
+            raise InputError(f"{name}: {var} has units {got!r}, expected {unit!r}")
+
+
 REFERENCES = ("Xu & Chen, Effects of stimulation frequencies on energy efficiency of a muscle fiber "
               "during contraction, Biophysical Journal (2026)")
 COMPRESSION = {"zlib": True, "complevel": 4}

@@ -280,6 +280,20 @@ def _check_constraint(spec: Spec, value, origin: str) -> None:
         raise ParameterError(f"{origin}: parameter {spec.name!r} must be in [0, 1], got {value!r}")
 
 
+def check_values(values, origin: str, base_dir: Path | None = None) -> None:
+    """Resolved values as a file records them (`ParamSet.canonical_json`,
+    non-finite numbers as text) against the declarations: every name is a
+    parameter, every value has its declared type and meets its constraint.
+    ParameterError naming `origin` and the parameter."""
+    if not isinstance(values, Mapping):
+        raise ParameterError(f"{origin}: the parameter values are not a mapping, got {type(values).__name__}")
+    specs = load_spec(base_dir)
+    for name, value in values.items():
+        if name not in specs:
+            raise ParameterError(f"{origin}: {name!r} is not a parameter of this version")
+        _coerce(specs[name], value, origin)
+
+
 def _norm_unit(u: str) -> str:
     return u.replace(" ", "").replace("µ", "u").replace("μ", "u")
 
