@@ -114,7 +114,9 @@ def _save(fig, outs, ds=None) -> list[Path] | Figure:
     if outs is None:
         return fig
     written = []
-    for path in map(Path, [outs] if isinstance(outs, (str, Path)) else outs):
+    paths = [Path(p) for p in ([outs] if isinstance(outs, (str, Path)) else outs)]
+    io.check_outputs([("outs", p) for p in paths])  # the CLI's output rule for API calls too
+    for path in paths:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = io.temp_path(path)
         fmt = path.suffix.lstrip(".").lower()
@@ -159,11 +161,24 @@ def _dataset(item) -> tuple[str, xr.Dataset]:
     API returns); (name for messages and `inputs`, dataset)."""
     if isinstance(item, xr.Dataset):
         return item.attrs.get("condition") or "<dataset>", item
-    return str(item), io.read_netcdf(item)
+    if not isinstance(item, (str, Path)):
+        raise ValueError(f"paths: an input is a file path or an xarray Dataset, got {type(item).__name__}")
+    return str(item), io.read_checked(item)
+
+
+def _drawn(ds, figure: str) -> None:
+    """A plotter's argument is the Dataset its builder made."""
+    if not isinstance(ds, xr.Dataset):
+        raise ValueError(f"{figure}: ds must be an xarray Dataset (the figure's data, from its builder or "
+                         f"`myofiber aggregate`), got {type(ds).__name__}")
 
 
 def fig2_data(paths: list, window_ms: float) -> xr.Dataset:
-    paths, runs = zip(*map(_dataset, paths)) if paths else ((), ())
+    if isinstance(paths, (str, Path, xr.Dataset)):
+        paths = [paths]
+    if not paths:
+        raise ValueError("fig2: paths: no input files")
+    paths, runs = zip(*map(_dataset, paths))
     for p, r in zip(paths, runs):  # another kind used to end in a raw KeyError
         io.check_dataset(r, p, kinds="excitation", variables=("time", "Ca_MP", "R_active", "V"))
     freqs = [json.loads(r.attrs["protocol"])["frequency_hz"] for r in runs]
@@ -200,6 +215,7 @@ def fig2_data(paths: list, window_ms: float) -> xr.Dataset:
 
 
 def fig2(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "fig2")
     s = _style(style)
     plt.rcParams.update({"font.size": s["font_size"]})
     fig, ax = plt.subplots(2, 2, figsize=(s["width_in"], s["height_in"]), dpi=s["dpi"])
@@ -608,6 +624,7 @@ def fig3_data(paths: list[str], frequencies=None, condition: str | None = None) 
 
 
 def fig3(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "fig3")
     s, fig, axes = _setup(style, 2, 3)
     ax = axes.ravel()
     freqs = ds["frequency"].values
@@ -724,6 +741,7 @@ def fig6_data(paths: list[str], sizes=None, frequencies=None, condition: str | N
 
 
 def motor_unit_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "motor_unit_plot")
     s, fig, ax = _setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
     sizes = ds["size"].values
     cols = _colors(len(sizes), s["cmap"])  # sizes are ordered: a sequential map
@@ -784,6 +802,7 @@ def fig5_data(paths: list[str], frequencies=None, condition: str | None = None) 
 
 
 def fig5(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "fig5")
     s, fig, axes = _setup(style, 1, 3, 0.5)
     ax = axes[0]
     freqs = ds["frequency"].values
@@ -877,6 +896,7 @@ def figS1_data(paths: list[str], pre_ms: float = 50.0) -> xr.Dataset:
 
 
 def figS1(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "figS1")
     s, fig, axes = _setup(style, 1, 2, 0.55)
     ax = axes[0]
     for a, p in zip(ax, ("twitch", "tetanus")):
@@ -920,6 +940,7 @@ def figS2_data(paths: list[str], frequencies=None, condition: str | None = None)
 
 
 def figS2(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "figS2")
     s, fig, axes = _setup(style, 1, 2, 0.6)
     ax = axes[0]
     freqs = ds["frequency"].values
@@ -1044,6 +1065,7 @@ PARAMETER_LABELS = {"gamma": r"$\gamma$", "kmR": r"$k_{-R}$", "ka": r"$k_a$"}
 
 
 def sensitivity_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "sensitivity_plot")
     s, fig, ax = _setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
     p = ds.attrs.get("parameter", "?")
     plab = PARAMETER_LABELS.get(p, p)
@@ -1146,6 +1168,7 @@ def figS6_data(paths: list[str], frequency: float | None = None, parameter: str 
 
 
 def figS6(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "figS6")
     s, fig, axes = _setup(style, 2, 2)
     ax = axes.ravel()
     p = ds.attrs["parameter"]
@@ -1235,6 +1258,7 @@ def audit_data(paths: list[str], conditions=None, frequencies=None, pre_ms: floa
 
 
 def audit(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    _drawn(ds, "audit")
     s, fig, axes = _setup(style, 2, 2)
     ax = axes.ravel()
     conds = list(ds["condition"].values)

@@ -22,6 +22,7 @@ rule gsa_point:
         runtime=20,
         mem_mb=1000,
     params:
+        parameters=gsa_parameters,
         args=gsa_args,
         loads=gsa_loads,
         seed=lambda w: gsa_recipe(w.point)[0],

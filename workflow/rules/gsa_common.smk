@@ -78,6 +78,24 @@ def gsa_args(w):
     return cli_args(*pairs)
 
 
+def gsa_parameters(w):
+    """The resolved values a point's jobs read (its set's condition plus the
+    point's recipe): like every simulating rule's `parameters`, an edit of
+    any of them reruns the point."""
+    c = condition(w.gset)
+    rec = gsa_recipe(w.point)[1]
+    try:
+        ps = resolve(
+            c["set"],
+            c["overlays"] + rec["overlays"],
+            c["overrides"] + rec["overrides"],
+            base_dir=PARAMS_DIR,
+        )
+    except ParameterError as exc:
+        config_error(f"studies.global_sensitivity, point {w.point}: {exc}")
+    return ps.canonical_json()
+
+
 def gsa_loads(w):
     T0 = resolved(w.gset)["T0_ref"]
     return " ".join(fmt_num(round(tb * T0, 6)) for tb in GSA["loads_TB"])
