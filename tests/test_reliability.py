@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from myofiber import cli, io
+from myofiber import checks, cli, io
 from myofiber import params as P
 from myofiber import yamlio
 
@@ -82,10 +82,10 @@ def test_nan_observable_without_a_slip_is_an_error_not_a_result():
     ds = xr.Dataset({"velocity": (("load", "replicate"), [[1.0, np.nan], [np.nan, 2.0]]),
                      "slipped": (("load", "replicate"), np.array([[0, 1], [0, 0]], np.int8))},
                     coords={"load": [100.0, 200.0]})
-    with pytest.raises(cli.UsageError, match=r"velocity is not finite at load 200.0, replicate 0 without a slip"):
-        cli._check_finite_results(ds, ["velocity"], "isotonic")
+    with pytest.raises(ValueError, match=r"velocity is not finite at load 200.0, replicate 0 without a slip"):
+        checks.finite_results(ds, ["velocity"], "isotonic")
     ds["velocity"][1, 0] = 3.0  # the only NaN is a slipped run: fine
-    cli._check_finite_results(ds, ["velocity"], "isotonic")
+    checks.finite_results(ds, ["velocity"], "isotonic")
 
 
 # ---- finding 3: unbounded CLI values --------------------------------------------
@@ -718,3 +718,303 @@ def test_one_replicate_summaries_give_no_runtime_warning():
 ])
 def test_condition_names_and_workdir_git_are_checked(tmp_path, capsys, extra, needle):
     _fails(capsys, ISO + extra + ["--out", str(tmp_path / "x.nc")], needle, tmp_path)
+
+
+# ==== issue 26: the third corpus (docs/reliability.md, "Reliability III") ==========
+def _proto(tmp_path, text, name="p.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _repo_copy(tmp_path):
+    """The workflow's files in a fresh git repository (every file tracked)."""
+    import shutil
+
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    for name in ("Snakefile", "workflow", "config", "environment.txt"):
+        src = ROOT / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, repo / name)
+    for args in (["init", "-q"], ["add", "-A"], ["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"]):
+        subprocess.run(["git", *args], cwd=repo, check=True, capture_output=True)
+    return repo
+
+
+def _tracked_intact(repo):
+    out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo, capture_output=True, text=True, check=True)
+    return out.stdout.strip()
+
+
+# ---- finding 1: crate deletes what it did not make -------------------------------------
+def test_crate_writes_only_its_own_files(tmp_path, capsys):
+    pytest.importorskip("rocrate")
+    repo = _repo_copy(tmp_path)
+    (repo / "results").mkdir()
+    os.chdir(repo)
+    try:
+        # the root is the workflow directory: its workflow/ used to be removed (34 files)
+        _fails(capsys, ["crate", "."], ".: contains the workflow's Snakefile")
+        # the root inside a copied part: a recursive copy of config into itself
+        _fails(capsys, ["crate", "config", "--workflow-dir", "."], "config: is inside the workflow's config")
+        _fails(capsys, ["crate", "workflow", "--workflow-dir", "."], "contains the workflow's workflow/rules")
+        assert _tracked_intact(repo) == ""
+        # a ROOT/workflow the crate did not make is left alone
+        (repo / "results" / "workflow").mkdir()
+        (repo / "results" / "workflow" / "mine.txt").write_text("keep")
+        _fails(capsys, ["crate", "results"], "results/workflow: exists and was not made by myofiber crate")
+        assert (repo / "results" / "workflow" / "mine.txt").read_text() == "keep"
+        (repo / "results" / "workflow" / "mine.txt").unlink()
+        (repo / "results" / "workflow").rmdir()
+        # the crate's own copy is replaced by the next crate, nothing else is written
+        for _ in range(2):
+            assert cli.main(["crate", "results"]) == 0
+        made = {p.relative_to(repo / "results").parts[0] for p in (repo / "results").iterdir()}
+        assert made == {"workflow", "ro-crate-metadata.json"}
+        assert (repo / "results" / "workflow" / "Snakefile").read_bytes() == (repo / "Snakefile").read_bytes()
+        assert _tracked_intact(repo) == ""
+    finally:
+        os.chdir(ROOT)
+
+
+# ---- finding 11: crate's messages and links that leave the root ---------------------------
+def test_crate_names_the_bad_file_and_skips_links_that_leave_the_root(tmp_path, capsys, files):
+    pytest.importorskip("rocrate")
+    repo = _repo_copy(tmp_path)
+    root = repo / "results"
+    root.mkdir()
+    bad = _copy(files["iso"], root / "bad.nc", inputs="not json [")
+    _fails(capsys, ["crate", str(root), "--workflow-dir", str(repo)], f"{bad}: attribute 'inputs' is not JSON")
+    bad.unlink()
+    outside = tmp_path / "secret.txt"
+    outside.write_text("not part of the run")
+    (root / "link.txt").symlink_to(outside)
+    (root / "linkdir").symlink_to(tmp_path)
+    (root / "inside.txt").write_text("a result")
+    assert cli.main(["crate", str(root), "--workflow-dir", str(repo)]) == 0
+    err = capsys.readouterr().err
+    assert "skipped" in err and "link.txt" in err and "linkdir" in err
+    ids = {e["@id"] for e in json.loads((root / "ro-crate-metadata.json").read_text())["@graph"]}
+    assert "inside.txt" in ids and "link.txt" not in ids and not any(i.startswith("linkdir") for i in ids)
+
+
+# ---- finding 3 (and 10): the output rule in the API and export-sbml -----------------------
+def test_the_api_follows_the_output_rule(tmp_path):
+    import myofiber as mf
+    from myofiber.protocols import schedule
+
+    inp = tmp_path / "inp.yaml"
+    inp.write_bytes(schedule.builtin_path("twitch").read_bytes())
+    before = inp.read_bytes()
+    with pytest.raises(io.InputError, match=r"out .*inp.yaml: is the input"):
+        mf.simulate(str(inp), replicates=1, out=str(inp))
+    assert inp.read_bytes() == before
+    link = tmp_path / "link.nc"
+    link.symlink_to(inp)
+    with pytest.raises(io.InputError, match="is a symbolic link"):
+        mf.excitation_trace(duration_ms=5.0, sample_ms=1.0, out=link)
+    assert inp.read_bytes() == before and link.is_symlink()
+
+
+@pytest.mark.parametrize("case", ["symlink", "fifo"])
+def test_export_sbml_out_follows_the_output_rule(tmp_path, capsys, case):
+    out = tmp_path / "x.xml"
+    if case == "symlink":
+        (tmp_path / "t.xml").write_text("keep")
+        out.symlink_to("t.xml")
+        needle = "is a symbolic link"
+    else:
+        os.mkfifo(out)
+        needle = "is a FIFO, not a regular file"
+    before = _unchanged(list(tmp_path.iterdir()))
+    _fails(capsys, ["export-sbml", "--out", str(out)], needle)
+    assert _unchanged(list(tmp_path.iterdir())) == before
+
+
+# ---- finding 4: slips are results under any force control --------------------------------
+def test_slips_are_results_under_every_force_control_protocol(tmp_path):
+    ds = xr.Dataset({"force": (("replicate", "time"), [[1.0, np.nan], [2.0, 3.0]]),
+                     "slipped": (("replicate",), np.array([1, 0], np.int8))})
+    checks.finite_results(ds, ["force"], "protocol p")  # the NaN is after replicate 0's slip
+    ds["force"][1, 1] = np.nan
+    with pytest.raises(ValueError, match="force is not finite at replicate 1, time 1 without a slip"):
+        checks.finite_results(ds, ["force"], "protocol p")
+    out = tmp_path / "slip.nc"
+    run = subprocess.run([sys.executable, "-m", "myofiber.cli", "simulate", "isotonic", "--var", "load_pN=400",
+                          "--replicates", "2", "--out", str(out)], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": SRC}, timeout=900)
+    assert run.returncode == 0, run.stderr
+    with xr.open_dataset(out) as res:
+        assert int(res["n_slipped"]) == 2 and res["slipped"].values.tolist() == [1, 1]
+        assert np.isfinite(res["t_slip"].values).all()
+
+
+# ---- finding 5: units by dimension ----------------------------------------------------------
+PHASE = "  - {name: s, duration_ms: 10, control: {mode: length}}\n"
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("variables: {period_ms: 0.04}\nphases:\n  - {name: a, duration_ms: 50, control: {mode: excitation}, "
+     "stimulus: {train: {frequency_hz: $period_ms}}}\n" + PHASE,
+     "frequency_hz: variable period_ms is in ms, not convertible to Hz (a different dimension)"),
+    ("variables: {gap_ms: 10}\nphases:\n  - {name: a, duration_ms: 50, control: {mode: excitation}, "
+     "stimulus: {train: {frequency_hz: $gap_ms}}}\n" + PHASE, "variable gap_ms is in ms, not convertible to Hz"),
+    ("phases:\n  - {name: s, duration_ms: 10, control: {mode: length, sine: {amplitude_nm: 1, frequency_hz: 5, "
+     "phase_deg: $gamma}}}\n", "parameter gamma is in 1, not convertible to degree (an angle needs an angle unit)"),
+    ("phases:\n  - {name: s, duration_ms: $record_dt, control: {mode: length}}\n", None),  # s -> ms: 1 ms
+])
+def test_units_convert_only_within_one_dimension(text, needle):
+    from myofiber.protocols import schedule
+
+    spec = schedule.load_text("name: u\n" + text, "u.yaml")
+    if needle is None:
+        c = schedule.compile_protocol(spec, P.resolve())
+        assert c.duration_ms == pytest.approx(1.0)
+        return
+    with pytest.raises(schedule.ProtocolError, match=re_escape(needle)):
+        schedule.compile_protocol(spec, P.resolve())
+
+
+def re_escape(text):
+    import re
+
+    return re.escape(text)
+
+
+# ---- finding 8: control values outside what the model represents ------------------------------
+TRAIN = ("  - {name: pre, duration_ms: 50, control: {mode: length}, stimulus: {train: {frequency_hz: 100}}}\n")
+
+
+@pytest.mark.parametrize("control, needle", [
+    ("{mode: length, sine: {amplitude_nm: 1.0e+9, frequency_hz: 5}}", "sine (2 pi f A): the loaded end would move at"),
+    ("{mode: length, sine: {amplitude_nm: 2000, frequency_hz: 0.5}}", "sine_amplitude_nm 2000: the loaded end would reach"),
+    ("{mode: length, velocity_nm_per_s: 1.0e+12}", "velocity_nm_per_s: the loaded end would move at 1e+12 nm/s"),
+    ("{mode: length, sine: {amplitude_nm: 1, frequency_hz: 1.0e+9}}", "frequency_hz 1e+09 Hz is above 1000 Hz"),
+    ("{mode: length, step_nm: -4000}", "step_nm -4000: the loaded end would reach -4000 nm, outside [-1207, 1087]"),
+    ("{mode: length, step_nm: 2000}", "step_nm 2000: the loaded end would reach 2000 nm"),
+    ("{mode: length, step_nm: 5000}", "step_nm 5000"),
+    ("{mode: force, load_pN: 100, ramp_pN_per_s: 0}", "ramp_pN_per_s must be > 0, got 0 (omit it for a force step)"),
+])
+def test_control_values_outside_the_model_exit_2_naming_key_and_bound(tmp_path, capsys, control, needle):
+    path = _proto(tmp_path, "name: out\nrecord_ms: 1\nphases:\n" + TRAIN
+                  + f"  - {{name: s, duration_ms: 20, control: {control}, stimulus: {{continue: true}}}}\n")
+    line = _fails(capsys, ["simulate", str(path), "--replicates", "1", "--out", str(tmp_path / "x.nc")],
+                  needle, tmp_path)
+    assert "phase 2 (s), control" in line
+
+
+def test_the_excursion_bound_is_the_filaments_overlap(tmp_path):
+    """Steps just inside the overlap compile, just outside they do not, and
+    the bounds follow the geometry's parameters."""
+    from myofiber.protocols import schedule
+
+    ps = P.resolve()
+    lo, hi = schedule.excursion_bounds(ps)
+    assert lo == pytest.approx(ps["lm"] - (ps["N_sites"] - 1) * ps["la"]) and hi == pytest.approx(ps["Nm"] * ps["lm"])
+    for step, ok in ((lo + 1, True), (lo - 1, False), (hi - 1, True), (hi + 1, False)):
+        spec = schedule.load_text(f"name: s\nphases:\n{TRAIN}  - {{name: s, duration_ms: 5, control: "
+                                  f"{{mode: length, step_nm: {step}}}}}\n", "s.yaml")
+        if ok:
+            schedule.compile_protocol(spec, ps)
+        else:
+            with pytest.raises(schedule.ProtocolError, match="the filaments' overlap"):
+                schedule.compile_protocol(spec, ps)
+    # two length phases add up: each within, together beyond
+    spec = schedule.load_text(f"name: s\nphases:\n{TRAIN}  - {{name: a, duration_ms: 5, control: {{mode: length, "
+                              f"step_nm: {lo / 2 - 1}}}}}\n  - {{name: b, duration_ms: 5, control: {{mode: length, "
+                              f"step_nm: {lo / 2 - 1}}}}}\n", "s.yaml")
+    with pytest.raises(schedule.ProtocolError, match=r"phase 3 \(b\), control"):
+        schedule.compile_protocol(spec, ps)
+    shorter = P.resolve("paper", (), ["N_sites=100"])
+    assert schedule.excursion_bounds(shorter)[0] > lo
+
+
+# ---- finding 9: parsing is bounded ----------------------------------------------------------
+def _bomb(levels=9):
+    lines = ["a0: &a0 [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]"]
+    lines += [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]" for i in range(1, levels + 1)]
+    return ("name: bomb\nx:\n" + "".join(f"  {ln}\n" for ln in lines)
+            + f"phases:\n  - {{name: s, duration_ms: 10, control: {{mode: length}}, stimulus: {{spikes_ms: *a{levels}}}}}\n")
+
+
+@pytest.mark.parametrize("case", ["alias-bomb", "fifo", "directory"])
+def test_protocol_parsing_is_bounded_and_reads_only_regular_files(tmp_path, case):
+    if case == "alias-bomb":
+        path, needle = _proto(tmp_path, _bomb()), "the document's aliases expand it beyond 100000 nodes"
+    elif case == "fifo":
+        path, needle = tmp_path / "p.yaml", "not a regular file"
+        os.mkfifo(path)
+    else:
+        path, needle = tmp_path / "d.yaml", "not a regular file"
+        path.mkdir()
+    # a subprocess, so that a parser that blocks fails the test instead of hanging it
+    run = subprocess.run([sys.executable, "-m", "myofiber.cli", "simulate", str(path), "--replicates", "1",
+                          "--out", str(tmp_path / "x.nc")], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": SRC}, timeout=120)
+    assert run.returncode == 2 and needle in run.stderr and len(run.stderr.strip().splitlines()) == 1, run.stderr
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_aliases_within_the_budget_still_load():
+    doc = yamlio.loads_strict(_bomb(levels=3))
+    assert len(doc["phases"][0]["stimulus"]["spikes_ms"]) == 10
+    with pytest.raises(yamlio.YAMLInputError, match="beyond 100000 nodes"):
+        yamlio.loads_strict(_bomb(levels=5))
+
+
+# ---- finding 7: aggregate checks units and parameter values ----------------------------------
+def _units(name, unit):
+    def edit(ds):
+        ds[name].attrs["units"] = unit
+    return edit
+
+
+@pytest.mark.parametrize("edit, attrs, needle", [
+    (_units("velocity", "furlong/fortnight"), {}, "velocity has units 'furlong/fortnight', expected 'nm/s'"),
+    (_units("velocity_mean", "um/s"), {}, "velocity_mean has units 'um/s', expected 'nm/s'"),
+    (_units("load", "N"), {}, "load has units 'N', expected 'pN'"),
+    (None, {"parameters": '{"gamma": "abc"}'}, "attribute 'parameters': parameter 'gamma' needs a number, got 'abc'"),
+    (None, {"parameters": '{"gamma": -1}'}, "parameter 'gamma' must be"),
+    (None, {"parameters": '{"nosuch": 1}'}, "'nosuch' is not a parameter of this version"),
+    (None, {"parameters": '[1, 2]'}, "the parameter values are not a mapping"),
+])
+def test_aggregate_checks_units_and_parameter_values(tmp_path, capsys, files, edit, attrs, needle):
+    bad = _copy(files["iso"], tmp_path / "bad.nc", edit, **attrs)
+    _fails(capsys, ["aggregate", "fv", str(bad), "--out", str(tmp_path / "fv.nc")], needle, tmp_path)
+
+
+def test_aggregate_accepts_the_same_unit_spelt_otherwise(tmp_path, files):
+    ok = _copy(files["iso"], tmp_path / "ok.nc", _units("P_out", "aW"))
+    ok = _copy(ok, tmp_path / "ok2.nc", _units("velocity", "nm s-1"))
+    assert cli.main(["aggregate", "fv", str(ok), "--out", str(tmp_path / "fv.nc")]) == 0
+
+
+# ---- findings 6 and 13: the API checks its arguments as the CLI does ---------------------------
+@pytest.mark.parametrize("call, needle", [
+    (lambda mf: mf.twitch(replicates="2"), "replicates must be an integer, got '2' (str)"),
+    (lambda mf: mf.twitch(replicates=0), "replicates must be in [1, 10000]"),
+    (lambda mf: mf.twitch(replicates=2, jobs=16), "jobs must be in [1, "),
+    (lambda mf: mf.twitch(replicates=2, seed=-1), "seed must be >= 0"),
+    (lambda mf: mf.twitch("paper"), "ps must be a ParamSet"),
+    (lambda mf: mf.twitch(replicates=1, stimulate="no"), "stimulate must be True or False"),
+    (lambda mf: mf.twitch(replicates=1, out=42), "out must be a path"),
+    (lambda mf: mf.force_velocity(loads="123"), "loads must be a sequence of loads in pN, got '123' (str)"),
+    (lambda mf: mf.force_velocity(loads=100), "loads must be a sequence of loads in pN, got 100 (int)"),
+    (lambda mf: mf.force_velocity(loads=[100, "x"]), "loads values must be a number, got 'x'"),
+    (lambda mf: mf.force_velocity(loads=[100, 100]), "loads lists a load twice"),
+    (lambda mf: mf.force_velocity(frequency=1e9, loads=[100]), "frequency 1e+09 Hz is above 1000 Hz"),
+    (lambda mf: mf.isometric(frequency="40"), "frequency must be a number"),
+    (lambda mf: mf.excitation_trace(sample_ms=0), "sample_ms must be > 0"),
+    (lambda mf: mf.excitation_trace(duration_ms=5, sample_ms=10), "sample_ms 10 exceeds duration_ms 5"),
+    (lambda mf: mf.simulate("twitch", variables={"x_ms": "1"}), "variables['x_ms'] must be a number"),
+    (lambda mf: mf.figures.fig2(42), "fig2: ds must be an xarray Dataset"),
+    (lambda mf: mf.figures.fig2_data([], 20.0), "fig2: paths: no input files"),
+    (lambda mf: mf.figures.fig2_data([42], 20.0), "paths: an input is a file path or an xarray Dataset, got int"),
+    (lambda mf: mf.figures.fig3(None), "fig3: ds must be an xarray Dataset"),
+])
+def test_api_errors_name_the_argument(call, needle):
+    import myofiber as mf
+
+    with pytest.raises(ValueError) as err:
+        call(mf)
+    assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
