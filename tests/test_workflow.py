@@ -372,3 +372,44 @@ def test_attribution_target_with_two_factors_writes_a_table_that_passes_its_sche
         assert set(row["one_in"]) == set(row["one_out"]) == {"ref_k10", "ref_beta"}
     assert (proj / "results" / "attribution" / "attribution.png").stat().st_size > 10_000
     assert "ref_beta" in (proj / "results" / "attribution" / "attribution.md").read_text()
+
+
+SIMULATING = re.compile(r"myofiber (isotonic|isometric|series|twitch|tetanus|simulate) ")
+
+
+def _simulating_jobs(text):
+    """Job counts, per rule, of the jobs whose command runs a motor simulation (a dry run with -p)."""
+    counts = {}
+    for block in re.split(r"\n(?=(?:local)?rule \w+:)", text):
+        m = re.match(r"(?:local)?rule (\w+):", block)
+        if m and SIMULATING.search(block):
+            counts[m.group(1)] = counts.get(m.group(1), 0) + 1
+    return counts
+
+
+def test_a_parameter_edit_reruns_every_job_that_simulates_with_it(tmp_path):
+    """Every study's simulating jobs hold the resolved values they read, so an
+    edit of a motor parameter reruns each of them, the Morris points
+    included; the excitation jobs, which do not read it, stay."""
+    proj = _project_copy(tmp_path)
+    quick = ("--profile", "profiles/quick")
+    targets = ("all", "global_sensitivity")
+    _, summary = _snakemake(proj, *quick, "--summary", *targets)
+    outs = [ln.split("\t")[0] for ln in summary.splitlines() if ln.startswith("results/")]
+    assert len(outs) > 100
+    for f in outs:
+        (proj / f).parent.mkdir(parents=True, exist_ok=True)
+        (proj / f).touch()
+    _snakemake(proj, *quick, "--touch", "--forceall", *targets)  # records each job's params
+    every = _simulating_jobs(_snakemake(proj, *quick, "-n", "-p", "--forceall", *targets)[1])
+    assert {"isotonic", "isometric", "series", "gsa_point", "work_loop", "length_step"} <= set(every)
+    assert _scheduled(_snakemake(proj, *quick, "-n", *targets)[1]) == {}
+    paper = proj / "config" / "params" / "paper.yaml"
+    text = paper.read_text()
+    assert text.count("  kPi:    {value: 250.0,") == 1
+    paper.write_text(text.replace("  kPi:    {value: 250.0,", "  kPi:    {value: 260.0,"))
+    for target in ("global_sensitivity", "attribution", "validation", "all"):  # each study, then all
+        jobs = _scheduled(_snakemake(proj, *quick, "-n", target)[1])
+        want = _simulating_jobs(_snakemake(proj, *quick, "-n", "-p", "--forceall", target)[1])
+        assert want and {r: jobs.get(r, 0) for r in want} == want, (target, jobs, want)
+        assert "excitation" not in jobs
