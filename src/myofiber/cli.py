@@ -504,7 +504,10 @@ def cmd_morris(args) -> int:
     for fmt in formats:
         if fmt not in ("png", "pdf", "svg"):
             raise UsageError(f"--formats: {fmt!r} is not png, pdf or svg")
-    _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md), inputs=[*args.inputs, args.targets])
+    outs = [o for o in args.outputs if o not in sensitivity.DERIVED] + list(sensitivity.DERIVED)
+    figs = [("--figure-dir", Path(args.figure_dir) / f"{stem}.{fmt}") for stem in sensitivity.figure_names(outs)
+            for fmt in formats] if args.figure_dir else []
+    _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md), *figs, inputs=[*args.inputs, args.targets])
     factors = _json_option("--factors", args.factors)
     style = _json_option("--style", args.style) if args.style else {}
     for name in ("resamples", "point_resamples"):
