@@ -408,7 +408,7 @@ def test_a_parameter_edit_reruns_every_job_that_simulates_with_it(tmp_path):
     text = paper.read_text()
     assert text.count("  kPi:    {value: 250.0,") == 1
     paper.write_text(text.replace("  kPi:    {value: 250.0,", "  kPi:    {value: 260.0,"))
-    for target in ("global_sensitivity", "attribution", "validation", "all"):  # each study, then all
+    for target in ("global_sensitivity", "all"):  # the Morris study, then every other study (in `all`)
         jobs = _scheduled(_snakemake(proj, *quick, "-n", target)[1])
         want = _simulating_jobs(_snakemake(proj, *quick, "-n", "-p", "--forceall", target)[1])
         assert want and {r: jobs.get(r, 0) for r in want} == want, (target, jobs, want)
