@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from myofiber import checks, cli, io
+from myofiber import cli, io
 from myofiber import params as P
 from myofiber import yamlio
 
@@ -79,6 +79,8 @@ def test_non_finite_cli_values_exit_2(tmp_path, capsys, argv, needle):
 
 
 def test_nan_observable_without_a_slip_is_an_error_not_a_result():
+    from myofiber import checks
+
     ds = xr.Dataset({"velocity": (("load", "replicate"), [[1.0, np.nan], [np.nan, 2.0]]),
                      "slipped": (("load", "replicate"), np.array([[0, 1], [0, 0]], np.int8))},
                     coords={"load": [100.0, 200.0]})
@@ -833,6 +835,8 @@ def test_export_sbml_out_follows_the_output_rule(tmp_path, capsys, case):
 
 # ---- finding 4: slips are results under any force control --------------------------------
 def test_slips_are_results_under_every_force_control_protocol(tmp_path):
+    from myofiber import checks
+
     ds = xr.Dataset({"force": (("replicate", "time"), [[1.0, np.nan], [2.0, 3.0]]),
                      "slipped": (("replicate",), np.array([1, 0], np.int8))})
     checks.finite_results(ds, ["force"], "protocol p")  # the NaN is after replicate 0's slip
