@@ -229,6 +229,26 @@ def _write_error(path: Path, exc: BaseException) -> OSError:
     return OSError(errno.EIO, f"write failed ({type(exc).__name__}: {exc})", str(path))
 
 
+def write_text(path: str | Path, text: str) -> Path:
+    """Atomic text write: a temp name in the same directory (temp_path),
+    then rename; a failure leaves neither the temp nor a partial file and
+    is an OSError naming the path.  The caller checked the output first
+    (check_outputs)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temp_path(path)
+    try:
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise _write_error(path, exc) from None
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
 def relative_inputs(ds: xr.Dataset, out: str | Path) -> xr.Dataset:
     """Rewrite the `inputs` attribute (paths as given, relative to the cwd)
     relative to the directory of `out`, the file that will list them, so
@@ -283,6 +303,25 @@ def check_dataset(ds: xr.Dataset, name, kinds: str | tuple[str, ...] = (), varia
     if text:
         raise InputError(f"{name}: variable(s) {', '.join(text)} not numeric")
     return ds
+
+
+def check_units(ds: xr.Dataset, name, expected) -> None:
+    """Each variable of `expected` ({name: unit}) present in `ds` carries that
+    unit (the same unit in UDUNITS terms: "pN nm" is "pN*nm"); a file whose
+    numbers are in another unit, even a convertible one, is refused rather
+    than mixed with others.  InputError naming the file and variable."""
+    import cf_units
+
+    for var, unit in expected.items():
+        if var not in ds.variables:
+            continue
+        got = ds[var].attrs.get("units")
+        try:
+            same = got is not None and cf_units.Unit(got) == cf_units.Unit(unit)
+        except ValueError:
+            same = False
+        if not same:
+            raise InputError(f"{name}: {var} has units {got!r}, expected {unit!r}")
 
 
 REFERENCES = ("Xu & Chen, Effects of stimulation frequencies on energy efficiency of a muscle fiber "

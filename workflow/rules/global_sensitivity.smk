@@ -22,6 +22,7 @@ rule gsa_point:
         runtime=20,
         mem_mb=1000,
     params:
+        parameters=lambda w: GSA.parameters(w.gset, w.point),
         args=lambda w: GSA.args(w.gset, w.point),
         loads=lambda w: GSA.loads(w.gset),
         seed=lambda w: GSA.recipe(w.point)[0],

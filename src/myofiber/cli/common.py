@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import sys
 import time
@@ -31,6 +32,16 @@ class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescription
         if d is None or d is False or (isinstance(d, (str, list)) and not d) or action.required:
             return action.help
         return super()._get_help_string(action)
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return v
 
 
 def _nonneg_int(text: str) -> int:
@@ -121,13 +132,6 @@ def _progress(args, what, loads=None):
 
 
 
-# the free-space estimate of a NetCDF output: 8 bytes a value (float64; zlib
-# usually makes it less) plus the header and provenance attributes (a
-# one-replicate isotonic file is ~0.3 MB)
-VARIABLE_BYTES = 8
-NETCDF_OVERHEAD = 1 << 19
-
-
 def _figure_style(text: str) -> dict:
     """The --style option of every command that draws: a JSON object that
     passes figures.style.check_style."""
@@ -161,23 +165,13 @@ def _check_outputs(*pairs, inputs=()) -> None:
 
 
 def _write_texts(outputs) -> None:
-    """Write [(path, text)] atomically (temp name with the PID, then rename);
-    the caller checked every output first (_check_outputs): all or nothing."""
-    import os
-    from pathlib import Path
-
+    """Write [(path, text)] atomically (io.write_text); the caller checked
+    every output first (_check_outputs): all or nothing."""
     from .. import io
 
-    outputs = [(Path(p), t) for p, t in outputs if p]
     for path, text in outputs:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = io.temp_path(path)
-        try:
-            tmp.write_text(text)
-            tmp.replace(path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
+        if path:
+            io.write_text(path, text)
 
 
 def _sub(sub, name, help, description, example):

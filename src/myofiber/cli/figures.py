@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .checks import _check_finite_results, _finite
-from .common import NETCDF_OVERHEAD, UsageError, _add_common, _command, _figure_style, _sub
+from .. import checks, limits
+from .common import UsageError, _add_common, _command, _figure_style, _finite, _sub
 
 
 def _figure(figures, name):
@@ -20,6 +20,7 @@ def _figure(figures, name):
 
 
 FV_VARIABLES = ("load", "frequency", "slipped", "n_slipped")
+FV_UNITS = {"load": "pN", "frequency": "Hz", "slipped": "1", "n_slipped": "1", "TB": "1"}
 
 
 def _check_isotonic_input(path, ds, summarised) -> None:
@@ -28,7 +29,7 @@ def _check_isotonic_input(path, ds, summarised) -> None:
     that did not slip, summaries that are those of the replicates."""
     import numpy as np
 
-    from .. import ensemble
+    from .. import ensemble, io
 
     loads = ds["load"].values
     if not (np.isfinite(loads) & (loads > 0)).all():
@@ -38,15 +39,29 @@ def _check_isotonic_input(path, ds, summarised) -> None:
             json.loads(ds.attrs.get(key, "null"))
         except (TypeError, json.JSONDecodeError):
             raise UsageError(f"{path}: attribute {key!r} is not JSON") from None
+    io.check_units(ds, path, ensemble.declared_units(summarised, FV_UNITS))
+    _check_parameters(path, ds)
     if not np.isin(ds["slipped"].values, (0, 1)).all():
         raise UsageError(f"{path}: 'slipped' must be 0 or 1")
     if (ds["n_slipped"].values != ds["slipped"].sum("replicate").values).any():
         raise UsageError(f"{path}: n_slipped does not match 'slipped'")
-    _check_finite_results(ds, summarised, str(path))
+    checks.finite_results(ds, summarised, str(path))
     try:
         ensemble.verify_summaries(ds, summarised, str(path))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+
+
+def _check_parameters(path, ds) -> None:
+    """The resolved values an input records are those of declared parameters."""
+    from ..params import check_values
+
+    try:
+        values = json.loads(ds.attrs.get("parameters", "null"))
+    except (TypeError, json.JSONDecodeError):
+        raise UsageError(f"{path}: attribute 'parameters' is not JSON") from None
+    if values is not None:
+        check_values(values, f"{path}: attribute 'parameters'")
 
 
 def _input_bytes(paths) -> int:
@@ -57,7 +72,7 @@ def cmd_aggregate(args) -> int:
     from .. import figures, io
 
     # fv joins its inputs; a figure's data summarises them over replicates
-    need = _input_bytes(args.inputs) if args.figure == "fv" else NETCDF_OVERHEAD
+    need = _input_bytes(args.inputs) if args.figure == "fv" else limits.NETCDF_OVERHEAD
     io.check_outputs([("--out", args.out)], inputs=args.inputs, size=need)
     if args.figure == "fv":  # per-load isotonic files -> one F-V dataset
         from .. import ensemble
@@ -82,7 +97,7 @@ def cmd_aggregate(args) -> int:
         if args.window_ms is not None:
             kwargs["window_ms"] = args.window_ms
         for p in args.inputs:  # each input is a readable simulation file (the builder checks kinds)
-            io.read_checked(p)
+            _check_parameters(p, io.read_checked(p))
         ds = builder(args.inputs, **kwargs)
     ds.attrs["command"] = _command(args)
     io.relative_inputs(ds, args.out)

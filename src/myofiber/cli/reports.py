@@ -3,8 +3,9 @@ vs reference, factor by factor) and morris (global sensitivity)."""
 
 from __future__ import annotations
 
-from .checks import _finite
-from .common import (UsageError, _check_outputs, _command, _figure_style, _json_option, _nonneg_int, _sub,
+from pathlib import Path
+
+from .common import (UsageError, _check_outputs, _command, _figure_style, _finite, _json_option, _nonneg_int, _sub,
                      _write_texts)
 
 
@@ -29,8 +30,6 @@ def cmd_validate(args) -> int:
 
 
 def cmd_attribution(args) -> int:
-    from pathlib import Path
-
     from .. import attribution, io
     from ..figures.attribution import draw_matrix
 
@@ -60,8 +59,6 @@ def cmd_attribution(args) -> int:
     doc["provenance"] = io.provenance(None, command, inputs=[str(p) for p in args.inputs])
     texts = [(args.out_json, attribution.to_json(doc)), (args.out_md, attribution.to_markdown(doc, command))]
     if args.out_figure:
-        for out in args.out_figure:
-            Path(out).parent.mkdir(parents=True, exist_ok=True)
         draw_matrix(doc, args.out_figure, style)
     _write_texts(texts)
     return 0
@@ -75,7 +72,10 @@ def cmd_morris(args) -> int:
     for fmt in formats:
         if fmt not in ("png", "pdf", "svg"):
             raise UsageError(f"--formats: {fmt!r} is not png, pdf or svg")
-    _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md), inputs=[*args.inputs, args.targets])
+    outs = [o for o in args.outputs if o not in morris.DERIVED] + list(morris.DERIVED)
+    figs = [("--figure-dir", Path(args.figure_dir) / f"{stem}.{fmt}") for stem in morris.figure_names(outs)
+            for fmt in formats] if args.figure_dir else []
+    _check_outputs(("--out-json", args.out_json), ("--out-md", args.out_md), *figs, inputs=[*args.inputs, args.targets])
     factors = _json_option("--factors", args.factors)
     style = _figure_style(args.style)
     for name in ("resamples", "point_resamples"):

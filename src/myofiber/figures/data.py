@@ -66,7 +66,16 @@ def dataset(item) -> tuple[str, xr.Dataset]:
     API returns); (name for messages and `inputs`, dataset)."""
     if isinstance(item, xr.Dataset):
         return item.attrs.get("condition") or "<dataset>", item
-    return str(item), io.read_netcdf(item)
+    if not isinstance(item, (str, Path)):
+        raise ValueError(f"paths: an input is a file path or an xarray Dataset, got {type(item).__name__}")
+    return str(item), io.read_checked(item)
+
+
+def drawn(ds, figure: str) -> None:
+    """A plotter's argument is the Dataset its builder made."""
+    if not isinstance(ds, xr.Dataset):
+        raise ValueError(f"{figure}: ds must be an xarray Dataset (the figure's data, from its builder or "
+                         f"`myofiber aggregate`), got {type(ds).__name__}")
 
 
 class Run:

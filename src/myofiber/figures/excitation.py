@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 
 from .. import io
 from . import axes as A
-from .data import dataset
+from .data import dataset, drawn
 from .save import save
 from .style import palette
 
@@ -25,7 +25,11 @@ def saturated_r_active(ds: xr.Dataset, window_ms: float) -> float:
 
 
 def fig2_data(paths: list, window_ms: float) -> xr.Dataset:
-    paths, runs = zip(*map(dataset, paths)) if paths else ((), ())
+    if isinstance(paths, (str, Path, xr.Dataset)):
+        paths = [paths]
+    if not paths:
+        raise ValueError("fig2: paths: no input files")
+    paths, runs = zip(*map(dataset, paths))
     for p, r in zip(paths, runs):  # another kind used to end in a raw KeyError
         io.check_dataset(r, p, kinds="excitation", variables=("time", "Ca_MP", "R_active", "V"))
     freqs = [json.loads(r.attrs["protocol"])["frequency_hz"] for r in runs]
@@ -64,6 +68,7 @@ def fig2_data(paths: list, window_ms: float) -> xr.Dataset:
 
 
 def fig2(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    drawn(ds, "fig2")
     s, fig, ax = A.setup(style, 2, 2)
     freqs = ds["frequency"].values
     cols = palette(len(freqs), s)

@@ -58,6 +58,7 @@ def length_steps_data(paths, condition=None, trace_ms: float = 10.0) -> xr.Datas
 
 
 def length_steps_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    D.drawn(ds, "length_steps_plot")
     s, fig, axes = A.setup(style, 1, 2, 0.6)
     ax = axes[0, 0]
     cols = colors(ds.sizes["step"], s["cmap"])

@@ -57,6 +57,7 @@ def _ms(v) -> str:
 
 
 def figS1(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "figS1")
     s, fig, axes = A.setup(style, 1, 2, 0.55)
     ax = axes[0]
     for a, p in zip(ax, ("twitch", "tetanus")):

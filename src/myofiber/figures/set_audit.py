@@ -79,6 +79,7 @@ def audit_data(paths: list[str], conditions=None, frequencies=None, pre_ms: floa
 
 
 def audit(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "audit")
     s, fig, axes = A.setup(style, 2, 2)
     ax = axes.ravel()
     conds = list(ds["condition"].values)

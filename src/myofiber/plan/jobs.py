@@ -1,13 +1,14 @@
 """The checks a simulation job's command makes before it runs, made on the
 plan instead: a job that would refuse its values stops the DAG.
 
-The same functions as the CLI's pre-run checks (myofiber.limits for the
-frequency, replicates and records; protocols.run_size for the size of a
-run; it loads the engine on the first check, not when the plan is built)."""
+The CLI's own pre-run checks (myofiber.checks: the frequency, replicates,
+records and the size of a run; the size loads the engine on the first
+check, not when the plan is built), so a job refused here is one its
+command would refuse."""
 
 from __future__ import annotations
 
-from .. import limits, protocols
+from .. import checks
 from .names import fail
 
 CLAMPS = ("excitation", "isotonic", "isometric")  # the other kinds are series protocols
@@ -23,14 +24,13 @@ def check_job(conditions, excitation, kind, name, frequency_hz=0.0):
     clamp = kind in CLAMPS
     run = kind if clamp else kind.removesuffix("_control")
     try:
-        if f > 0:
-            limits.check_frequency(f, ps["h_ap"])
+        checks.frequency(f, ps, allow_zero=True)
         if kind == "excitation":
-            limits.check_records(excitation["duration_ms"], excitation["sample_ms"])
+            checks.records(excitation["duration_ms"], excitation["sample_ms"])
         else:
-            limits.check_replicates(conditions.replicates(name, kind if clamp else "series"))
-        limits.check_run_size(*protocols.run_size(run, ps, frequency_hz=f, duration_ms=excitation["duration_ms"],
-                                                  sample_ms=excitation["sample_ms"]))
+            checks.replicates(conditions.replicates(name, kind if clamp else "series"))
+        checks.run_size(run, ps, frequency_hz=f, duration_ms=excitation["duration_ms"],
+                        sample_ms=excitation["sample_ms"])
     except ValueError as exc:
         at = f" at {f:g} Hz" if f else ""
         fail(f"condition {name!r}, {kind}{at}: {exc}")
