@@ -131,7 +131,6 @@ def _progress(args, what, loads=None):
     return None if sys.stderr.isatty() else _Progress(what, args.replicates, args.seed, loads)
 
 
-
 def _figure_style(text: str) -> dict:
     """The --style option of every command that draws: a JSON object that
     passes figures.style.check_style."""
