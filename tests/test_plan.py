@@ -250,6 +250,24 @@ def test_morris_plan_sizes_seeds_and_files():
         m.recipe("p999")
 
 
+def test_a_morris_points_parameters_are_its_resolved_recipe():
+    # the gsa_point rule's params: a parameter edit reruns the point only if
+    # the point's resolved values (not its recipe's text) are in them
+    import json
+
+    cfg = _config(quick=True)
+    p = _plan(cfg)
+    m, gset = p.morris, cfg["studies"]["global_sensitivity"]["sets"][0]
+    base = json.loads(m.parameters(gset, "base0"))
+    assert base == json.loads(p.conditions.resolved(gset).canonical_json())
+    point = next(q for q in m.points if m.recipe(q)[1]["overrides"])
+    got = json.loads(m.parameters(gset, point))
+    changed = {k for k in got if got[k] != base[k]}
+    named = {o.split("*=")[0].split("=")[0] for o in m.recipe(point)[1]["overrides"]}
+    # an overlay factor at its base level sets a switch to its current value: not every named one changes
+    assert changed & named, (changed, named)
+
+
 # ---- parse time: the plan loads no kernel -------------------------------------------------------
 def test_building_the_plan_imports_no_engine_xarray_or_matplotlib():
     code = ("import sys, yaml, myofiber; before = set(sys.modules)\n"
