@@ -5,7 +5,9 @@ traceback; an interrupt exits with 130 (docs/reliability.md).
 
 One module per command family, each with `register(subparsers)`:
 `simulations`, `figures`, `reports` and `tools`; `common` holds the option
-groups and what the commands share, `checks` the checks made before a run.
+groups and what the commands share.  The checks made before a run are the
+library's (myofiber.checks, shared with the Python API and the workflow's
+plan): their ValueError is the exit 2 and one line of `main`.
 Importing this package loads neither NumPy's dependants (xarray, Numba)
 nor matplotlib: each command imports what it needs when it runs, so
 `myofiber --help` and every job start quickly."""
@@ -18,7 +20,6 @@ import time
 
 from .. import __version__
 from . import figures, reports, simulations, tools
-from .checks import _check_finite_results  # noqa: F401 (its old place, cli._check_finite_results)
 from .common import UsageError, _Formatter
 
 __all__ = ["main", "build_parser", "UsageError"]

@@ -6,10 +6,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .. import limits
-from .checks import _check_finite_results, _finite, _frequency, _jobs, _positive, _replicates, _run_size
-from .common import (NETCDF_OVERHEAD, VARIABLE_BYTES, UsageError, _add_ensemble, _add_params, _command, _params,
-                     _progress, _sub)
+from .. import checks, limits
+from .common import UsageError, _add_ensemble, _add_params, _command, _finite, _params, _progress, _sub
 
 
 def cmd_excitation(args) -> int:
@@ -17,20 +15,15 @@ def cmd_excitation(args) -> int:
     from ..protocols import paper
 
     ps = _params(args)
-    _positive("--duration-ms", args.duration_ms)
-    _positive("--sample-ms", args.sample_ms)
-    _frequency(args.frequency, ps, allow_zero=True)
-    try:
-        limits.check_records(args.duration_ms, args.sample_ms)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    checks.records(args.duration_ms, args.sample_ms)
+    checks.frequency(args.frequency, ps, allow_zero=True)
     if args.t_off_ms is not None and args.t_off_ms < 0:
         raise UsageError(f"--t-off-ms must be >= 0, got {args.t_off_ms!r}")
-    records = _run_size("excitation", ps, frequency_hz=args.frequency, duration_ms=args.duration_ms,
-                        sample_ms=args.sample_ms, t_off_ms=args.t_off_ms)
-    io.check_outputs([("--out", args.out)], size=NETCDF_OVERHEAD + records * VARIABLE_BYTES * 40)
+    records = checks.run_size("excitation", ps, frequency_hz=args.frequency, duration_ms=args.duration_ms,
+                              sample_ms=args.sample_ms, t_off_ms=args.t_off_ms)
+    io.check_outputs([("--out", args.out)], size=limits.NETCDF_OVERHEAD + records * limits.VARIABLE_BYTES * 40)
     ds = paper.excitation_trace(ps, args.frequency, args.duration_ms, args.sample_ms, args.t_off_ms)
-    _check_finite_results(ds, [v for v in ds.data_vars], "excitation")
+    checks.finite_results(ds, [v for v in ds.data_vars], "excitation")
     ds.attrs.update(io.provenance(ps, _command(args), workdir=args.workdir_git, protocol=ds.attrs["protocol"]))
     io.write_netcdf(ds, args.out, command=args.argv)
     return 0
@@ -54,33 +47,26 @@ def _write_ensemble(ds, ps, args, progress=None):
 def _ensemble_checks(args, ps, work_items, compiled=None):
     from .. import io
 
-    _replicates(args.replicates)
-    _jobs(args.jobs, work_items)
+    checks.replicates(args.replicates)
+    checks.jobs(args.jobs, work_items)
     # `series twitch_control` runs the twitch's record without its spike
     kind = args.command if args.command != "series" else args.protocol.removesuffix("_control")
-    records = _run_size(kind, ps, compiled, frequency_hz=getattr(args, "frequency", 0.0))
-    # isotonic: ~40 numbers per load and replicate; clamps: 5 traces per replicate
-    per_run = 40 if kind == "isotonic" else 5 * records
+    records = checks.run_size(kind, ps, compiled, frequency_hz=getattr(args, "frequency", 0.0))
     inputs = [args.protocol] if compiled is not None and Path(args.protocol).is_file() else []
-    io.check_outputs([("--out", args.out)], inputs=inputs,
-                     size=NETCDF_OVERHEAD + work_items * per_run * VARIABLE_BYTES)
+    io.check_outputs([("--out", args.out)], inputs=inputs, size=limits.ensemble_bytes(kind, records, work_items))
 
 
 def cmd_isotonic(args) -> int:
     from ..protocols import paper
 
     ps = _params(args)
-    _frequency(args.frequency, ps)
-    for x in args.load_pN:
-        if not x > 0:
-            raise UsageError(f"--load-pN values must be > 0, got {x!r}")
-    if len(set(args.load_pN)) != len(args.load_pN):
-        raise UsageError(f"--load-pN lists a load twice: {args.load_pN}")
+    checks.frequency(args.frequency, ps)
+    checks.loads(args.load_pN)
     _ensemble_checks(args, ps, args.replicates * len(args.load_pN))
     prog = _progress(args, f"isotonic {args.frequency:g} Hz", list(args.load_pN))
     ds = paper.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
                                     progress=prog)
-    _check_finite_results(ds, ["velocity"], "isotonic")
+    checks.finite_results(ds, ["velocity"], "isotonic")
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -88,11 +74,11 @@ def cmd_isometric(args) -> int:
     from ..protocols import paper
 
     ps = _params(args)
-    _frequency(args.frequency, ps)
+    checks.frequency(args.frequency, ps)
     _ensemble_checks(args, ps, args.replicates)
     prog = _progress(args, f"isometric {args.frequency:g} Hz")
     ds = paper.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
-    _check_finite_results(ds, ["isometric_force", "force"], "isometric")
+    checks.finite_results(ds, ["isometric_force", "force"], "isometric")
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -107,7 +93,7 @@ def cmd_series(args) -> int:
     prog = _progress(args, name)
     ds = paper.series_ensemble(kind, ps, args.replicates, args.seed, args.jobs, stimulate=not control,
                                   progress=prog)
-    _check_finite_results(ds, ["force"], name)
+    checks.finite_results(ds, ["force"], name)
     return _write_ensemble(ds, ps, args, prog)
 
 
@@ -136,13 +122,13 @@ def cmd_simulate(args) -> int:
     try:
         spec = schedule.load(args.protocol)
         c = schedule.compile_protocol(spec, ps, _variables(args.var))
-        simulate.check_size(c, _replicates(args.replicates))
+        simulate.check_size(c, checks.replicates(args.replicates))
     except schedule.ProtocolError as exc:
         raise UsageError(str(exc)) from None
     _ensemble_checks(args, ps, args.replicates, compiled=c)
     prog = _progress(args, f"protocol {c.name}")
     ds = simulate.simulate(c, ps, args.replicates, args.seed, args.jobs, progress=prog)
-    _check_finite_results(ds, ["force"], f"protocol {c.name}")
+    checks.finite_results(ds, ["force"], f"protocol {c.name}")
     return _write_ensemble(ds, ps, args, prog)
 
 

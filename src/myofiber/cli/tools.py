@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 import sys
 
-from .checks import _finite, _frequency
-from .common import PARAMETER_SETS, UsageError, _add_params, _nonneg_int, _params, _sub
+from .. import checks
+from .common import PARAMETER_SETS, UsageError, _add_params, _finite, _nonneg_int, _params, _sub
 
 
 def cmd_bench(args) -> int:
@@ -36,18 +36,16 @@ def cmd_export_sbml(args) -> int:
     ps = _params(args)
     if args.frequency < 0:
         raise UsageError(f"--frequency must be >= 0 Hz (0: rest), got {args.frequency!r}")
-    _frequency(args.frequency, ps, allow_zero=True)
+    checks.frequency(args.frequency, ps, allow_zero=True)
     if args.t_off_ms is not None and not args.t_off_ms > 0:
         raise UsageError(f"--t-off-ms must be > 0, got {args.t_off_ms!r}")
+    io.check_outputs([("--out", args.out)], size=1 << 20)
     try:
         from .. import sbml
         text = sbml.build_sbml(ps, args.frequency, args.t_off_ms)
     except ImportError as exc:
         raise UsageError(f"export-sbml needs python-libsbml ({exc.name} is not installed)") from None
-    out = io.check_writable(args.out)
-    tmp = io.temp_path(out)
-    tmp.write_text(text)
-    tmp.replace(out)
+    out = io.write_text(args.out, text)
     print(f"export-sbml: {ps.set_name} set, {args.frequency:g} Hz, parameters {ps.hash()} -> {out}",
           file=sys.stderr)
     return 0
@@ -56,7 +54,9 @@ def cmd_export_sbml(args) -> int:
 def cmd_crate(args) -> int:
     from .. import crate
 
-    out = crate.build_crate(args.root, args.workflow_dir)
+    out, skipped = crate.build_crate(args.root, args.workflow_dir)
+    for link in skipped:
+        print(f"crate: skipped {link}: a symbolic link that leaves the root", file=sys.stderr)
     print(f"crate: {args.root} is a Workflow Run RO-Crate -> {out}", file=sys.stderr)
     return 0
 

@@ -51,6 +51,7 @@ def fig3_data(paths: list[str], frequencies=None, condition: str | None = None) 
 
 
 def fig3(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "fig3")
     s, fig, axes = A.setup(style, 2, 3)
     ax = axes.ravel()
     freqs = ds["frequency"].values
@@ -96,6 +97,7 @@ def fig5_data(paths: list[str], frequencies=None, condition: str | None = None) 
 
 
 def fig5(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "fig5")
     s, fig, axes = A.setup(style, 1, 3, 0.5)
     ax = axes[0]
     freqs = ds["frequency"].values
@@ -141,6 +143,7 @@ def figS2_data(paths: list[str], frequencies=None, condition: str | None = None)
 
 
 def figS2(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "figS2")
     s, fig, axes = A.setup(style, 1, 2, 0.6)
     ax = axes[0]
     freqs = ds["frequency"].values
@@ -228,6 +231,7 @@ def figS6_data(paths: list[str], frequency: float | None = None, parameter: str 
 
 
 def figS6(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "figS6")
     s, fig, axes = A.setup(style, 2, 2)
     ax = axes.ravel()
     p = ds.attrs["parameter"]

@@ -101,6 +101,7 @@ def fig6_data(paths: list[str], sizes=None, frequencies=None, condition: str | N
 
 
 def motor_unit_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "motor_unit_plot")
     s, fig, ax = A.setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
     sizes = ds["size"].values
     cols = colors(len(sizes), s["cmap"])  # sizes are ordered: a sequential map

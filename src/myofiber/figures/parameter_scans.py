@@ -124,6 +124,7 @@ def figS5_data(paths, parameter=None, frequencies=None):
 
 
 def sensitivity_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
+    D.drawn(ds, "sensitivity_plot")
     s, fig, ax = A.setup(style, 3, max(1, ds.sizes["frequency"]), 1.25)
     p = ds.attrs.get("parameter", "?")
     plab = PARAMETER_LABELS.get(p, p)

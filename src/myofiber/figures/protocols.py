@@ -52,6 +52,7 @@ def _constant(m) -> float | None:
 
 
 def protocol_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    D.drawn(ds, "protocol_plot")
     loop = bool(ds["length_varies"])
     shown, held = [], []
     for name, label, col, unit in TRACES:

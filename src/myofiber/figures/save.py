@@ -56,13 +56,17 @@ def footer(fig, ds, s):
 def save(fig, outs, ds=None) -> list[Path] | Figure:
     """Save to every path in `outs` (format from the suffix), each written
     to a temporary name and moved into place only when all are drawn, with
-    the parameter hashes and the commit in the file's metadata.  No `outs`
-    (None): return the Figure itself (e.g. to show in a notebook)."""
+    the parameter hashes and the commit in the file's metadata.  The outputs
+    follow the CLI's output rule (io.check_outputs), for API calls too.  No
+    `outs` (None): return the Figure itself (e.g. to show in a notebook).
+    The one atomic writer of figures (text goes through io.write_text,
+    NetCDF through io.write_netcdf)."""
     if outs is None:
         return fig
     paths = list(map(Path, [outs] if isinstance(outs, (str, Path)) else outs))
     done = []
     try:
+        io.check_outputs([("outs", p) for p in paths])
         for path in paths:
             path.parent.mkdir(parents=True, exist_ok=True)
             tmp = io.temp_path(path)

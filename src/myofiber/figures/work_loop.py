@@ -97,6 +97,7 @@ def work_loop_data(paths, condition=None, loop_frequencies=None, loop_phase=None
 
 
 def work_loop_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+    D.drawn(ds, "work_loop_plot")
     s, fig, axes = A.setup(style, 2, 2)
     ax = axes[0, 0]
     cols = palette(ds.sizes["loop_frequency"], s)

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import morris as gsa
-from ..params import load_spec
+from ..params import ParameterError, load_spec, resolve
 from .names import PlanError, fail, fmt_num
 
 
@@ -60,6 +60,18 @@ class MorrisPlan:
     def args(self, gset, point):
         c, rec = self.conditions[gset], self.recipe(point)[1]
         return self.conditions.recipe_args(c["set"], c["overlays"] + rec["overlays"], c["overrides"] + rec["overrides"])
+
+    def parameters(self, gset, point):
+        """The resolved values a point's jobs read (its set's condition plus the
+        point's recipe): like every simulating rule's `parameters`, an edit of
+        any of them reruns the point."""
+        c, rec = self.conditions[gset], self.recipe(point)[1]
+        try:
+            ps = resolve(c["set"], c["overlays"] + rec["overlays"], c["overrides"] + rec["overrides"],
+                         base_dir=self.params_dir)
+        except ParameterError as exc:
+            fail(f"studies.global_sensitivity, point {point}: {exc}")
+        return ps.canonical_json()
 
     def loads(self, gset):
         return " ".join(self.conditions.loads_pN(gset, self.study["loads_TB"]))
