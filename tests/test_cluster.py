@@ -115,9 +115,12 @@ def test_edits_rerun_exactly_what_reads_them(quick_run):
     assert sched.get("series") == len(cfg["figure_sets"]) * len(cfg["studies"]["series"]["protocols"]) + n_variants
     (proj / "config" / "quick.yaml").write_text(q0)
 
-    # figure style: only the plots
+    # figure style: only the jobs that draw (the plots, and the attribution and
+    # Morris gathers, which draw their figures in the configured style)
     _edit(proj, lambda c: c.update(figures={"formats": ["png", "pdf"], "style": {"dpi": 120}}), "quick.yaml")
     sched = _scheduled(_snakemake(proj, *QUICK, "-n")[1])
-    assert set(sched) - {"all"} and all(k.startswith("plot_") for k in set(sched) - {"all"})
+    drawing = set(sched) - {"all", "attribution", "gsa_morris"}
+    assert drawing and all(k.startswith("plot_") for k in drawing), sched
+    assert sched.get("attribution") == 1 and sched.get("gsa_morris") == len(quick["studies"]["global_sensitivity"]["sets"])
     (proj / "config" / "quick.yaml").write_text(q0)
     assert quick  # the quick config was read
