@@ -6,6 +6,7 @@ dependencies:
   - python=3.11
   - pip
   - pip:
+      - alembic==1.20.1
       - annotated-types==0.8.0
       - arcp==0.2.1
       - argparse-dataclass==2.0.0
@@ -20,7 +21,9 @@ dependencies:
       - cftime==1.6.6.1
       - charset-normalizer==3.5.3
       - click==8.5.1
+      - cmaes==0.13.1
       - colorama==0.4.6
+      - colorlog==6.12.0
       - comm==0.2.3
       - conda-inject==1.3.2
       - ConfigArgParse==1.10.2
@@ -62,6 +65,7 @@ dependencies:
       - kiwisolver==1.5.1
       - libroadrunner==2.12.0
       - llvmlite==0.50.0
+      - Mako==1.4.3
       - markdown-it-py==4.3.0
       - Markdown==3.11.4
       - MarkupSafe==3.0.4
@@ -89,6 +93,7 @@ dependencies:
       - netCDF4==1.7.5.1.post1
       - numba==0.68.1
       - numpy==2.4.6
+      - optuna==5.0.0
       - packaging==25.0
       - paginate==0.5.7
       - pandas==3.1.2
