@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from . import __version__, limits
+from .fit import cli as fit_cli
 from .params import ParameterError, resolve
 
 # Documented upper bounds (docs/reliability.md), owned by limits.py (the
@@ -87,8 +88,9 @@ def _add_params(sp: argparse.ArgumentParser) -> None:
     _add_common(sp)
     sp.add_argument("--set", default="paper", choices=PARAMETER_SETS,
                     help="parameter set: the paper's tables or the authors' program (docs/model/reference-set.md)")
-    sp.add_argument("--overlay", action="append", default=[], metavar="NAME",
-                    help="apply the overlay params/overlays/NAME.yaml of the config directory (repeatable)")
+    sp.add_argument("--overlay", action="append", default=[], metavar="NAME|PATH",
+                    help="apply the overlay params/overlays/NAME.yaml of the config directory, or an overlay "
+                         "file PATH (e.g. a fit's best.yaml) (repeatable)")
     sp.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                     help="one-off override: NAME=VALUE, NAME=VALUE[unit] or NAME*=FACTOR, in the "
                          "parameter's declared unit (repeatable)")
@@ -888,6 +890,7 @@ def build_parser() -> argparse.ArgumentParser:
               "myofiber provenance results/figures/fig3.nc")
     sp.add_argument("file", help="a NetCDF file written by myofiber")
     sp.set_defaults(func=cmd_provenance)
+    fit_cli.register(sub)
     return ap
 
 

@@ -165,16 +165,28 @@ def available_overlays(base_dir: Path | None = None) -> list[str]:
     return sorted(p.stem for p in d.glob("*.yaml"))
 
 
+def overlay_is_path(name: str) -> bool:
+    """An overlay given as a file path (it has a directory part or ends in
+    .yaml/.yml) rather than a name of the config's overlays/."""
+    return "/" in name or name.endswith((".yaml", ".yml"))
+
+
 def _load_overlay(name: str, base_dir: Path | None) -> dict:
     """One overlay file: `set:` (a mapping, may be empty or absent when there
     are includes), `include:` (a list of overlay names), `description:`."""
-    if not isinstance(name, str) or not name.isidentifier():
-        raise ParameterError(f"overlay name {name!r} is not a plain name")
-    path = _params_dir(base_dir) / "overlays" / f"{name}.yaml"
-    if not path.is_file():
-        raise ParameterError(
-            f"unknown overlay {name!r}; available: {', '.join(available_overlays(base_dir))}"
-        )
+    if isinstance(name, str) and overlay_is_path(name):
+        # a file of one's own (e.g. a fit's best.yaml); its includes are names
+        path = Path(name)
+        if not path.is_file():
+            raise ParameterError(f"overlay file {name!r} not found")
+    elif not isinstance(name, str) or not name.isidentifier():
+        raise ParameterError(f"overlay name {name!r} is not a plain name (nor a path ending in .yaml)")
+    else:
+        path = _params_dir(base_dir) / "overlays" / f"{name}.yaml"
+        if not path.is_file():
+            raise ParameterError(
+                f"unknown overlay {name!r}; available: {', '.join(available_overlays(base_dir))}"
+            )
     try:
         doc = _read_yaml(path)
     except YAMLInputError as exc:

@@ -161,15 +161,38 @@ def required_files(outputs, targets: dict, frequencies) -> tuple[list[float], li
             raise ValueError(f"output {oid!r} is not a target a sample point can give; choose from {sorted(allowed)}")
         if oid in DERIVED:
             continue
-        t = by_id[oid]
-        if t["statistic"] == "clamp_force":
-            clamp.add(float(t["frequency"]))
-            continue
-        need = [t.get("frequency")] + list(t.get("frequencies", [])) + [t.get("t1", {}).get("frequency")]
-        missing = sorted({float(f) for f in need if f is not None} - set(fv))
+        sims = simulations(by_id[oid], fv)
+        clamp |= {f for _, kind, f in sims if kind == "isometric"}
+        missing = sorted({f for _, kind, f in sims if kind == "isotonic"} - set(fv))
         if missing:
             raise ValueError(f"output {oid!r} needs F-V curves at {missing} Hz, not in the frequencies {fv}")
     return fv, sorted(clamp)
+
+
+# the statistics that read a series (force against time) rather than F-V curves or clamps
+SERIES_STATISTICS = {"twitch": "twitch", "resting_force": "twitch", "tetanus_half_time": "tetanus"}
+
+
+def simulations(target: dict, frequencies) -> list[tuple[str, str, float | None]]:
+    """(role, protocol kind, frequency or None) of every ensemble a target's
+    statistic reads: its own frequency (or frequencies, and its T1's), or
+    every F-V frequency of the study where it names none (the peak at the
+    frequency of the largest peak, the Fenn effect, ...); a paired twitch
+    also its no-stimulus control."""
+    role = target.get("role", "base")
+    stat = target["statistic"]
+    if stat in SERIES_STATISTICS:
+        out = [(role, SERIES_STATISTICS[stat], None)]
+        if target.get("paired_control"):
+            out.append((target.get("control_role", role), "twitch_control", None))
+        return out
+    if stat == "clamp_force":
+        return [(role, "isometric", float(target["frequency"]))]
+    own = [float(f) for f in [target.get("frequency"), *target.get("frequencies", [])] if f is not None]
+    out = [(role, "isotonic", f) for f in (own or sorted({float(f) for f in frequencies}))]
+    if "t1" in target:
+        out.append((target["t1"].get("role", role), "isotonic", float(target["t1"]["frequency"])))
+    return out
 
 
 # ---- one point's outputs ---------------------------------------------------------------
