@@ -193,14 +193,16 @@ def _work(spec, point, seed, factor=1, n_boot=0):
     return evaluate(spec, point, seed, factor, n_boot)
 
 
-def _ask(study, spec, budget, lock, guard, dists):
-    """A new trial, or None when the budget is reached (completed + running)."""
+def _ask(study, spec, budget, lock, guard, dists, inflight):
+    """A new trial, or None when the budget is reached (completed + running);
+    it is in `inflight` before a signal can stop the process."""
     with _locked(lock):
         done, running = _count(study)
         if len(done) + len(running) >= budget:
             return None
         with guard.write():
             trial = study.ask(dists)
+            inflight[trial.number] = trial
             seed = point_seed(spec.seed, trial.number)
             trial.set_user_attr("seed", seed)
             trial.set_user_attr("host", platform.node())
@@ -229,9 +231,8 @@ def optimize(spec: FitSpec, study, out: Path, budget: int, jobs: int = 1, progre
     inflight = {}
     try:
         if jobs <= 1:
-            while (got := _ask(study, spec, budget, lock, guard, dists)) is not None:
+            while (got := _ask(study, spec, budget, lock, guard, dists, inflight)) is not None:
                 trial, point, seed = got
-                inflight[trial.number] = trial
                 res = _work(spec, point, seed)
                 _tell(study, trial, res, guard)
                 del inflight[trial.number]
@@ -241,9 +242,8 @@ def optimize(spec: FitSpec, study, out: Path, budget: int, jobs: int = 1, progre
             futures = {}
             try:
                 while True:
-                    while len(futures) < jobs and (got := _ask(study, spec, budget, lock, guard, dists)):
+                    while len(futures) < jobs and (got := _ask(study, spec, budget, lock, guard, dists, inflight)):
                         trial, point, seed = got
-                        inflight[trial.number] = trial
                         futures[pool.submit(_work, spec, point, seed)] = (trial, point)
                     if not futures:
                         return

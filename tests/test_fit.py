@@ -1,0 +1,248 @@
+"""`myofiber fit` (docs/fitting.md): the spec's checks, parameter recovery
+(a deterministic excitation target; a stochastic clamp force), resume after
+SIGTERM, two workers on one study, fit.json's schema, --overlay PATH."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from myofiber import cli, params
+from myofiber.fit import report
+from myofiber.fit import spec as fspec
+
+REPO = Path(__file__).resolve().parents[1]
+TARGETS = REPO / "config" / "validation_targets.yaml"
+
+GOOD = """\
+name: q_bind_recovery
+set: paper
+overlays: []
+parameters:
+  - {param: q_bind, scale: [0.7, 1.6]}
+  - {param: gamma, range: [0.2, 0.5]}
+  - {overlay: ref_full_stroke}
+targets:
+  - {id: clamp_force_f40, value: 238.4, sd: 2.0}
+  - {id: twitch_t50}
+budget:
+  trials: 40
+  replicates: {isometric: 16, isotonic: 12, series: 32}
+seed: 3
+"""
+
+# an excitation target: deterministic, ~0.1 s a point once compiled
+EXC = """\
+name: exc
+set: paper
+parameters:
+  - {{param: kon_Tn, scale: [0.7, 1.3]}}
+targets:
+  - {{id: excitation_r_active_f20, value: {value}, sd: 0.001}}
+budget:
+  trials: {trials}
+  replicates: {{isometric: 1}}
+seed: 5
+"""
+
+
+def _write(tmp_path, text, name="spec.yaml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def test_the_issue_core_spec_loads(tmp_path):
+    s = fspec.load(_write(tmp_path, GOOD))
+    assert [p.key for p in s.parameters] == ["q_bind", "gamma", "overlay:ref_full_stroke"]
+    assert [t.rule for t in s.targets] == ["z", "band"]
+    # the simulations follow from the targets: a 40 Hz clamp and a twitch
+    assert s.simulations == [("base", "isometric", 40.0), ("base", "twitch", None)]
+    assert s.parameters[0].base == params.resolve("paper")["q_bind"]
+
+
+def test_simulations_follow_from_the_targets(tmp_path):
+    text = GOOD.replace("  - {id: twitch_t50}\n",
+                        "  - {id: efficiency_gap_pi20}\n  - {id: power_ratio_tb0.4}\n  - {id: twitch_t50_paired}\n")
+    s = fspec.load(_write(tmp_path, text))
+    assert ("phosphate", "isotonic", 100.0) in s.simulations and ("phosphate", "isotonic", 40.0) in s.simulations
+    assert ("base", "isotonic", 80.0) in s.simulations and ("base", "twitch_control", None) in s.simulations
+    assert 0.4 in s.loads_TB  # the power ratio's TB joins the load grid
+
+
+BAD = {
+    "unknown parameter": (("q_bind, scale", "qbind, scale"), "parameters[0].param"),
+    "unknown target": (("id: twitch_t50}", "id: twitch_t51}"), "targets[1].id"),
+    "unknown overlay": (("overlay: ref_full_stroke", "overlay: ref_fullstroke"), "parameters[2].overlay"),
+    "unknown fixed overlay": (("overlays: []", "overlays: [nope]"), "set/overlays"),
+    "inverted range": (("range: [0.2, 0.5]", "range: [0.5, 0.2]"), "parameters[1].range"),
+    "empty range": (("scale: [0.7, 1.6]", "scale: [1.0, 1.0]"), "parameters[0].scale"),
+    "sd <= 0": (("sd: 2.0", "sd: 0"), "targets[0].sd"),
+    "zero budget": (("trials: 40", "trials: 0"), "budget.trials"),
+    "zero replicates": (("isometric: 16", "isometric: 0"), "budget.replicates.isometric"),
+    "unknown key": (("seed: 3", "seed: 3\nsampler_options: {}"), "sampler_options"),
+    "unknown key in a parameter": (("{param: gamma, range", "{param: gamma, rnage: [0.2, 0.5], range"),
+                                   "parameters[1]"),
+    "duplicate key": (("seed: 3", "seed: 3\nseed: 4"), "duplicate key 'seed'"),
+    "non-finite value": (("value: 238.4", "value: .nan"), "targets[0].value"),
+    "infinite range": (("range: [0.2, 0.5]", "range: [0.2, .inf]"), "parameters[1].range[1]"),
+    "parameter twice": (("  - {overlay: ref_full_stroke}", "  - {overlay: ref_full_stroke}\n  - {param: q_bind, "
+                                                            "range: [2, 3]}"), "q_bind listed twice"),
+    "set by a listed overlay": (("overlays: []", "overlays: [ref_beta]"), "parameters[0].param"),
+    "target without a band or value": (("id: twitch_t50}", "id: resting_force}"), "targets[1]"),
+    "replicates the targets need": (("isometric: 16, ", ""), "budget.replicates"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_spec_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
+    (old, new), key = BAD[case]
+    assert old in GOOD
+    spec = _write(tmp_path, GOOD.replace(old, new))
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert str(spec) in err[0] and key in err[0], err[0]
+    assert not out.exists()
+
+
+def _exc_value(factor):
+    from myofiber.fit import evaluate
+
+    s = fspec.load(_write(Path(os.environ.get("TMPDIR", "/tmp")), EXC.format(value=0.2, trials=1),
+                          f"exc-probe-{os.getpid()}.yaml"))
+    return evaluate.evaluate(s, {"kon_Tn": factor}, 0)["targets"]["excitation_r_active_f20"]["value"]
+
+
+@pytest.fixture(scope="module")
+def exc_fit(tmp_path_factory):
+    """A deterministic recovery: the target made by the model at kon_Tn x 0.9."""
+    d = tmp_path_factory.mktemp("exc")
+    value = _exc_value(0.9)
+    spec = _write(d, EXC.format(value=f"{value:.8g}", trials=24))
+    out = d / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out), "--no-figures"]) == 0
+    return spec, out, value
+
+
+def test_deterministic_recovery(exc_fit):
+    _, out, _ = exc_fit
+    doc = json.loads((out / "fit.json").read_text())
+    f = doc["best"]["parameters"]["kon_Tn"]["factor"]
+    assert abs(f - 0.9) < 0.02
+    assert abs(f - 0.9) <= 3 * doc["best"]["parameters"]["kon_Tn"]["uncertainty"] + 1e-3
+    assert doc["best"]["all_met"] and doc["targets"][0]["rule"] == "z"
+
+
+def test_fit_json_schema_and_keys(exc_fit):
+    _, out, _ = exc_fit
+    doc = json.loads((out / "fit.json").read_text())
+    jsonschema.validate(doc, report.schema())
+    assert set(doc["best"]["parameters"]["kon_Tn"]) >= {"value", "factor"}
+    assert doc["trials"]["completed"] == 24 and doc["trials"]["sampler"] == "tpe"
+    assert doc["provenance"]["spec_sha256"] and "kon_Tn" in doc["provenance"]["spec_text"]
+    broken = dict(doc, best=dict(doc["best"], all_met="yes"))
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(broken, report.schema())
+    rows = list(csv.DictReader((out / "trials.csv").open()))
+    assert [int(r["number"]) for r in rows] == list(range(24)) and all(r["seed"] for r in rows)
+
+
+def test_best_yaml_is_an_overlay_path(exc_fit, tmp_path):
+    _, out, _ = exc_fit
+    doc = json.loads((out / "fit.json").read_text())
+    ps = params.resolve("paper", [str(out / "best.yaml")])
+    assert ps["kon_Tn"] == pytest.approx(doc["best"]["parameters"]["kon_Tn"]["value"], rel=1e-12)
+    assert ps.hash() == doc["provenance"]["parameters_hash"]
+    nc = tmp_path / "e.nc"
+    assert cli.main(["excitation", "--overlay", str(out / "best.yaml"), "--frequency", "20", "--duration-ms", "20",
+                     "--out", str(nc)]) == 0
+    assert nc.is_file()
+    assert cli.main(["excitation", "--overlay", str(tmp_path / "missing.yaml"), "--frequency", "20",
+                     "--duration-ms", "20", "--out", str(tmp_path / "f.nc")]) == 2
+
+
+def test_reproducible_and_refuses_an_edited_spec(exc_fit, tmp_path, capsys):
+    spec, out, value = exc_fit
+    again = tmp_path / "again"
+    assert cli.main(["fit", str(spec), "--out", str(again), "--no-figures"]) == 0
+    assert (again / "trials.csv").read_text() == (out / "trials.csv").read_text()
+    edited = _write(tmp_path, EXC.format(value=f"{value * 1.01:.8g}", trials=24), "edited.yaml")
+    capsys.readouterr()
+    assert cli.main(["fit", str(edited), "--out", str(again), "--no-figures"]) == 2
+    assert "--restart" in capsys.readouterr().err
+    assert cli.main(["fit", str(edited), "--out", str(again), "--no-figures", "--restart", "--trials", "5"]) == 0
+    assert json.loads((again / "fit.json").read_text())["trials"]["completed"] == 5
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def _completed(out):
+    import optuna
+    from optuna.trial import TrialState
+
+    from myofiber.fit import study
+
+    st = study.storage(out)
+    s = optuna.load_study(study_name="exc", storage=st)
+    trials = s.get_trials(deepcopy=False)
+    return ([t for t in trials if t.state == TrialState.COMPLETE], [t for t in trials if t.state == TrialState.FAIL],
+            [t for t in trials if t.state == TrialState.RUNNING])
+
+
+def test_sigterm_then_resume_to_exactly_the_budget(tmp_path):
+    value = _exc_value(1.1)
+    spec = _write(tmp_path, EXC.format(value=f"{value:.8g}", trials=60))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "myofiber.cli", "fit", str(spec), "--out", str(out), "--no-figures"]
+    p = subprocess.Popen(cmd, env=_env(), stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while time.time() - t0 < 300:  # until a few trials are in the journal
+        time.sleep(0.5)
+        if (out / "study.journal").is_file() and (out / "study.journal").read_text().count('"state":1,') >= 4:
+            break
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    if p.returncode == 0:
+        pytest.skip("the fit finished before the signal")
+    assert p.returncode == 143, err
+    assert not (out / "best.yaml").exists() and not (out / "fit.json").exists()
+    done, failed, running = _completed(out)
+    assert 0 < len(done) < 60 and not running
+    r = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    done2, failed2, running2 = _completed(out)
+    assert len(done2) == 60 and not running2
+    assert {t.number for t in done} <= {t.number for t in done2}
+    assert len({t.number for t in done2}) == 60
+    assert not ({t.number for t in failed2} & {t.number for t in done2})
+    assert json.loads((out / "fit.json").read_text())["trials"]["completed"] == 60
+
+
+def test_two_workers_share_one_study(tmp_path):
+    value = _exc_value(1.1)
+    spec = _write(tmp_path, EXC.format(value=f"{value:.8g}", trials=30))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "myofiber.cli", "fit", str(spec), "--out", str(out), "--no-figures"]
+    procs = [subprocess.Popen(cmd, env=_env(), stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err
+    done, failed, running = _completed(out)
+    assert len(done) == 30 and not running and not failed
+    pids = {t.user_attrs["pid"] for t in done}
+    assert len(pids) == 2  # both worked on it
+    assert json.loads((out / "fit.json").read_text())["trials"]["completed"] == 30
