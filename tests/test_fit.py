@@ -246,3 +246,34 @@ def test_two_workers_share_one_study(tmp_path):
     pids = {t.user_attrs["pid"] for t in done}
     assert len(pids) == 2  # both worked on it
     assert json.loads((out / "fit.json").read_text())["trials"]["completed"] == 30
+
+
+def test_stochastic_clamp_force_recovers_q_bind(tmp_path):
+    """The acceptance: q_bind alone fitted to a 40 Hz clamp force the model
+    gives at q_bind x 1.2 (its mean over 48 replicates of another seed):
+    found within 0.1 and within the fit's own 95% interval."""
+    from myofiber.protocols import paper as ens
+
+    ps = params.resolve("paper", (), ["q_bind*=1.2"])
+    target = float(ens.isometric_ensemble(ps, 40.0, 48, 777, jobs=2)["isometric_force"].values.mean())
+    spec = _write(tmp_path, f"""\
+        name: q_bind_recovery
+        set: paper
+        parameters:
+          - {{param: q_bind, scale: [0.8, 1.5]}}
+        targets:
+          - {{id: clamp_force_f40, value: {target:.3f}, sd: 1.5}}
+        budget:
+          trials: 12
+          replicates: {{isometric: 8}}
+          reevaluate: {{candidates: 3, factor: 6}}
+        seed: 11
+        """)
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out), "--jobs", "2", "--no-figures"]) == 0
+    doc = json.loads((out / "fit.json").read_text())
+    f = doc["best"]["parameters"]["q_bind"]["factor"]
+    lo, hi = doc["uncertainty"]["q_bind"]["interval95"]
+    assert abs(f - 1.2) < 0.1, doc["uncertainty"]
+    assert lo <= 1.2 <= hi, doc["uncertainty"]
+    assert doc["targets"][0]["n"] == 48 and doc["targets"][0]["sem"] > 0

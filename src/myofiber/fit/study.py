@@ -30,7 +30,7 @@ from .spec import FitSpec, SpecError
 
 JOURNAL = "study.journal"
 LOCK = "study.lock"
-REEVAL_OFFSET = 1 << 20  # re-evaluation seeds: point_seed(seed, REEVAL_OFFSET + trial number), fresh
+REEVAL_OFFSET = 1 << 20  # the re-evaluation's seed: point_seed(seed, REEVAL_OFFSET), no trial's
 SAMPLER_OFFSET = 1 << 21
 OUTPUTS = ("fit.json", "best.yaml", "trials.csv", "fit.md")
 
@@ -273,15 +273,18 @@ def _point_of(spec, trial) -> dict:
 
 
 def reevaluate(spec: FitSpec, study, jobs: int, guard, n_boot: int) -> list[dict]:
-    """The best `candidates` completed trials evaluated again at fresh seeds
-    with `factor` x the replicates; cached in the study (a stopped
+    """The best `candidates` completed trials evaluated again at a fresh seed
+    (the same for each) with `factor` x the replicates; cached in the study (a stopped
     re-evaluation resumes), not counted as trials."""
     done, _ = _count(study)
     top = sorted(done, key=lambda t: (t.value, t.number))[:spec.reevaluate["candidates"]]
     factor = spec.reevaluate["factor"]
     cached = study.user_attrs
     todo = [t for t in top if f"reeval:{t.number}" not in cached]
-    jobs_items = [(t, _point_of(spec, t), point_seed(spec.seed, REEVAL_OFFSET + t.number)) for t in todo]
+    # one fresh seed for every candidate: their differences are then free of
+    # the seeds' noise (common random numbers), which is what the ranking needs
+    seed = point_seed(spec.seed, REEVAL_OFFSET)
+    jobs_items = [(t, _point_of(spec, t), seed) for t in todo]
     if jobs <= 1 or len(jobs_items) <= 1:
         results = ((t, p, s, evaluate(spec, p, s, factor, n_boot)) for t, p, s in jobs_items)
         for t, p, s, res in results:
@@ -313,24 +316,69 @@ def _param_entry(p, v) -> dict:
     return {"value": v, "factor": v / p.base if p.base else None, "kind": "range", "unit": p.unit}
 
 
+def _sd_eff(t, est) -> float:
+    """The spread a target allows at the best point: its sd (or its band's
+    half-width) and the model's sem there, in quadrature."""
+    if t.rule == "z":
+        width = t.sd
+    else:
+        from .. import validation as val
+
+        lo, hi = val.band_limits(t.spec.get("band"))
+        width = (hi - lo) / 2 if math.isfinite(lo) and math.isfinite(hi) else abs(lo if math.isfinite(lo) else hi)
+    sem = est.get("sem")
+    sem = sem if sem is not None and math.isfinite(sem) else 0.0
+    return math.hypot(width or 1.0, sem) / math.sqrt(t.weight)
+
+
 def uncertainty(spec: FitSpec, done, candidates) -> dict:
-    """Per parameter (in its factor, or its value for a range): the spread
-    of the re-evaluated candidates, and the range over the completed trials
-    whose objective is within 1 of the best trial's (a Δχ² = 1 reading:
-    one standard deviation for a z-scored target); `uncertainty` is the
-    larger of that range's half-width and the candidates' sd."""
+    """How well the targets pin each parameter down.  `uncertainty`: the
+    Gauss-Newton (Laplace) standard deviation at the best point,
+    sqrt(diag((J^T W J)^-1)), with J the targets' slopes against the
+    continuous parameters (least squares over the better half of the
+    completed trials, at least parameters + 2 of them; overlays enter as
+    0/1 covariates) and W = 1 / (sd or band half-width, and the best
+    point's sem)^2; in the parameter's factor (scale) or unit (range);
+    None where the targets do not pin it down.  Also the spread of the
+    re-evaluated candidates and the range of the trials within 1 of the
+    best trial's objective."""
+    best = min(candidates, key=lambda c: (c["objective"], c["trial"]))
+    keys = [p.key for p in spec.parameters]
+    cont = [i for i, p in enumerate(spec.parameters) if p.kind != "overlay"]
+    ranked = sorted(done, key=lambda t: (t.value, t.number))
+    use = ranked[:max(len(keys) + 2, len(ranked) // 2)]
+    X = np.array([[t.params[k] for k in keys] for t in use], float)
+    sd = {}
+    if len(use) >= len(keys) + 2:
+        A = np.column_stack([np.ones(len(use)), X])
+        rows = []
+        for t in spec.targets:
+            y = np.array([(u.user_attrs.get("targets", {}).get(t.id) or {}).get("value") for u in use], float)
+            ok = np.isfinite(y)
+            if ok.sum() < len(keys) + 2:
+                continue
+            coef, *_ = np.linalg.lstsq(A[ok], y[ok], rcond=None)
+            rows.append(coef[1:] / _sd_eff(t, best["targets"][t.id]))
+        if rows:
+            J = np.array(rows)[:, cont]
+            F = J.T @ J
+            if np.linalg.cond(F) < 1e12:
+                cov = np.linalg.inv(F)
+                sd = {keys[i]: float(math.sqrt(max(cov[j, j], 0.0))) for j, i in enumerate(cont)}
     out = {}
     best_obj = min(t.value for t in done)
     near = [t for t in done if t.value <= best_obj + 1.0]
     for p in spec.parameters:
         cand = np.array([c["point"][p.key] for c in candidates], float)
         nv = np.array([t.params[p.key] for t in near], float)
-        sd = float(cand.std(ddof=1)) if cand.size > 1 else math.nan
-        half = float((nv.max() - nv.min()) / 2) if nv.size else math.nan
-        out[p.key] = {"candidates": {"mean": float(cand.mean()), "sd": sd, "min": float(cand.min()),
-                                     "max": float(cand.max()), "n": int(cand.size)},
+        out[p.key] = {"candidates": {"mean": float(cand.mean()),
+                                     "sd": float(cand.std(ddof=1)) if cand.size > 1 else None,
+                                     "min": float(cand.min()), "max": float(cand.max()), "n": int(cand.size)},
                       "within_1": {"min": float(nv.min()), "max": float(nv.max()), "n": int(nv.size)},
-                      "uncertainty": float(np.nanmax([sd, half])) if np.isfinite([sd, half]).any() else None,
+                      "uncertainty": sd.get(p.key),
+                      "interval95": None if p.key not in sd else
+                      [best["point"][p.key] - 1.96 * sd[p.key], best["point"][p.key] + 1.96 * sd[p.key]],
+                      "method": "Gauss-Newton at the best point, slopes from the trials",
                       "in": "factor" if p.kind in ("scale", "overlay") else p.unit}
     return out
 
