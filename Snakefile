@@ -65,3 +65,4 @@ rule all:
 
 
 include: "workflow/rules/crate.smk"
+include: "workflow/rules/calibrate.smk"

@@ -124,6 +124,13 @@ excitation:
   sample_ms: 0.1
   saturation_window_ms: 100    # Fig. 2c: mean R_active over the last 100 ms
 
+# The calibration study (`snakemake calibrate`, not in `all`): can the paper's
+# numbers all be met at once?  The fit spec names the parameters, ranges,
+# targets and budget (docs/fitting.md).
+calibrate:
+  spec: config/fit/paper_calibration.yaml
+  jobs: 2
+
 validation:
   targets: config/validation_targets.yaml
   bootstrap_seed: 0

@@ -38,3 +38,4 @@ excitation:
   frequencies: [20, 40, 100]
   duration_ms: 500
   sample_ms: 0.5
+calibrate: {spec: config/fit/paper_calibration_quick.yaml, jobs: 2}

@@ -94,22 +94,28 @@ def draw(doc: dict, trials_csv, figdir, formats=("png",)) -> list[Path]:
 
     ts = doc["targets"]
     fig, ax = plt.subplots(figsize=(6, 0.45 * len(ts) + 1.2))
+    span = 3.0
     for i, t in enumerate(ts):
-        s = t["score"]
-        if t["rule"] == "z":
-            err = (t["sem"] or 0) / t["target"]["sd"]
-            ax.fill_between([-2, 2], i - 0.3, i + 0.3, color="C2", alpha=0.15, lw=0)
-        else:
+        v, sem = t["value"], t["sem"] or 0.0
+        if t["rule"] == "z":  # z, met within +-2
+            x, scale, met = t["score"], t["target"]["sd"], (-2.0, 2.0)
+        else:  # the value against its band: the band is [-1, 1] (one-sided: its edge at -1 or 1)
             lo, hi = t["band"]["lo"], t["band"]["hi"]
-            half = (hi - lo) / 2 if lo is not None and hi is not None else abs(lo if lo is not None else hi) or 1
-            err = (t["sem"] or 0) / half
-            ax.fill_between([-1 if lo is not None else -3, 1 if hi is not None else 3], i - 0.3, i + 0.3,
-                            color="C0", alpha=0.15, lw=0)
-        ax.errorbar([s], [i], xerr=[err], fmt="o", color="C2" if t["met"] else "C3")
+            if lo is not None and hi is not None:
+                scale = (hi - lo) / 2
+                x, met = (v - (lo + hi) / 2) / scale if v is not None else math.nan, (-1.0, 1.0)
+            elif lo is not None:
+                scale = abs(lo) or 1.0
+                x, met = -1 + (v - lo) / scale if v is not None else math.nan, (-1.0, span)
+            else:
+                scale = abs(hi) or 1.0
+                x, met = 1 + (v - hi) / scale if v is not None else math.nan, (-span, 1.0)
+        ax.fill_between(list(met), i - 0.3, i + 0.3, color="C0", alpha=0.15, lw=0)
+        ax.errorbar([x], [i], xerr=[sem / scale], fmt="o", color="C2" if t["met"] else "C3")
     ax.set_yticks(range(len(ts)), [t["id"] for t in ts], fontsize=8)
     ax.axvline(0, color="0.7", lw=0.8)
-    ax.set(xlabel="score at the best point (z, or distance outside the band in half-widths)",
-           title="targets at the best point (shaded: met)")
+    ax.set(xlabel="at the best point: z, or the value against its band (the band is [-1, 1]), ± sem",
+           title="targets at the best point (shaded: the band, or |z| ≤ 2; green: met)")
     out += _save(fig, figdir, "targets", formats)
 
     groups = [k[len("group:"):] for k in (rows[0] if rows else {}) if k.startswith("group:")]

@@ -309,6 +309,14 @@ properties:
       duration_ms: {$ref: "#/$defs/positive_number", description: "run length, ms"}
       sample_ms: {$ref: "#/$defs/positive_number", description: "output sampling interval, ms"}
       saturation_window_ms: {$ref: "#/$defs/positive_number", description: "Fig. 2c averages R_active over the last window, ms"}
+  calibrate:
+    type: object
+    additionalProperties: false
+    required: [spec]
+    description: "the calibration study (`snakemake calibrate`, not in `all`; docs/fitting.md)"
+    properties:
+      spec: {type: string, description: "the fit spec `myofiber fit` runs, relative to the workflow"}
+      jobs: {type: integer, minimum: 1, default: 2, description: "worker processes of the fit"}
   validation:
     type: object
     additionalProperties: false
