@@ -277,3 +277,15 @@ def test_stochastic_clamp_force_recovers_q_bind(tmp_path):
     assert abs(f - 1.2) < 0.1, doc["uncertainty"]
     assert lo <= 1.2 <= hi, doc["uncertainty"]
     assert doc["targets"][0]["n"] == 48 and doc["targets"][0]["sem"] > 0
+
+
+@pytest.mark.parametrize("profile", [[], ["--profile", "profiles/quick"]])
+def test_calibrate_is_its_own_target_in_no_profile_part_of_all(profile):
+    def jobs(target):
+        r = subprocess.run([sys.executable, "-m", "snakemake", target, "-n", "--forceall", *profile,
+                            "--quiet", "rules"], cwd=REPO, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return r.stdout + r.stderr
+
+    assert "calibrate_fit" in jobs("calibrate")
+    assert "calibrate_fit" not in jobs("all")

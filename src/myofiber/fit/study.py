@@ -129,8 +129,11 @@ def open_study(spec: FitSpec, out: Path, restart: bool = False):
     out.mkdir(parents=True, exist_ok=True)
     journal = out / JOURNAL
     if restart:
+        import shutil
+
         for name in (JOURNAL, *OUTPUTS):
             (out / name).unlink(missing_ok=True)
+        shutil.rmtree(out / "figures", ignore_errors=True)
     st = storage(out)
     with _locked(out / LOCK):
         names = [s.study_name for s in optuna.get_all_study_summaries(st, include_best_trial=False)] \
