@@ -19,6 +19,7 @@ nav:
   - Home: index.md
   - Tutorial: tutorial.ipynb
   - Protocol files: protocols.md
+  - Fitting: fitting.md
   - The model:
       - Overview: model/index.md
       - Excitation: model/excitation.md

@@ -31,17 +31,27 @@ def _target_entry(t, est: dict) -> dict:
 
 def document(spec: FitSpec, done, failed: int, candidates: list, unc: dict, provenance: dict,
              budget: int) -> dict:
+    from .evaluate import params_at
+
     best = min(candidates, key=lambda c: (c["objective"], c["trial"]))
     targets = [_target_entry(t, best["targets"][t.id]) for t in spec.targets]
+    ps = params_at(spec, best["point"])
+    on = {q: p.name for p in spec.parameters if p.kind == "overlay" and best["point"][p.key] >= 0.5 for q in p.sets}
+
+    def entry(p):
+        e = dict(_param_entry(p, best["point"][p.key]), uncertainty=unc[p.key]["uncertainty"])
+        if p.kind != "overlay" and p.name in on:  # an overlay that is on gives this parameter its value
+            e.update(value=float(ps[p.name]), factor=float(ps[p.name]) / p.base if p.base else None,
+                     set_by=on[p.name])
+        return e
+
     doc = {
         "name": spec.name, "set": spec.set, "overlays": spec.overlays,
         "space": [{"name": p.name, "key": p.key, "kind": p.kind, "lo": p.lo, "hi": p.hi,
                    "base": None if p.kind == "overlay" else p.base, "unit": p.unit} for p in spec.parameters],
         "best": {"trial": best["trial"], "objective": best["objective"], "trial_objective": best["trial_objective"],
                  "seed": best["seed"], "replicates_factor": best["factor"],
-                 "parameters": {p.name: dict(_param_entry(p, best["point"][p.key]),
-                                             uncertainty=unc[p.key]["uncertainty"])
-                                for p in spec.parameters},
+                 "parameters": {p.name: entry(p) for p in spec.parameters},
                  "all_met": all(t["met"] for t in targets)},
         "targets": targets,
         "groups": best["groups"] or None,

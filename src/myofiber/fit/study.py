@@ -181,15 +181,10 @@ def _fail_stale(study, guard):
 
 
 def _clean(x):
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, (np.floating, np.integer)):
-        return _clean(x.item())
-    return x
+    """JSON-safe (NaN -> null), as the validation report writes its numbers."""
+    from ..validation import _clean as clean
+
+    return clean(x)
 
 
 def _work(spec, point, seed, factor=1, n_boot=0):
