@@ -171,11 +171,12 @@ def overlay_is_path(name: str) -> bool:
     return "/" in name or name.endswith((".yaml", ".yml"))
 
 
-def _load_overlay(name: str, base_dir: Path | None) -> dict:
+def _load_overlay(name: str, base_dir: Path | None, allow_path: bool = True) -> dict:
     """One overlay file: `set:` (a mapping, may be empty or absent when there
     are includes), `include:` (a list of overlay names), `description:`."""
-    if isinstance(name, str) and overlay_is_path(name):
-        # a file of one's own (e.g. a fit's best.yaml); its includes are names
+    if allow_path and isinstance(name, str) and overlay_is_path(name):
+        # a file of one's own (e.g. a fit's best.yaml), given on the command line or
+        # to resolve(); an `include:` names overlays of the config (no path)
         path = Path(name)
         if not path.is_file():
             raise ParameterError(f"overlay file {name!r} not found")
@@ -210,7 +211,7 @@ def _overlay_settings(name: str, base_dir: Path | None, specs: Mapping[str, Spec
     includes first (recursively, in their listed order), then its own `set`."""
     if name in stack:
         raise ParameterError(f"overlay {name!r} includes itself: {' -> '.join(stack + (name,))}")
-    doc = _load_overlay(name, base_dir)
+    doc = _load_overlay(name, base_dir, allow_path=not stack)
     out: list[tuple[str, str, object]] = []
     for inc in doc["include"]:
         out += _overlay_settings(inc, base_dir, specs, stack + (name,))

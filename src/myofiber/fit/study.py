@@ -387,11 +387,16 @@ def best_overlay(spec: FitSpec, point: dict) -> tuple[str, object]:
     gives on top of the spec's set, checked to equal the best point's."""
     import yaml
 
-    from ..params import resolve
+    from ..params import overlay_info, overlay_is_path
 
     rec = recipe(spec, point, "base")
     ps = params_at(spec, point, "base")
     names = []
+    # an overlay file given by path cannot be included (includes are names): its settings are set
+    for ov in rec["overlays"]:
+        if overlay_is_path(ov):
+            names += [n for n in overlay_info(ov)["resolved"] if n not in names]
+    rec["overlays"] = [ov for ov in rec["overlays"] if not overlay_is_path(ov)]
     for o in rec["overrides"]:
         n = o.split("=", 1)[0].rstrip("*")
         if n not in names:
