@@ -1,7 +1,7 @@
 """The sampler comparison of docs/fitting.md: each sampler recovers known
 parameters from targets the model itself made, over three seeds.
 
-    python docs/fitting/compare_samplers.py [--stochastic] > table.md
+    python docs/fitting/compare_samplers.py [--stochastic] [--samplers tpe cmaes] > table.md
 
 Deterministic: kon_Tn x 0.9 and koff_Tn x 1.15 from the excitation's mean
 R_active at 20 and 100 Hz (30 trials).  --stochastic: q_bind x 1.2 from a
@@ -74,13 +74,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--stochastic", action="store_true")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--samplers", nargs="+", default=list(SAMPLERS), choices=SAMPLERS)
     a = ap.parse_args()
     tmp = Path(tempfile.mkdtemp())
     truth, make = (stochastic if a.stochastic else deterministic)(tmp)
     print("| sampler | seed | best objective | " + " | ".join(f"{k} (truth {v:g})" for k, v in truth.items())
           + " | largest error |")
     print("|---|---|---|" + "---|" * len(truth) + "---|")
-    for sampler in SAMPLERS:
+    for sampler in a.samplers:
         for seed in SEEDS:
             spec = tmp / f"{sampler}{seed}.yaml"
             spec.write_text(make(sampler, seed))
