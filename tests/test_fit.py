@@ -277,6 +277,15 @@ def test_stochastic_clamp_force_recovers_q_bind(tmp_path):
     assert abs(f - 1.2) < 0.1, doc["uncertainty"]
     assert lo <= 1.2 <= hi, doc["uncertainty"]
     assert doc["targets"][0]["n"] == 48 and doc["targets"][0]["sem"] > 0
+    # any trial runs again exactly from its row of trials.csv, through the CLI
+    row = next(csv.DictReader((out / "trials.csv").open()))
+    nc = tmp_path / "again.nc"
+    assert cli.main(["isometric", "--frequency", "40", "--param", f"q_bind*={row['q_bind']}", "--seed", row["seed"],
+                     "--replicates", "8", "--out", str(nc)]) == 0
+    import xarray as xr
+
+    with xr.open_dataset(nc) as ds:
+        assert float(ds["isometric_force"].mean()) == pytest.approx(float(row["clamp_force_f40"]), rel=1e-9)
 
 
 @pytest.mark.parametrize("profile", [[], ["--profile", "profiles/quick"]])

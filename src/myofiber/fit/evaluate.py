@@ -48,7 +48,7 @@ def recipe(spec: FitSpec, point: dict, role: str = "base") -> dict:
         if p.kind == "overlay" or p.name in on_sets:
             continue
         v = point[p.key]
-        overrides.append(f"{p.name}*={v:.12g}" if p.kind == "scale" else f"{p.name}={v:.12g}")
+        overrides.append(f"{p.name}*={float(v)!r}" if p.kind == "scale" else f"{p.name}={float(v)!r}")
     return {"set": spec.set, "overlays": list(spec.overlays) + [p.name for p in on] + list(spec.roles[role]),
             "overrides": overrides}
 

@@ -94,7 +94,8 @@ def trials_csv(spec: FitSpec, done) -> str:
                 "error"])
     for t in sorted(done, key=lambda t: t.number):
         tv, gv = t.user_attrs.get("targets", {}), t.user_attrs.get("groups", {})
-        w.writerow([t.number, t.user_attrs.get("seed"), *[_g(t.params[k]) for k in keys],
+        # the parameters in full precision: a trial is run again from its row exactly
+        w.writerow([t.number, t.user_attrs.get("seed"), *[repr(t.params[k]) for k in keys],
                     *[_g((tv.get(i) or {}).get("value")) for i in spec_target_ids(spec)],
                     *[_g(gv.get(g)) for g in groups], _g(t.value), t.user_attrs.get("error", "")])
     return buf.getvalue()
