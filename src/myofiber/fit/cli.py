@@ -11,20 +11,28 @@ from pathlib import Path
 
 def register(sub) -> None:
     import argparse
+    import textwrap
 
-    sp = sub.add_parser(
-        "fit", help="fit parameters to validation targets (docs/fitting.md)",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-        description="Fit the parameters of a spec file to its targets with optuna (ask and tell), the study "
-                    "stored in DIR: the same command continues it up to its budget. The best few trials are "
-                    "evaluated again at fresh seeds; DIR gets fit.json, best.yaml (an overlay file: --overlay "
-                    "DIR/best.yaml), trials.csv, fit.md and figures.\n\nexample:\n  myofiber fit spec.yaml "
-                    "--out fit/ --jobs 2")
+    class Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+        def _get_help_string(self, action):  # no "(default: None)"
+            d = action.default
+            if d is None or d is False or action.required or "default" in (action.help or ""):
+                return action.help
+            return super()._get_help_string(action)
+
+    text = ("Fit the parameters of a spec file to its targets with optuna (ask and tell), the study stored in "
+            "DIR: the same command continues it up to its budget. The best few trials are evaluated again at a "
+            "fresh seed; DIR gets fit.json, best.yaml (an overlay file: --overlay DIR/best.yaml), trials.csv, "
+            "fit.md and figures.")
+    sp = sub.add_parser("fit", help="fit parameters to validation targets (docs/fitting.md)",
+                        formatter_class=Formatter,
+                        description=f"{textwrap.fill(text, 79)}\n\nexample:\n  myofiber fit spec.yaml --out fit/ "
+                                    "--jobs 2")
     sp.add_argument("spec", help="the fit spec (YAML, docs/fitting.md)")
-    sp.add_argument("--out", required=True, help="the study's directory (created; holds the journal and outputs)")
-    sp.add_argument("--jobs", type=int, default=1, help="worker processes evaluating trials")
-    sp.add_argument("--trials", type=int, default=None, help="trials to complete (default: the spec's budget)")
-    sp.add_argument("--seed", type=int, default=None, help="base seed (default: the spec's)")
+    sp.add_argument("--out", required=True, metavar="DIR", help="the study's directory (created; holds the journal and outputs)")
+    sp.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes evaluating trials")
+    sp.add_argument("--trials", type=int, default=None, metavar="N", help="trials to complete (default: the spec's budget)")
+    sp.add_argument("--seed", type=int, default=None, metavar="S", help="base seed (default: the spec's)")
     sp.add_argument("--restart", action="store_true", help="discard the study in DIR and start again")
     sp.add_argument("--no-figures", action="store_true", help="skip the figures")
     sp.add_argument("--formats", nargs="+", default=["png"], help="figure formats")
