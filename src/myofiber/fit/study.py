@@ -410,6 +410,8 @@ def best_overlay(spec: FitSpec, point: dict) -> tuple[str, object]:
         del doc["include"]
     text = ("# written by `myofiber fit`: an overlay file; run the fitted model with\n"
             f"#   myofiber twitch --set {spec.set} --overlay best.yaml ...\n"
+            f"# spec {spec.path} (sha256 {spec.hash()[:16]}), seed {spec.seed}, parameters hash {ps.hash()};\n"
+            "# the provenance in full: fit.json\n"
             + yaml.safe_dump(doc, sort_keys=False))
     return text, ps
 
