@@ -49,9 +49,12 @@ targets:
   - {id: efficiency_gap_pi20, group: phosphate}
 # replicates sized by the noise that decides each target: the twitch's
 # timings need the most (the t50's sem is ~19 ms at n = 100 against a band
-# 12.6-23.4 ms wide, so a trial reads its mean, and the re-evaluation its sem)
+# 12.6-23.4 ms wide, so a trial reads its mean, and the re-evaluation its sem).
+# One trial at the set's own point took 54 s on one core (measured); 120
+# trials on 2 workers and the re-evaluation: about an hour (estimated, the
+# rules' points may be slower), inside the 90 min on 2 cores.
 budget:
-  trials: 60
+  trials: 120
   replicates: {isotonic: 8, series: 64}
   reevaluate: {candidates: 3, factor: 4}
 frequencies: [20, 40, 100]
