@@ -4,7 +4,7 @@ a one-line message naming the culprit, writes nothing, and prints no
 traceback; an interrupt exits with 130 (docs/reliability.md).
 
 One module per command family, each with `register(subparsers)`:
-`simulations`, `figures`, `reports` and `tools`; `common` holds the option
+`simulations`, `figures`, `reports`, `tools` and `fit`; `common` holds the option
 groups and what the commands share, `checks` the checks made before a run.
 Importing this package loads neither NumPy's dependants (xarray, Numba)
 nor matplotlib: each command imports what it needs when it runs, so
@@ -17,14 +17,14 @@ import sys
 import time
 
 from .. import __version__
-from . import figures, reports, simulations, tools
+from . import figures, fit, reports, simulations, tools
 from .checks import _check_finite_results  # noqa: F401 (its old place, cli._check_finite_results)
 from .common import UsageError, _Formatter
 
 __all__ = ["main", "build_parser", "UsageError"]
 
 # the families in the order of `myofiber --help`
-FAMILIES = (simulations, figures, reports, tools)
+FAMILIES = (simulations, figures, reports, tools, fit)
 
 
 def build_parser() -> argparse.ArgumentParser:
