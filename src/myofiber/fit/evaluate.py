@@ -59,10 +59,10 @@ def params_at(spec: FitSpec, point: dict, role: str = "base"):
 
 
 def _excitation(ps, f):
-    from .. import io
     from .. import observables as obs
+    from ..protocols.paper import excitation_trace
 
-    ds = io.to_dataset(ps, f, EXCITATION_MS, EXCITATION_SAMPLE_MS)
+    ds = excitation_trace(ps, f, EXCITATION_MS, EXCITATION_SAMPLE_MS)
     t = ds["time"].values
     return ds.assign_attrs(r_active=obs.grid_mean(t, ds["R_active"].values, t[-1] - EXCITATION_WINDOW_MS, t[-1]))
 

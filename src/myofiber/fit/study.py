@@ -182,7 +182,7 @@ def _fail_stale(study, guard):
 
 def _clean(x):
     """JSON-safe (NaN -> null), as the validation report writes its numbers."""
-    from ..validation import _clean as clean
+    from ..validation.scoring import _clean as clean
 
     return clean(x)
 
