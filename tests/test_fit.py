@@ -115,6 +115,15 @@ def test_bad_spec_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, cas
     assert not out.exists()
 
 
+def test_bad_figure_format_exits_2_before_the_study(tmp_path, capsys):
+    spec = _write(tmp_path, GOOD)
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out), "--formats", "png", "jpg"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--formats" in err[0] and "'jpg'" in err[0], err
+    assert not out.exists()
+
+
 def _exc_value(factor):
     from myofiber.fit import evaluate
 

@@ -8,7 +8,9 @@ import sys
 import time
 from pathlib import Path
 
-from .common import _sub
+from .common import _command, _sub
+
+FORMATS = ("png", "pdf", "svg")  # as the Morris figures'
 
 
 def register(sub) -> None:
@@ -25,7 +27,7 @@ def register(sub) -> None:
     sp.add_argument("--seed", type=int, default=None, metavar="S", help="base seed (default: the spec's)")
     sp.add_argument("--restart", action="store_true", help="discard the study in DIR and start again")
     sp.add_argument("--no-figures", action="store_true", help="skip the figures")
-    sp.add_argument("--formats", nargs="+", default=["png"], help="figure formats")
+    sp.add_argument("--formats", nargs="+", default=["png"], help="figure formats: png, pdf, svg")
     sp.set_defaults(func=cmd_fit)
 
 
@@ -57,8 +59,6 @@ class _Progress:
 
 
 def cmd_fit(args) -> int:
-    import shlex
-
     from .. import ensemble as ens
     from ..fit.run import run
     from ..fit.spec import SpecError, load
@@ -73,6 +73,9 @@ def cmd_fit(args) -> int:
         return error(f"--trials must be >= 1, got {args.trials}")
     if args.seed is not None and args.seed < 0:
         return error(f"--seed must be >= 0, got {args.seed}")
+    bad = [f for f in args.formats if f not in FORMATS]
+    if bad and not args.no_figures:  # before the study, not after it has run
+        return error(f"--formats: {bad[0]!r} is not {', '.join(FORMATS[:-1])} or {FORMATS[-1]}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         return error(f"--out {out}: not a directory")
@@ -80,7 +83,7 @@ def cmd_fit(args) -> int:
         spec = load(args.spec, args.seed)
     except SpecError as exc:
         return error(exc)
-    command = shlex.join(getattr(args, "argv", None) or ["myofiber", "fit", args.spec, "--out", args.out])
+    command = _command(args)
     try:
         doc = run(spec, out, args.jobs, args.trials, args.restart, command,
                   progress=lambda total, initial: _Progress(spec.name, total, initial))
