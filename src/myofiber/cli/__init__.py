@@ -4,9 +4,9 @@ a one-line message naming the culprit, writes nothing, and prints no
 traceback; an interrupt exits with 130 (docs/reliability.md).
 
 One module per command family, each with `register(subparsers)`:
-`simulations`, `figures`, `reports` and `tools`; `common` holds the option
-groups and what the commands share.  The checks made before a run are the
-library's (myofiber.checks, shared with the Python API and the workflow's
+`simulations`, `figures`, `reports`, `tools` and `fit`; `common` holds the
+option groups and what the commands share.  The checks made before a run are
+the library's (myofiber.checks, shared with the Python API and the workflow's
 plan): their ValueError is the exit 2 and one line of `main`.
 Importing this package loads neither NumPy's dependants (xarray, Numba)
 nor matplotlib: each command imports what it needs when it runs, so
@@ -19,13 +19,13 @@ import sys
 import time
 
 from .. import __version__
-from . import figures, reports, simulations, tools
+from . import figures, fit, reports, simulations, tools
 from .common import UsageError, _Formatter
 
 __all__ = ["main", "build_parser", "UsageError"]
 
 # the families in the order of `myofiber --help`
-FAMILIES = (simulations, figures, reports, tools)
+FAMILIES = (simulations, figures, reports, tools, fit)
 
 
 def build_parser() -> argparse.ArgumentParser:
