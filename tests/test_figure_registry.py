@@ -8,12 +8,14 @@ import json
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
+from snakemake.utils import update_config, validate
 
 from myofiber import cli, figures
 from myofiber.figures import registry
@@ -21,8 +23,6 @@ from myofiber.figures import registry
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "myofiber"
 REPORT = ROOT / registry.CAPTION_DIR
-# captions of products that are not figure datasets (tables, study documents)
-OTHER_CAPTIONS = {"attribution.rst", "global_sensitivity.rst", "validation.rst", "workflow.rst"}
 
 
 @pytest.fixture(scope="module")
@@ -46,12 +46,146 @@ def test_no_module_outside_the_package_imports_matplotlib():
     assert "registry.py" not in inside and "data.py" not in inside and inside  # the plotting side does
 
 
-def test_captions_and_registry_agree():
-    used = {f.caption for f in registry.FIGURES.values()}
+def _rule_captions():
+    """{caption file: where} of the captions the rule files and the Snakefile
+    name themselves (products that are no registered figure, and the
+    workflow's own caption)."""
+    out = {}
+    for smk in [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]:
+        for name in re.findall(r"(?:caption=|^report:\s*)[f]?\"(?:\.\./report/|workflow/report/)([^\"{}]+)\"",
+                               smk.read_text(), re.M):
+            out.setdefault(name, smk.name)
+    return out
+
+
+def test_every_figure_has_a_caption_and_every_caption_file_a_user():
     for f in registry.FIGURES.values():
-        assert (REPORT / f.caption).is_file(), f.name
-    on_disk = {p.name for p in REPORT.glob("*.rst")}
-    assert on_disk - OTHER_CAPTIONS == used  # no caption of a figure that is not registered
+        assert f.caption.strip(), f.name
+        assert (REPORT / f.caption_file).is_file(), (f.name, f.caption_file)
+        if registry.is_caption_file(f.caption):
+            assert f.report_params == {}, f.name
+        else:  # its text goes through the generic caption, as a param of its plot rule
+            assert f.caption_file == registry.TEXT_CAPTION and f.report_params == {"caption": f.caption}
+    rules = _rule_captions()
+    # the protocol figure's rule names its caption file itself: the registry's
+    proto = re.search(r'rule plot_protocol:.*?caption="\.\./report/([^"]+)"',
+                      (ROOT / "workflow" / "rules" / "protocols.smk").read_text(), re.S)
+    assert proto and proto.group(1) == registry.FIGURES["protocol"].caption_file
+    assert "workflow.rst" in rules and "validation.rst" in rules  # the scan finds what the rules name
+    for name, where in rules.items():
+        assert (REPORT / name).is_file(), (where, name)
+    used = {f.caption_file for f in registry.FIGURES.values()} | {registry.TEXT_CAPTION} | set(rules)
+    on_disk = {p.name for p in REPORT.iterdir()}
+    assert on_disk == used, ("caption files no figure or rule uses", on_disk - used)
+
+
+def test_caption_text_and_caption_files_are_told_apart():
+    assert registry.is_caption_file("fig3.rst") and registry.is_caption_file("work_loop.rst")
+    for text in ("Fig. 7: see sensitivity.rst", "(a) force.rst", "", "a b.rst", "../fig3.rst"):
+        assert not registry.is_caption_file(text), text
+
+
+def _config(quick=False):
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    if quick:
+        update_config(cfg, yaml.safe_load((ROOT / "config" / "quick.yaml").read_text()))
+    validate(cfg, str(ROOT / "workflow" / "schemas" / "config.schema.yaml"))  # fills defaults, as the Snakefile
+    return cfg
+
+
+def _render(caption_file, config, rule="", params=None, wildcards=None):
+    """A caption as `snakemake --report` renders it (snakemake.report: Jinja2
+    with `snakemake` = the job's object, then reST to HTML), but failing on
+    a missing config key or wildcard, and on a reST warning, where the
+    report would print a blank or a system message."""
+    from docutils.core import publish_parts
+    from jinja2 import Environment, StrictUndefined
+    from snakemake.iocontainers import InputFiles, Log, OutputFiles, Params, ResourceList, Snakemake, Wildcards
+
+    smk = Snakemake(InputFiles(), OutputFiles(), Params(fromdict=params or {}), Wildcards(fromdict=wildcards or {}),
+                    1, ResourceList(), Log(), config, rule, None)
+    env = Environment(trim_blocks=True, lstrip_blocks=True, undefined=StrictUndefined)
+    text = env.from_string((REPORT / caption_file).read_text()).render(snakemake=smk, categories=[], files=[])
+    with warnings.catch_warnings():  # docutils' notice on `writer_name`, which Snakemake passes
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        html = publish_parts(text, writer_name="html",
+                             settings_overrides={"halt_level": 2, "report_level": 5})["body"]
+    return text, html
+
+
+def test_a_text_caption_reaches_the_report_through_the_generic_file():
+    text = "Fig. X: *efficiency* against the load, mean ± sem (``studies.frequency``)."
+    fig = registry.Figure("figX", "Fig. X", registry.SUPP, "a", text, "series:figS1_data", "series:figS1")
+    assert fig.caption_file == registry.TEXT_CAPTION
+    _, html = _render(fig.caption_file, _config(), "plot_figX", dict(builder="figX", **fig.report_params),
+                      {"figset": "paper-text"})
+    assert "<em>efficiency</em> against the load, mean ± sem" in html
+    assert 'literal">studies.frequency</' in html
+    with pytest.raises(Exception, match="caption"):  # a rule without the param: no blank caption
+        _render(fig.caption_file, _config(), "plot_figX", {"builder": "figX"})
+
+
+def _plot_jobs(cfg):
+    """(caption file, rule, params, wildcards) of every figure the workflow
+    plots for a config, as the rules of figures.smk and protocols.smk name them."""
+    table = registry.figure_table(cfg)
+    for s, jobs in table.items():
+        for name, job in jobs.items():
+            yield job.caption_file, f"plot_{name}", dict(job.report_params, builder=job.figure.name), {"figset": s}
+    audit = registry.audit_job(cfg)
+    yield audit.caption_file, "plot_audit", dict(audit.report_params), {}
+    proto = registry.FIGURES["protocol"]
+    for s in cfg["protocols"]["sets"]:
+        for f in cfg["protocols"]["files"]:
+            yield proto.caption_file, "plot_protocol", dict(proto.report_params), \
+                {"condition": s, "pname": Path(f).stem}
+
+
+@pytest.mark.parametrize("quick", [False, True], ids=["config", "quick"])
+def test_every_caption_renders_under_the_shipped_configs(quick):
+    cfg = _config(quick)
+    seen = set()
+    for caption_file, rule, params, wildcards in _plot_jobs(cfg):
+        text, html = _render(caption_file, cfg, rule, params, wildcards)
+        assert text.strip() and html.strip(), (rule, wildcards)  # e.g. a scan the caption has no entry for
+        seen.add(caption_file)
+    # the captions of the other products, with the wildcards of their rules
+    gs = cfg["studies"]["global_sensitivity"]["sets"]
+    others = {"validation.rst": {}, "attribution.rst": {}, "workflow.rst": {},
+              "global_sensitivity.rst": {"gset": gs[0]} if gs else None}
+    assert set(others) | seen | {registry.TEXT_CAPTION} == {p.name for p in REPORT.glob("*.rst")}
+    for caption_file, wildcards in others.items():
+        if wildcards is not None:
+            text, _ = _render(caption_file, cfg, params={}, wildcards=wildcards)
+            assert text.strip(), caption_file
+
+
+@pytest.mark.parametrize("quick", [False, True], ids=["config", "quick"])
+def test_the_config_names_only_registered_figures_and_builds_all(quick):
+    """The config keys that name figures (the scans' names) name registered
+    ones, drawn by the scan plotter; and the shipped configs build every
+    registered figure (the `sensitivity` record is the builder drawn under the
+    scans' names, never a figure of its own)."""
+    cfg = _config(quick)
+    scans = set(cfg["studies"]["sensitivity"]["parameters"].values())
+    for name in scans:
+        assert name in registry.FIGURES, f"studies.sensitivity.parameters names {name!r}, not a registered figure"
+        assert registry.FIGURES[name].plotter == registry.FIGURES["sensitivity"].plotter, name
+        assert registry.FIGURES[name].caption == registry.FIGURES["sensitivity"].caption, name
+    built = {name for jobs in registry.figure_table(cfg).values() for name in jobs}
+    built |= {"audit"} | ({"protocol"} if cfg["protocols"]["files"] and cfg["protocols"]["sets"] else set())
+    assert scans <= built
+    assert built == set(registry.FIGURES) - {"sensitivity"}
+
+
+def test_the_records_panels_are_those_of_the_default_config():
+    """A figure whose panels follow the config (one column per frequency)
+    reports under the default config the panels its record names."""
+    for s, jobs in registry.figure_table(_config()).items():
+        for name, job in jobs.items():
+            assert job.panels == job.figure.panels or name != job.figure.name, (s, name, job.panels)
+            if job.figure.name == "sensitivity":  # a scan reports its own record's panels
+                assert job.panels == registry.FIGURES[name].panels, (s, name)
 
 
 def test_every_builder_and_plotter_resolves_and_plots_one_dataset():

@@ -1,7 +1,8 @@
 """The one table of figures: what each figure is called, where it goes in
 the report, which builder and plotter make it and which simulation files
-of a figure set it is built from.  The CLI's `aggregate` and `figure`, the
-workflow's figure rules and the report captions all read it.
+of a figure set it is built from, and its caption.  The CLI's `aggregate`
+and `figure`, the workflow's figure rules and the report captions all
+read it.
 
 This module imports neither matplotlib nor xarray (the workflow reads it
 while it builds the DAG): builders and plotters are named as
@@ -10,6 +11,7 @@ while it builds the DAG): builders and plotters are named as
 from __future__ import annotations
 
 import importlib
+import re
 import warnings
 from dataclasses import dataclass, field
 from typing import Callable
@@ -17,6 +19,16 @@ from typing import Callable
 MAIN, SUPP, PROTO, VALID = "Main figures", "Supplementary", "Protocols", "Validation"
 # where a figure's caption lives, relative to the workflow's Snakefile
 CAPTION_DIR = "workflow/report"
+# the caption file of the figures whose record holds the caption's text: it
+# prints the plot rule's `params.caption`
+TEXT_CAPTION = "figure.rst"
+_CAPTION_FILE = re.compile(r"[A-Za-z0-9_.-]+\.rst")
+
+
+def is_caption_file(caption: str) -> bool:
+    """Whether a record's caption names a file of CAPTION_DIR (else it is
+    the caption's reST text)."""
+    return bool(_CAPTION_FILE.fullmatch(caption))
 
 
 @dataclass(frozen=True)
@@ -51,11 +63,23 @@ class Figure:
     label: str
     category: str
     panels: str
-    caption: str                  # file name in workflow/report/
+    caption: str                  # reST text, or a file name in workflow/report/ (Jinja on the config)
     builder: str                  # "module:function" of this package
     plotter: str
     needs: Callable | None = field(default=None, repr=False, compare=False)
     scope: str = "set"
+
+    @property
+    def caption_file(self) -> str:
+        """The caption file the report renders for this figure (in CAPTION_DIR)."""
+        return self.caption if is_caption_file(self.caption) else TEXT_CAPTION
+
+    @property
+    def report_params(self) -> dict:
+        """The plot rule's params that its caption file reads: the text of a
+        text caption (a param, so editing it reruns the plot; a file caption
+        is read by the report only)."""
+        return {} if is_caption_file(self.caption) else {"caption": self.caption}
 
     def _load(self, ref: str):
         module, fn = ref.split(":")
@@ -103,6 +127,14 @@ class Job:
     @property
     def caption(self) -> str:
         return self.figure.caption
+
+    @property
+    def caption_file(self) -> str:
+        return self.figure.caption_file
+
+    @property
+    def report_params(self) -> dict:
+        return self.figure.report_params
 
     @property
     def builder_options(self) -> dict:
@@ -231,6 +263,7 @@ def _audit(cfg, s=None, roles=None):
 
 
 def _fig(name, category, panels, module, needs, plotter=None, caption=None, builder=None, scope="set"):
+    """A record; the caption defaults to the file `<name>.rst`."""
     return Figure(name=name, label=label_of(name), category=category, panels=panels,
                   caption=caption or f"{name}.rst", builder=f"{module}:{builder or name + '_data'}",
                   plotter=f"{module}:{plotter or name}", needs=needs, scope=scope)
