@@ -80,7 +80,7 @@ def test_every_figure_has_a_caption_and_every_caption_file_a_user():
 
 
 def test_caption_text_and_caption_files_are_told_apart():
-    assert registry.is_caption_file("fig3.rst") and registry.is_caption_file("work_loop.rst")
+    assert registry.is_caption_file("fig3.rst") and registry.is_caption_file("figS6.rst")
     for text in ("Fig. 7: see sensitivity.rst", "(a) force.rst", "", "a b.rst", "../fig3.rst"):
         assert not registry.is_caption_file(text), text
 
@@ -148,6 +148,8 @@ def test_every_caption_renders_under_the_shipped_configs(quick):
     for caption_file, rule, params, wildcards in _plot_jobs(cfg):
         text, html = _render(caption_file, cfg, rule, params, wildcards)
         assert text.strip() and html.strip(), (rule, wildcards)  # e.g. a scan the caption has no entry for
+        if caption_file == registry.TEXT_CAPTION:
+            assert text.strip() == params["caption"], rule
         seen.add(caption_file)
     # the captions of the other products, with the wildcards of their rules
     gs = cfg["studies"]["global_sensitivity"]["sets"]

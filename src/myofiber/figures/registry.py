@@ -284,8 +284,15 @@ FIGURES: dict[str, Figure] = {f.name: f for f in (
     _fig("figS5", SUPP, "a-f", "parameter_scans", None, **_SCAN),
     _fig("sensitivity", SUPP, "a-f", "parameter_scans", _scans, builder="scan_data", **_SCAN),
     _fig("figS6", SUPP, "a-d", "force_velocity", _figS6),
-    _fig("work_loop", PROTO, "a-d", "work_loop", _work_loop, plotter="work_loop_plot"),
-    _fig("length_steps", PROTO, "a-b", "length_steps", _length_steps, plotter="length_steps_plot"),
+    _fig("work_loop", PROTO, "a-d", "work_loop", _work_loop, plotter="work_loop_plot", caption=(
+        "Work loops (Josephson's method): a sinusoidal length change of the loaded end with a burst of "
+        "stimulation in every cycle (studies.work_loop). (a) mean force–length loops of the last cycle at three "
+        "stimulation frequencies; (b) net work per cycle, (c) efficiency (net work / ATP × p0) and (d) ATP per "
+        "cycle against the stimulation frequency, one curve per burst phase (mean ± sem). See docs/work-loop.md.")),
+    _fig("length_steps", PROTO, "a-b", "length_steps", _length_steps, plotter="length_steps_plot", caption=(
+        "Quick length steps on the isometric plateau (studies.length_steps), after Ford, Huxley & Simmons "
+        "(1977): (a) mean force / T0 around each step; (b) T1 (the force at the step) and T2 (after the quick "
+        "recovery) relative to the isometric force T0, against the step (mean ± sem). See docs/validation.md.")),
     _fig("audit", VALID, "a-d", "set_audit", _audit, plotter="audit", scope="sets"),
     _fig("protocol", PROTO, "traces", "protocols", None, builder="protocol_data", plotter="protocol_plot",
          scope="run"),
