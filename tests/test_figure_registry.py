@@ -193,8 +193,9 @@ def test_the_records_panels_are_those_of_the_default_config():
 def test_every_builder_and_plotter_resolves_and_plots_one_dataset():
     for name, f in registry.FIGURES.items():
         assert callable(f.build) and callable(f.draw), name
-        params = list(inspect.signature(f.draw).parameters)
-        assert params[1:3] == ["outs", "style"], (name, params)  # one dataset, then where and how
+        params = inspect.signature(f.draw).parameters
+        assert list(params)[1:3] == ["outs", "style"], (name, list(params))  # one dataset, then where and how
+        assert params["outs"].default is None and params["style"].default is None, name  # None: the Figure back
 
 
 def test_the_old_pairs_still_unpack_with_a_warning():

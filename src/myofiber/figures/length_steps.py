@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
 
 from .. import ensemble as ens
 from . import axes as A
@@ -57,7 +58,7 @@ def length_steps_data(paths, condition=None, trace_ms: float = 10.0) -> xr.Datas
     return D.finish(ds, runs, "length_steps", condition=condition, trace_ms=trace_ms)
 
 
-def length_steps_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+def length_steps_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
     D.drawn(ds, "length_steps_plot")
     s, fig, axes = A.setup(style, 1, 2, 0.6)
     ax = axes[0, 0]

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
 
 from . import axes as A
 from . import data as D
@@ -51,7 +52,7 @@ def _constant(m) -> float | None:
     return float(m[ok][0])
 
 
-def protocol_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+def protocol_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
     D.drawn(ds, "protocol_plot")
     loop = bool(ds["length_varies"])
     shown, held = [], []

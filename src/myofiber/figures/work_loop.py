@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
 
 from .. import ensemble as ens
 from ..protocols import work_loop
@@ -96,7 +97,7 @@ def work_loop_data(paths, condition=None, loop_frequencies=None, loop_phase=None
                       loop_phase=loop_phase)
 
 
-def work_loop_plot(ds: xr.Dataset, outs, style=None) -> list[Path]:
+def work_loop_plot(ds: xr.Dataset, outs=None, style=None) -> list[Path] | Figure:
     D.drawn(ds, "work_loop_plot")
     s, fig, axes = A.setup(style, 2, 2)
     ax = axes[0, 0]
