@@ -131,8 +131,9 @@ def _plot_jobs(cfg):
     table = registry.figure_table(cfg)
     for s, jobs in table.items():
         for name, job in jobs.items():
-            yield job.caption_file, f"plot_{name}", dict(job.report_params, builder=job.figure.name), {"figset": s}
-    audit = registry.audit_job(cfg)
+            yield (job.figure.caption_file, f"plot_{name}", dict(job.figure.report_params, builder=job.figure.name),
+                   {"figset": s})
+    audit = registry.audit_job(cfg).figure
     yield audit.caption_file, "plot_audit", dict(audit.report_params), {}
     proto = registry.FIGURES["protocol"]
     for s in cfg["protocols"]["sets"]:

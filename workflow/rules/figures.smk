@@ -37,7 +37,7 @@ for _fig, _job in FIG.jobs.items():
         output:
             png=report(
                 out(f"figures/{{figset}}/{_fig}.png"),
-                caption=f"../report/{_job.caption_file}",
+                caption=f"../report/{_job.figure.caption_file}",
                 category=_job.category,
                 subcategory="{figset}",
                 labels={"figure": _job.label, "panels": _job.panels},
@@ -53,7 +53,7 @@ for _fig, _job in FIG.jobs.items():
         conda:
             ENV
         params:
-            **_job.report_params,
+            **_job.figure.report_params,
             builder=_job.figure.name,
             style=FIG_STYLE,
         shell:
@@ -86,7 +86,7 @@ rule plot_audit:
     output:
         png=report(
             out("figures/audit.png"),
-            caption=f"../report/{FIG.audit.caption_file}",
+            caption=f"../report/{FIG.audit.figure.caption_file}",
             category=FIG.audit.category,
             subcategory="all sets",
             labels={"figure": FIG.audit.label, "panels": FIG.audit.panels},
@@ -98,7 +98,7 @@ rule plot_audit:
     conda:
         ENV
     params:
-        **FIG.audit.report_params,
+        **FIG.audit.figure.report_params,
         style=FIG_STYLE,
     shell:
         "myofiber figure audit {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"

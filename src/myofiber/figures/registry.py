@@ -129,14 +129,6 @@ class Job:
         return self.figure.caption
 
     @property
-    def caption_file(self) -> str:
-        return self.figure.caption_file
-
-    @property
-    def report_params(self) -> dict:
-        return self.figure.report_params
-
-    @property
     def builder_options(self) -> dict:
         """The options as `myofiber aggregate <figure.name> --options` takes
         them: a family member drawn under its own name says which."""
