@@ -30,8 +30,6 @@ wildcard_constraints:
     freq=plan.NUMBER,
     load=plan.NUMBER,
     protocol="|".join(plan.SERIES),
-    phase=r"-?[0-9]+(\.[0-9]+)?",
-    step=r"-?[0-9]+(\.[0-9]+)?",
     pname=r"[A-Za-z0-9_-]+",
     fig="|".join(FIG.FIGURE_NAMES),
     gset=plan.CONDITION,
@@ -56,6 +54,7 @@ rule all:
     input:
         FIG.figure_outputs(),
         PLAN.protocol_outputs,
+        PLAN.study_outputs,
         rules.plot_audit.output,
         rules.validation.output,
         rules.attribution.output,

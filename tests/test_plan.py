@@ -55,6 +55,12 @@ def _fails(cfg, *needles):
     (lambda c: c["studies"]["audit"].update(sets=["nosuch"]), ["studies.audit.sets", "'nosuch'"]),
     (lambda c: c["studies"]["work_loop"].update(loop_phase=0.5), ["studies.work_loop.loop_phase", "0.5"]),
     (lambda c: c["protocols"].update(sets=["paper-text_pi20"]), ["protocols.sets", "'paper-text_pi20'"]),
+    (lambda c: c["studies"].update(nosuch={"sets": []}), ["studies.nosuch", "not a study", "length_step"]),
+    (lambda c: c["studies"].update(steps={"protocol": "nosuch", "sets": []}), ["studies.steps", "not a study"]),
+    (lambda c: c["studies"]["work_loop"].update(phases=[-0.1, 0.6]), ["studies.work_loop.phases.1", "0.6"]),
+    (lambda c: c["studies"]["length_steps"].update(steps_nm=[-4, 0]), ["studies.length_steps.steps_nm.1"]),
+    (lambda c: c["studies"]["length_steps"].update(stride=2), ["studies.length_steps", "'stride'"]),
+    (lambda c: c["studies"]["length_steps"].update(sets=["nosuch"]), ["studies.length_steps.sets", "'nosuch'"]),
     (lambda c: c["figure_sets"]["paper-text"].update(phosphate="nosuch"),
      ["figure_sets.paper-text.phosphate", "'nosuch'"]),
     (lambda c: c["studies"]["attribution"].update(reference="nosuch"), ["studies.attribution.reference"]),
@@ -224,14 +230,75 @@ def test_protocol_files_are_checked_for_their_condition(default_plan, tmp_path):
         default_plan.protocol_replicates("nosuch", "paper-text")
 
 
+def _vars(text):
+    return dict(v.split("=") for v in text.replace("--var ", "").split())
+
+
 def test_work_loop_variables_turn_fractions_of_a_cycle_into_times(default_plan):
     wl = _config()["studies"]["work_loop"]
-    text = default_plan.work_loop_vars("40", "-0.1")
-    got = dict(v.split("=") for v in text.replace("--var ", "").split())
+    got = _vars(default_plan.study_variables("work_loop", "paper-text", "f40Hz_p-0.1"))
     period = 1000.0 / wl["cycle_hz"]
     assert float(got["burst_start_ms"]) == pytest.approx(0.9 * period)
     assert float(got["burst_stop_ms"]) - float(got["burst_start_ms"]) == pytest.approx(wl["duty"] * period)
     assert float(got["loops_ms"]) == pytest.approx(wl["cycles"] * period) and got["frequency_hz"] == "40"
+
+
+def test_protocol_study_jobs_follow_the_grid(default_plan):
+    st = _config()["studies"]
+    wl, ls = st["work_loop"], st["length_steps"]
+    outs = default_plan.study_outputs
+    assert len(outs) == (len(wl["sets"]) * len(wl["frequencies"]) * len(wl["phases"])
+                         + len(ls["sets"]) * len(ls["steps_nm"]))
+    assert default_plan.files.study("paper-text", "work_loop", 40, -0.1) in outs
+    assert json.loads(default_plan.studies.wildcards("work_loop", "paper-text", "f40Hz_p-0.1").strip("'")) == {
+        "condition": "paper-text", "freq": "40", "phase": "-0.1"}
+    with pytest.raises(plan.PlanError, match="studies.length_steps: 'f40Hz' is not a point name"):
+        default_plan.studies.variables("length_steps", "f40Hz")
+
+
+def test_a_value_the_protocol_refuses_stops_the_job():
+    # the schema passes a 2 um release, the protocol's compilation refuses it (the filaments' overlap):
+    # the plan says so, naming the study, when the job is planned, before any job runs
+    cfg = _config()
+    cfg["studies"]["length_steps"]["steps_nm"] = [-4, -2000]
+    p = _plan(cfg)
+    with pytest.raises(plan.PlanError) as err:
+        p.study_variables("length_steps", "paper-text", "step-2000nm")
+    msg = str(err.value)
+    assert len(msg.splitlines()) == 1 and msg.startswith("config: studies.length_steps at step-2000nm"), msg
+    assert "-2000" in msg and "overlap" in msg
+
+
+def _new_study(cfg):
+    """A second length-step study declared in the config alone, beside the first."""
+    cfg["studies"]["short_steps"] = {"protocol": "length_step", "sets": ["paper-text"], "frequency": 40,
+                                     "steps_nm": [-2, 1], "replicates": 3}
+    return cfg
+
+
+def test_a_new_study_is_config_data_alone():
+    p = _plan(_new_study(_config()))
+    new = [o for o in p.study_outputs if "/short_steps/" in o]
+    assert new == [p.files.out("short_steps", "paper-text", n) for n in ("step-2nm.nc", "step1nm.nc")]
+    assert _vars(p.study_variables("short_steps", "paper-text", "step-2nm")) == {"frequency_hz": "40",
+                                                                                 "step_nm": "-2"}
+    assert p.studies.protocol("short_steps") == "length_step" and p.studies.replicates("short_steps") == 3
+    # the original study is untouched
+    assert _vars(p.study_variables("length_steps", "paper-text", "step-4nm"))["frequency_hz"] == str(
+        _config()["studies"]["length_steps"]["frequency"])
+
+
+def test_the_dag_schedules_a_new_study_with_no_rule_edit(tmp_path):
+    from test_workflow import _project_copy, _scheduled, _snakemake
+
+    proj = _project_copy(tmp_path)
+    extra = proj / "config" / "extra.yaml"
+    extra.write_text(yaml.safe_dump({"studies": _new_study({"studies": {}})["studies"]}))
+    out = "results/short_steps/paper-text/step-2nm.nc"
+    _, text = _snakemake(proj, "-n", "-p", "--forceall", "--configfile", "config/extra.yaml", "--", out)
+    assert _scheduled(text) == {"protocol_study": 1}
+    assert "myofiber simulate length_step " in text and "--var frequency_hz=40 --var step_nm=-2" in text
+    assert "--replicates 3 " in text and out in text
 
 
 # ---- the Morris points -------------------------------------------------------------------------

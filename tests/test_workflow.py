@@ -224,8 +224,8 @@ def test_default_dry_run_lists_the_full_dag(config):
         att["clamp_frequencies"])
     assert sched["excitation"] == len(sets) * (len(config["excitation"]["frequencies"]) + 2)  # + Fig. S6's two
     wl, ls, pr = st["work_loop"], st["length_steps"], config["protocols"]
-    assert sched["work_loop"] == len(wl["sets"]) * len(wl["frequencies"]) * len(wl["phases"])
-    assert sched["length_step"] == len(ls["sets"]) * len(ls["steps_nm"])
+    assert sched["protocol_study"] == (len(wl["sets"]) * len(wl["frequencies"]) * len(wl["phases"])
+                                       + len(ls["sets"]) * len(ls["steps_nm"]))
     n_runs = len(pr["sets"]) * len(pr["files"])
     assert sched["protocol"] == sched["protocol_data"] == sched["plot_protocol"] == n_runs
     n_figs = len(sets) * 8 + len(sens["sets"]) * len(sens["parameters"]) + len(wl["sets"]) + len(ls["sets"])

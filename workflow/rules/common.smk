@@ -16,14 +16,10 @@ try:
 except plan.PlanError as exc:
     raise WorkflowError(str(exc)) from None
 
-C, FIG, GSA = PLAN.conditions, PLAN.figures, PLAN.morris
+C, FIG, GSA, STUDIES = PLAN.conditions, PLAN.figures, PLAN.morris, PLAN.studies
 ENV = "../envs/myofiber.yaml"
 PROVENANCE_ARGS = PLAN.provenance_args
-EXC, WL, LS = (
-    config["excitation"],
-    config["studies"]["work_loop"],
-    config["studies"]["length_steps"],
-)
+EXC = config["excitation"]
 FORMATS, FIG_STYLE = FIG.FORMATS, FIG.FIG_STYLE
 out, log_file = PLAN.files.out, PLAN.files.log
 cli_args, fmt_num, wildcards_json = plan.cli_args, plan.fmt_num, plan.wildcards_json
@@ -48,7 +44,3 @@ def checked(w, kind, value):
 
 def figure_job(w):
     return FIG.job(w.figset, w.fig)
-
-
-def work_loop_vars(w):
-    return PLAN.work_loop_vars(w.freq, w.phase)

@@ -1,6 +1,6 @@
 # Protocol files (docs/protocols.md): the configured files for the
-# configured figure sets, and the two protocol studies, the work loop and
-# the quick length steps, each job one built-in protocol with its variables.
+# configured figure sets, and the protocol studies (the work loop, the
+# quick length steps, ...), each job one built-in protocol with its variables.
 
 
 rule protocol:
@@ -74,15 +74,18 @@ rule plot_protocol:
         "myofiber figure protocol {input:q} --style {params.style:q} --out {output:q} 2> {log:q}"
 
 
-rule work_loop:
-    """One work loop (built-in protocol work_loop) at one stimulation
-    frequency and burst phase: net work, ATP and efficiency per cycle."""
+rule protocol_study:
+    """One job of a protocol study (docs/protocols.md): the study's built-in
+    protocol at one point of its grid, with the variables the plan derives."""
     output:
-        out("work_loop/{condition}/f{freq}Hz_p{phase}.nc"),
+        out("{study}/{condition}/{gridpoint}.nc"),
     log:
-        log_file("work_loop/{condition}/f{freq}Hz_p{phase}.log"),
+        log_file("{study}/{condition}/{gridpoint}.log"),
     benchmark:
-        out("benchmarks/work_loop/{condition}/f{freq}Hz_p{phase}.tsv")
+        out("benchmarks/{study}/{condition}/{gridpoint}.tsv")
+    wildcard_constraints:
+        study=STUDIES.keys_regex(),
+        gridpoint=STUDIES.point_regex(),
     conda:
         ENV
     threads: 2
@@ -92,41 +95,13 @@ rule work_loop:
     params:
         parameters=job_parameters,
         args=job_args,
-        variables=work_loop_vars,
-        replicates=WL["replicates"],
+        protocol=lambda w: STUDIES.protocol(w.study),
+        variables=lambda w: PLAN.study_variables(w.study, w.condition, w.gridpoint),
+        replicates=lambda w: STUDIES.replicates(w.study),
         seed=config["seed"],
-        wildcards=wildcards_json,
+        wildcards=lambda w: STUDIES.wildcards(w.study, w.condition, w.gridpoint),
         provenance=PROVENANCE_ARGS,
     shell:
-        "myofiber simulate work_loop {params.args} {params.provenance} {params.variables}"
+        "myofiber simulate {params.protocol} {params.args} {params.provenance} {params.variables}"
         " --replicates {params.replicates} --seed {params.seed} --jobs {threads}"
-        " --condition {wildcards.condition:q} --wildcards {params.wildcards} --out {output:q} 2> {log:q}"
-
-
-rule length_step:
-    """One quick length step (built-in protocol length_step) on the
-    isometric plateau: T1 and T2 relative to the force before the step."""
-    output:
-        out("length_steps/{condition}/step{step}nm.nc"),
-    log:
-        log_file("length_steps/{condition}/step{step}nm.log"),
-    benchmark:
-        out("benchmarks/length_steps/{condition}/step{step}nm.tsv")
-    conda:
-        ENV
-    threads: 2
-    resources:
-        runtime=20,
-        mem_mb=2000,
-    params:
-        parameters=job_parameters,
-        args=job_args,
-        frequency=LS["frequency"],
-        replicates=LS["replicates"],
-        seed=config["seed"],
-        wildcards=wildcards_json,
-        provenance=PROVENANCE_ARGS,
-    shell:
-        "myofiber simulate length_step {params.args} {params.provenance} --var frequency_hz={params.frequency}"
-        " --var step_nm={wildcards.step} --replicates {params.replicates} --seed {params.seed} --jobs {threads}"
         " --condition {wildcards.condition:q} --wildcards {params.wildcards} --out {output:q} 2> {log:q}"

@@ -96,9 +96,14 @@ properties:
   loads_TB: {$ref: "#/$defs/load_grid"}
   studies:
     type: object
-    additionalProperties: false
+    additionalProperties:
+      type: object
+      description: >-
+        a protocol study (docs/protocols.md): a built-in protocol swept over a
+        grid, named by its key (work_loop, length_steps) or by `protocol:`; the
+        study plan checks its keys against the protocol's own schema
     required: [frequency, motor_units, ca_precipitation, sensitivity, audit, isometric, series, attribution, global_sensitivity]
-    description: "what each study runs"
+    description: "what each study runs (the protocol studies: docs/protocols.md)"
     properties:
       frequency:
         type: object
@@ -198,42 +203,6 @@ properties:
               isotonic: {$ref: "#/$defs/replicate_count", description: "per force-velocity load"}
               isometric: {$ref: "#/$defs/replicate_count", description: "per length-clamp frequency"}
               series: {$ref: "#/$defs/replicate_count", description: "per twitch"}
-      work_loop:
-        type: object
-        additionalProperties: false
-        required: [sets, cycle_hz, amplitude_nm, duty, phases, frequencies, cycles, loop_frequencies, loop_phase, replicates]
-        description: "work loops (built-in protocol work_loop): a sinusoidal length change with a burst per cycle"
-        properties:
-          sets: {$ref: "#/$defs/set_list"}
-          cycle_hz: {$ref: "#/$defs/positive_number", description: "cycle frequency, Hz (mouse soleus gives its maximum power at 5 Hz, J Exp Biol 198:491, 1995)"}
-          amplitude_nm: {type: number, minimum: 0, description: "sine amplitude of the loaded end per half-sarcomere, nm"}
-          duty: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "burst length, fraction of a cycle"}
-          phases:
-            type: array
-            minItems: 1
-            uniqueItems: true
-            items: {type: number, exclusiveMinimum: -0.5, maximum: 0.5}
-            description: "burst onsets from the start of shortening, fractions of a cycle (negative: during the stretch)"
-          frequencies: {$ref: "#/$defs/frequencies"}
-          cycles: {type: integer, minimum: 2, description: "cycles run after the pre-stimulation clamp (the built-in protocol's analysis leaves the first out)"}
-          loop_frequencies: {$ref: "#/$defs/frequencies", description: "stimulation frequencies whose loops the figure draws"}
-          loop_phase: {type: number, description: "the burst phase whose loops the figure draws (one of phases)"}
-          replicates: {$ref: "#/$defs/replicate_count", description: "replicates per (frequency, phase)"}
-      length_steps:
-        type: object
-        additionalProperties: false
-        required: [sets, frequency, steps_nm, replicates]
-        description: "quick length steps on the isometric plateau (built-in protocol length_step): T1 and T2 curves"
-        properties:
-          sets: {$ref: "#/$defs/set_list"}
-          frequency: {$ref: "#/$defs/positive_number", description: "stimulation frequency of the plateau, Hz"}
-          steps_nm:
-            type: array
-            minItems: 1
-            uniqueItems: true
-            items: {type: number, not: {const: 0}}
-            description: "steps of the loaded end per half-sarcomere, nm (negative: releases)"
-          replicates: {$ref: "#/$defs/replicate_count", description: "replicates per step"}
       global_sensitivity:
         type: object
         additionalProperties: false

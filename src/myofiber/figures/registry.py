@@ -24,8 +24,8 @@ class Input:
     """One simulation file a figure reads, named by what it is, not where it
     lies: the workflow maps `kind` to its file-name function and calls it
     with (condition, *args).  kinds: "excitation" (frequency), "fv"
-    (frequency), "series" (protocol), "work_loop" (frequency, phase),
-    "length_step" (step)."""
+    (frequency), "series" (protocol), "study" (a protocol study's config
+    key, then its grid values in the grid's order: docs/protocols.md)."""
     kind: str
     condition: str
     args: tuple
@@ -211,7 +211,7 @@ def _work_loop(cfg, s, roles):
     wl = cfg["studies"]["work_loop"]
     if s not in wl["sets"]:
         return {}
-    return {"work_loop": Need(tuple(Input("work_loop", s, (f, p)) for f in wl["frequencies"] for p in wl["phases"]),
+    return {"work_loop": Need(tuple(Input("study", s, ("work_loop", f, p)) for f in wl["frequencies"] for p in wl["phases"]),
                               {"condition": s, "loop_frequencies": wl["loop_frequencies"],
                                "loop_phase": wl["loop_phase"]})}
 
@@ -220,7 +220,7 @@ def _length_steps(cfg, s, roles):
     ls = cfg["studies"]["length_steps"]
     if s not in ls["sets"]:
         return {}
-    return {"length_steps": Need(tuple(Input("length_step", s, (x,)) for x in ls["steps_nm"]), {"condition": s})}
+    return {"length_steps": Need(tuple(Input("study", s, ("length_steps", x)) for x in ls["steps_nm"]), {"condition": s})}
 
 
 def _audit(cfg, s=None, roles=None):

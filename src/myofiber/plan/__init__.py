@@ -4,8 +4,8 @@ file lists (the Snakemake rules only ask it).
 `Plan(config, basedir)` checks the config (a `PlanError`, one line naming
 the key, for a mistake) and holds the conditions with their generated
 variants, the figure table, the validation inputs derived from the targets
-file, the attribution variants, the protocol files and the Morris sample
-points.  Building it imports neither the engine nor Numba's kernels,
+file, the attribution variants, the protocol files, the protocol studies
+and the Morris sample points.  Building it imports neither the engine nor Numba's kernels,
 xarray or matplotlib: the checks that need the engine (a job's run size,
 a protocol file's compilation) run when a job is planned (`check_job`,
 `protocol_replicates`)."""
@@ -48,9 +48,10 @@ class Plan:
         check_config_files(configfiles)
         self.config = config
         self.basedir = Path(basedir)
-        self.files = Files(config["output_root"])
+        self.studies = protocols.ProtocolStudies(config, self.basedir / "workflow" / "schemas" / "config.schema.yaml")
+        self.files = Files(config["output_root"], self.studies)
         self.excitation = config["excitation"]
-        check_sets(config)
+        check_sets(config, self.studies.studies)
         self.conditions = Conditions(config, self.basedir / "config" / "params")
         self.figures = FigureTable(config, self.files)
         self.targets = self._targets()
@@ -63,6 +64,7 @@ class Plan:
         self.protocol_files = protocols.protocol_files(config)
         self.protocol_outputs = [self.files.out("protocols", s, f"{stem}.png")
                                  for s in config["protocols"]["sets"] for stem in self.protocol_files]
+        self.study_outputs = self.studies.outputs(self.files)
         self.morris = MorrisPlan(config, self.targets, self.conditions, self.files)
 
     def _targets(self):
@@ -94,5 +96,10 @@ class Plan:
         protocols.check_protocol(path, self.conditions.resolved(condition))
         return self.config["protocols"]["replicates"]
 
-    def work_loop_vars(self, freq, phase):
-        return protocols.work_loop_vars(self.config["studies"]["work_loop"], freq, phase)
+    def study_variables(self, key, condition, point):
+        """The --var options of a protocol-study job, once its protocol
+        compiles with them for the condition."""
+        variables = self.studies.variables(key, point)
+        protocols.check_protocol(self.studies.protocol(key), self.conditions.resolved(condition), variables,
+                                 f"studies.{key} at {point} for {condition!r}")
+        return self.studies.variable_args(key, point)

@@ -89,17 +89,14 @@ def build_conditions(cfg):
     return table
 
 
-def check_sets(cfg):
-    """Every study's `sets` names figure sets; the work loop's drawn phase is one of its phases."""
+def check_sets(cfg, study_keys=()):
+    """Every study's `sets` names figure sets (`study_keys`: the protocol studies')."""
     sets = [("studies.audit", cfg["studies"]["audit"]["sets"]), ("protocols", cfg["protocols"]["sets"])]
-    sets += [(f"studies.{k}", cfg["studies"][k]["sets"]) for k in ("work_loop", "length_steps", "global_sensitivity")]
+    sets += [(f"studies.{k}", cfg["studies"][k]["sets"]) for k in ("global_sensitivity", *study_keys)]
     for key, names in sets:
         for s in names:
             if s not in cfg["figure_sets"]:
                 fail(f"{key}.sets names {s!r}, which is not a figure set")
-    wl = cfg["studies"]["work_loop"]
-    if wl["loop_phase"] not in wl["phases"]:
-        fail(f"studies.work_loop.loop_phase {wl['loop_phase']} is not one of its phases {wl['phases']}")
 
 
 class Conditions:

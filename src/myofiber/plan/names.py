@@ -41,8 +41,9 @@ def union(*lists):
 class Files:
     """The paths of every output under the output root."""
 
-    def __init__(self, root):
+    def __init__(self, root, studies=None):
         self.root = root
+        self.studies = studies  # the protocol studies (their file names)
 
     def out(self, *parts):
         return "/".join([self.root, *map(str, parts)])
@@ -62,8 +63,6 @@ class Files:
     def series(self, cond, protocol):
         return self.out("series", cond, f"{protocol}.nc")
 
-    def work_loop(self, cond, f, phase):
-        return self.out("work_loop", cond, f"f{fmt_num(f)}Hz_p{fmt_signed(phase)}.nc")
-
-    def length_step(self, cond, step):
-        return self.out("length_steps", cond, f"step{fmt_signed(step)}nm.nc")
+    def study(self, cond, key, *values):
+        """A protocol study's job at grid values `values` (in the grid's order)."""
+        return self.out(key, cond, self.studies.point_name(key, *values) + ".nc")

@@ -55,6 +55,24 @@ def burst_phase(start_ms: float, period_ms: float) -> float:
     p = float(start_ms) / float(period_ms)
     return p - 1.0 if p > 0.5 else p
 
+
+def study_variables(wl: dict, point: dict) -> dict:
+    """The protocol's variables at one point of the work-loop study (its
+    config `wl`; `point`: {"freq", "phase"} as the file name writes them):
+    the study's fractions of a cycle turned into times."""
+    period = 1000.0 / float(wl["cycle_hz"])
+    start = burst_start_ms(point["phase"], period)
+    return {
+        "frequency_hz": point["freq"],
+        "cycle_hz": wl["cycle_hz"],
+        "period_ms": period,
+        "amplitude_nm": wl["amplitude_nm"],
+        "burst_start_ms": start,
+        "burst_stop_ms": start + float(wl["duty"]) * period,
+        "loops_ms": wl["cycles"] * period,
+    }
+
+
 def analyse(ds, c, ps, options):
     # the engine (through schedule) and xarray only when a run is analysed:
     # the study plan reads the burst-phase rules below at every DAG parse
