@@ -384,7 +384,7 @@ def test_a_parameter_edit_reruns_every_job_that_simulates_with_it(tmp_path):
         (proj / f).touch()
     _snakemake(proj, *quick, "--touch", "--forceall", *targets)  # records each job's params
     every = _simulating_jobs(_snakemake(proj, *quick, "-n", "-p", "--forceall", *targets)[1])
-    assert {"isotonic", "isometric", "series", "gsa_point", "work_loop", "length_step"} <= set(every)
+    assert {"isotonic", "isometric", "series", "gsa_point", "protocol_study"} <= set(every)
     assert _scheduled(_snakemake(proj, *quick, "-n", *targets)[1]) == {}
     paper = proj / "config" / "params" / "paper.yaml"
     text = paper.read_text()
