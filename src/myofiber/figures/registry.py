@@ -211,16 +211,17 @@ def _work_loop(cfg, s, roles):
     wl = cfg["studies"]["work_loop"]
     if s not in wl["sets"]:
         return {}
-    return {"work_loop": Need(tuple(Input("study", s, ("work_loop", f, p)) for f in wl["frequencies"] for p in wl["phases"]),
-                              {"condition": s, "loop_frequencies": wl["loop_frequencies"],
-                               "loop_phase": wl["loop_phase"]})}
+    inputs = tuple(Input("study", s, ("work_loop", f, p)) for f in wl["frequencies"] for p in wl["phases"])
+    return {"work_loop": Need(inputs, {"condition": s, "loop_frequencies": wl["loop_frequencies"],
+                                       "loop_phase": wl["loop_phase"]})}
 
 
 def _length_steps(cfg, s, roles):
     ls = cfg["studies"]["length_steps"]
     if s not in ls["sets"]:
         return {}
-    return {"length_steps": Need(tuple(Input("study", s, ("length_steps", x)) for x in ls["steps_nm"]), {"condition": s})}
+    inputs = tuple(Input("study", s, ("length_steps", x)) for x in ls["steps_nm"])
+    return {"length_steps": Need(inputs, {"condition": s})}
 
 
 def _audit(cfg, s=None, roles=None):

@@ -5,10 +5,10 @@ file lists (the Snakemake rules only ask it).
 the key, for a mistake) and holds the conditions with their generated
 variants, the figure table, the validation inputs derived from the targets
 file, the attribution variants, the protocol files, the protocol studies
-and the Morris sample points.  Building it imports neither the engine nor Numba's kernels,
-xarray or matplotlib: the checks that need the engine (a job's run size,
-a protocol file's compilation) run when a job is planned (`check_job`,
-`protocol_replicates`)."""
+and the Morris sample points.  Building it imports neither the engine nor
+Numba's kernels, xarray or matplotlib: the checks that need the engine (a
+job's run size, a protocol's compilation) run when a job is planned
+(`check_job`, `protocol_replicates`, `study_variables`)."""
 
 from __future__ import annotations
 

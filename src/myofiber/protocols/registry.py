@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Entry", "Study", "REGISTRY", "studies", "entry", "kind_of", "names", "ANALYSES", "analysis", "SERIES", "VALIDATION_NEEDS"]
+__all__ = ["Entry", "Study", "REGISTRY", "studies", "entry", "kind_of", "names", "ANALYSES", "analysis", "SERIES",
+           "VALIDATION_NEEDS"]
 
 
 @dataclass(frozen=True)
@@ -25,8 +26,9 @@ class Study:
     key: str          # the default config key and folder
     point: str        # a job's file name, a {field} per grid axis: "step{step}nm"
     grid: dict        # field -> the study's key listing its values (loop order: the first outermost)
-    variables: object  # {protocol variable: a field or a study key}, or "module:function"
-    #                    of this package, (study config, {field: value as named}) -> {variable: value}
+    # {protocol variable: a field or a study key}, or "module:function" of this package:
+    # (the study's config, {field: value as the file name writes it}) -> {variable: value}
+    variables: object
     schema: dict      # JSON schema (properties, required) of the keys beside sets and replicates
 
 
