@@ -57,6 +57,8 @@ def _fails(cfg, *needles):
     (lambda c: c["protocols"].update(sets=["paper-text_pi20"]), ["protocols.sets", "'paper-text_pi20'"]),
     (lambda c: c["studies"].update(nosuch={"sets": []}), ["studies.nosuch", "not a study", "length_step"]),
     (lambda c: c["studies"].update(steps={"protocol": "nosuch", "sets": []}), ["studies.steps", "not a study"]),
+    (lambda c: c["studies"].update(fv=dict(c["studies"]["length_steps"], protocol="length_step")),
+     ["studies.fv", "names its folder"]),
     (lambda c: c["studies"]["work_loop"].update(phases=[-0.1, 0.6]), ["studies.work_loop.phases.1", "0.6"]),
     (lambda c: c["studies"]["length_steps"].update(steps_nm=[-4, 0]), ["studies.length_steps.steps_nm.1"]),
     (lambda c: c["studies"]["length_steps"].update(stride=2), ["studies.length_steps", "'stride'"]),

@@ -12,6 +12,11 @@ NUMBER = r"[0-9]+(\.[0-9]+)?"
 CONDITION = r"[A-Za-z0-9_][A-Za-z0-9_.-]*"
 
 
+# the output root's folders of everything but the protocol studies (a study's key names its folder)
+FOLDERS = ("attribution", "benchmarks", "excitation", "figures", "fv", "isometric", "logs", "protocols",
+           "sensitivity_global", "series", "validation")
+
+
 class PlanError(ValueError):
     """A config mistake: one line naming the key (the DAG stops before any job runs)."""
 

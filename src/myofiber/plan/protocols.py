@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..protocols import registry
 from ..yamlio import loads_strict
-from .names import cli_args, fail, fmt_signed
+from .names import FOLDERS, cli_args, fail, fmt_signed
 
 SIGNED = r"-?[0-9]+(?:\.[0-9]+)?"
 
@@ -63,6 +63,9 @@ class ProtocolStudies:
             if entry is None:
                 fail(f"studies.{key}: not a study; known: {sorted(own)}, or a protocol study of "
                      f"{sorted(by_name)} (by its key {sorted(by_key)} or `protocol:`)")
+            if key in FOLDERS or not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", key):
+                fail(f"studies.{key}: a protocol study's key names its folder: letters, digits and _, "
+                     f"none of {list(FOLDERS)}")
             _validate(f"studies.{key}", block, study_schema(entry, schema["$defs"]))
             self.studies[key] = (entry, block)
 
