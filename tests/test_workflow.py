@@ -224,8 +224,8 @@ def test_default_dry_run_lists_the_full_dag(config):
         att["clamp_frequencies"])
     assert sched["excitation"] == len(sets) * (len(config["excitation"]["frequencies"]) + 2)  # + Fig. S6's two
     wl, ls, pr = st["work_loop"], st["length_steps"], config["protocols"]
-    assert sched["work_loop"] == len(wl["sets"]) * len(wl["frequencies"]) * len(wl["phases"])
-    assert sched["length_step"] == len(ls["sets"]) * len(ls["steps_nm"])
+    assert sched["protocol_study"] == (len(wl["sets"]) * len(wl["frequencies"]) * len(wl["phases"])
+                                       + len(ls["sets"]) * len(ls["steps_nm"]))
     n_runs = len(pr["sets"]) * len(pr["files"])
     assert sched["protocol"] == sched["protocol_data"] == sched["plot_protocol"] == n_runs
     n_figs = len(sets) * 8 + len(sens["sets"]) * len(sens["parameters"]) + len(wl["sets"]) + len(ls["sets"])
@@ -384,7 +384,7 @@ def test_a_parameter_edit_reruns_every_job_that_simulates_with_it(tmp_path):
         (proj / f).touch()
     _snakemake(proj, *quick, "--touch", "--forceall", *targets)  # records each job's params
     every = _simulating_jobs(_snakemake(proj, *quick, "-n", "-p", "--forceall", *targets)[1])
-    assert {"isotonic", "isometric", "series", "gsa_point", "work_loop", "length_step"} <= set(every)
+    assert {"isotonic", "isometric", "series", "gsa_point", "protocol_study"} <= set(every)
     assert _scheduled(_snakemake(proj, *quick, "-n", *targets)[1]) == {}
     paper = proj / "config" / "params" / "paper.yaml"
     text = paper.read_text()

@@ -12,6 +12,11 @@ NUMBER = r"[0-9]+(\.[0-9]+)?"
 CONDITION = r"[A-Za-z0-9_][A-Za-z0-9_.-]*"
 
 
+# the output root's folders of everything but the protocol studies (a study's key names its folder)
+FOLDERS = ("attribution", "benchmarks", "excitation", "figures", "fv", "isometric", "logs", "protocols",
+           "sensitivity_global", "series", "validation")
+
+
 class PlanError(ValueError):
     """A config mistake: one line naming the key (the DAG stops before any job runs)."""
 
@@ -41,8 +46,9 @@ def union(*lists):
 class Files:
     """The paths of every output under the output root."""
 
-    def __init__(self, root):
+    def __init__(self, root, studies=None):
         self.root = root
+        self.studies = studies  # the protocol studies (their file names)
 
     def out(self, *parts):
         return "/".join([self.root, *map(str, parts)])
@@ -62,8 +68,6 @@ class Files:
     def series(self, cond, protocol):
         return self.out("series", cond, f"{protocol}.nc")
 
-    def work_loop(self, cond, f, phase):
-        return self.out("work_loop", cond, f"f{fmt_num(f)}Hz_p{fmt_signed(phase)}.nc")
-
-    def length_step(self, cond, step):
-        return self.out("length_steps", cond, f"step{fmt_signed(step)}nm.nc")
+    def study(self, cond, key, *values):
+        """A protocol study's job at grid values `values` (in the grid's order)."""
+        return self.out(key, cond, self.studies.point_name(key, *values) + ".nc")
