@@ -130,6 +130,9 @@ excitation:
 calibrate:
   spec: config/fit/paper_calibration.yaml
   jobs: 2
+  # `snakemake calibrated`: the figure set `like` with the fit's best point on
+  # each of its conditions, and the validation report with its column
+  figure_set: {name: paper-calibrated, like: paper-text}
 
 validation:
   targets: config/validation_targets.yaml

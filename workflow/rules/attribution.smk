@@ -28,6 +28,8 @@ rule attribution:
         other=[out(f"attribution/attribution.{ext}") for ext in FORMATS if ext != "png"],
     log:
         log_file("attribution/attribution.log"),
+    benchmark:
+        out("benchmarks/attribution/attribution.tsv")
     localrule: True
     conda:
         ENV

@@ -11,6 +11,8 @@ rule crate:
         workflow=directory(out("workflow")),
     log:
         log_file("crate.log"),
+    benchmark:
+        out("benchmarks/crate.tsv")
     localrule: True
     conda:
         ENV

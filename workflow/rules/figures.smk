@@ -13,6 +13,8 @@ rule figure_data:
         out("figures/{figset}/{fig}.nc"),
     log:
         log_file("figures/{figset}/{fig}.log"),
+    benchmark:
+        out("benchmarks/figures/{figset}/{fig}.tsv")
     localrule: True
     conda:
         ENV
@@ -49,6 +51,8 @@ for _fig, _job in FIG.jobs.items():
             ],
         log:
             log_file(f"figures/{{figset}}/{_fig}.plot.log"),
+        benchmark:
+            out(f"benchmarks/figures/{{figset}}/{_fig}.plot.tsv")
         localrule: True
         conda:
             ENV
@@ -67,6 +71,8 @@ rule audit_data:
         out("figures/audit.nc"),
     log:
         log_file("figures/audit.log"),
+    benchmark:
+        out("benchmarks/figures/audit.tsv")
     localrule: True
     conda:
         ENV
@@ -93,6 +99,8 @@ rule plot_audit:
         other=[out(f"figures/audit.{ext}") for ext in FORMATS if ext != "png"],
     log:
         log_file("figures/audit.plot.log"),
+    benchmark:
+        out("benchmarks/figures/audit.plot.tsv")
     localrule: True
     conda:
         ENV

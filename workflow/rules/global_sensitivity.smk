@@ -74,6 +74,8 @@ rule gsa_morris:
         other=[p for ext in FORMATS if ext != "png" for p in GSA.figures("{gset}", ext)],
     log:
         log_file("sensitivity_global/{gset}/morris.log"),
+    benchmark:
+        out("benchmarks/sensitivity_global/{gset}/morris.tsv")
     localrule: True
     conda:
         ENV

@@ -41,6 +41,8 @@ rule protocol_data:
         out("protocols/{condition}/{pname}.fig.nc"),
     log:
         log_file("protocols/{condition}/{pname}.fig.log"),
+    benchmark:
+        out("benchmarks/protocols/{condition}/{pname}.fig.tsv")
     localrule: True
     conda:
         ENV
@@ -65,6 +67,8 @@ rule plot_protocol:
         ),
     log:
         log_file("protocols/{condition}/{pname}.plot.log"),
+    benchmark:
+        out("benchmarks/protocols/{condition}/{pname}.plot.tsv")
     localrule: True
     conda:
         ENV

@@ -17,6 +17,8 @@ rule validation:
         json=out("validation/report.json"),
     log:
         log_file("validation/report.log"),
+    benchmark:
+        out("benchmarks/validation/report.tsv")
     localrule: True
     conda:
         ENV

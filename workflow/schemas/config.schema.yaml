@@ -317,6 +317,14 @@ properties:
     properties:
       spec: {type: string, description: "the fit spec `myofiber fit` runs, relative to the workflow"}
       jobs: {type: integer, minimum: 1, default: 2, description: "worker processes of the fit"}
+      figure_set:
+        type: object
+        additionalProperties: false
+        required: [name, like]
+        description: "the calibrated figure set (`snakemake calibrated`, not in `all`): figure set `like` with the fit's best point on each of its conditions"
+        properties:
+          name: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$", description: "the set's name (its conditions: this name in place of `like`'s)"}
+          like: {type: string, description: "the figure set it copies; its base condition must run the fit spec's set and overlays"}
   validation:
     type: object
     additionalProperties: false

@@ -19,7 +19,7 @@ from pathlib import Path
 from ..protocols import registry
 from ..validation import load_targets
 from ..yamlio import YAMLInputError, load_strict
-from . import inputs, jobs, protocols
+from . import calibrated, inputs, jobs, protocols
 from .conditions import ALL_GROUPS, EXCITATION_GROUPS, Conditions, check_sets
 from .figures import FigureTable
 from .morris import MorrisPlan
@@ -51,11 +51,18 @@ class Plan:
         self.files = Files(config["output_root"])
         self.excitation = config["excitation"]
         check_sets(config)
-        self.conditions = Conditions(config, self.basedir / "config" / "params")
-        self.figures = FigureTable(config, self.files)
+        # the calibrated figure set's conditions and figures are planned beside
+        # the others (its jobs resolve their parameters once the fit has run),
+        # but `all` keeps to the configured figure sets
+        extended, self.calibrated = calibrated.extend(config, self.files, self.basedir)
+        self.conditions = Conditions(extended, self.basedir / "config" / "params")
+        self.figures = FigureTable(extended, self.files, in_all=config["figure_sets"])
         self.targets = self._targets()
         self.validation_inputs = inputs.validation_inputs(config, self.targets, self.files)
         self.validation_columns = inputs.validation_columns(config)
+        # the report with the calibrated set's column beside the others'
+        self.calibrated_validation_inputs = inputs.validation_inputs(extended, self.targets, self.files)
+        self.calibrated_validation_columns = inputs.validation_columns(extended)
         att = config["studies"]["attribution"]
         self.attribution_variants = json.dumps(inputs.attribution_names(att["factors"]), sort_keys=True)
         self.attribution_inputs = inputs.attribution_inputs(att, self.files)
@@ -70,6 +77,14 @@ class Plan:
             return load_targets(self.basedir / self.config["validation"]["targets"])
         except ValueError as exc:
             fail(f"validation.targets: {exc}")
+
+    def calibrated_outputs(self):
+        """What `snakemake calibrated` builds: the calibrated set's figures and
+        the validation report with its column (none without a calibrated set)."""
+        if self.calibrated is None:
+            return []
+        return self.figures.figure_outputs([self.calibrated]) + [
+            self.files.out("validation", f"report_calibrated.{ext}") for ext in ("md", "json")]
 
     @property
     def provenance_args(self):

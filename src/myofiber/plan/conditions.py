@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 
 from ..figures.registry import scan_condition as sensitivity_name
-from ..params import ParameterError, overlay_info, resolve
+from ..params import ParameterError, overlay_info, overlay_is_path, resolve
 from .names import PlanError, cli_args, fail, fmt_num
 
 EXCITATION_GROUPS = ("excitation", "excitation_numerics")
@@ -110,7 +110,8 @@ class Conditions:
         self.table = build_conditions(cfg)
         self._resolved = {}
         for name in self.table:
-            self.resolved(name)
+            if not self.pending(name):
+                self.resolved(name)
         self._check_attribution(cfg["studies"]["attribution"])
 
     def __getitem__(self, name):
@@ -121,6 +122,12 @@ class Conditions:
 
     def __iter__(self):
         return iter(self.table)
+
+    def pending(self, name):
+        """Whether the condition reads an overlay file a job of the workflow has
+        yet to write (the calibration fit's best point): it is resolved when a
+        job of it is planned, after that job."""
+        return any(overlay_is_path(ov) and not os.path.isfile(ov) for ov in self[name]["overlays"])
 
     def resolved(self, name, overrides=None):
         c = self[name]

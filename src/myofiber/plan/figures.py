@@ -13,8 +13,9 @@ from .names import PlanError
 class FigureTable:
     """The config's figure jobs and what the rules read from them."""
 
-    def __init__(self, config, files):
+    def __init__(self, config, files, in_all=None):
         self.files = files
+        self.in_all = list(config["figure_sets"] if in_all is None else in_all)
         self.FORMATS = list(config["figures"]["formats"])
         self.FIG_STYLE = json.dumps(config["figures"]["style"], sort_keys=True)
         try:
@@ -43,6 +44,8 @@ class FigureTable:
     def figure_options(self, figset, fig):
         return json.dumps(self.job(figset, fig).builder_options, sort_keys=True)
 
-    def figure_outputs(self):
+    def figure_outputs(self, sets=None):
+        """The figure files of `sets` (default: the figure sets `all` builds)."""
+        sets = self.in_all if sets is None else sets
         return [self.files.out("figures", s, f"{fig}.{ext}")
-                for s, jobs in self.table.items() for fig in jobs for ext in self.FORMATS]
+                for s in sets for fig in self.table[s] for ext in self.FORMATS]
