@@ -69,12 +69,6 @@ use rule validation as validation_calibrated with:
         seed=config["validation"]["bootstrap_seed"],
 
 
-def calibrated_outputs(w):
-    """The calibrated set's figures and report, once the fit has written its best point."""
-    checkpoints.calibrate_fit.get()
-    return PLAN.calibrated_outputs()
-
-
 rule calibrated:
     """The calibrated figure set and the validation report with its column
     (not in `all`; runs the fit first if it has not run)."""

@@ -44,3 +44,9 @@ def checked(w, kind, value):
 
 def figure_job(w):
     return FIG.job(w.figset, w.fig)
+
+
+def calibrated_outputs(w):
+    """The calibrated set's figures and report, once the fit has written its best point."""
+    checkpoints.calibrate_fit.get()
+    return PLAN.calibrated_outputs()
