@@ -5,7 +5,9 @@ process.  profiles/cluster-generic differs from profiles/slurm only in the
 executor.  The same run checks what the quick profile must give (issue 11):
 every figure of every figure set, the validation report, the attribution
 table, non-empty logs and a report with its categories; then dry runs show
-that an edit reruns exactly what reads it."""
+that an edit reruns exactly what reads it.  It runs on config/ci.yaml merged
+over config/quick.yaml: the quick DAG's shape with fewer jobs and
+replicates, sized for CI's two cores."""
 
 import json
 import re
@@ -15,10 +17,23 @@ import jsonschema
 import pytest
 import yaml
 
+from snakemake.utils import update_config
+
 from myofiber import attribution
 from test_workflow import _edit, _project_copy, _scheduled, _snakemake
 
-QUICK = ("--profile", "profiles/cluster-generic", "--configfile", "config/quick.yaml")
+# The stand-in scheduler has no queue: poll each second, not every 10 s (the
+# default, sized for a real scheduler), so that a finished job frees its slot.
+QUICK = ("--profile", "profiles/cluster-generic", "--configfile", "config/quick.yaml", "config/ci.yaml",
+         "--seconds-between-status-checks", "1")
+
+
+def _merged(proj):
+    """The run's config: config.yaml, then quick.yaml, then ci.yaml, merged as Snakemake merges them."""
+    cfg = {}
+    for name in ("config.yaml", "quick.yaml", "ci.yaml"):
+        update_config(cfg, yaml.safe_load((proj / "config" / name).read_text()))
+    return cfg
 
 
 def test_profiles_differ_only_in_the_executor():
@@ -41,10 +56,9 @@ def quick_run(tmp_path_factory):
 
 def test_quick_dag_through_a_scheduler_builds_everything(quick_run):
     proj = quick_run
-    root = proj / "results" / "quick"
-    cfg = yaml.safe_load((proj / "config" / "config.yaml").read_text())
-    quick = yaml.safe_load((proj / "config" / "quick.yaml").read_text())
-    sens = dict(cfg["studies"]["sensitivity"], **quick["studies"]["sensitivity"])
+    cfg = _merged(proj)
+    root = proj / cfg["output_root"]
+    sens = cfg["studies"]["sensitivity"]
     for s in cfg["figure_sets"]:
         names = ["fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS6"]
         names += list(sens["parameters"].values()) if s in sens["sets"] else []
@@ -58,8 +72,8 @@ def test_quick_dag_through_a_scheduler_builds_everything(quick_run):
     att = json.loads((root / "attribution" / "attribution.json").read_text())
     jsonschema.validate(att, attribution.schema())
     assert set(att["factors"]) == set(cfg["studies"]["attribution"]["factors"])
-    # nothing was written outside the quick run's own root
-    assert {p.name for p in (proj / "results").iterdir()} == {"quick"}
+    # nothing was written outside the run's own root
+    assert {p.name for p in (proj / "results").iterdir()} == {root.name}
     # every job left a log with something in it
     logs = list((root / "logs").rglob("*.log"))
     assert len(logs) > 50
@@ -71,7 +85,7 @@ def test_quick_run_leaves_a_workflow_run_crate(quick_run):
     pytest.importorskip("rocrate.rocrate")
     from test_crate import check_workflow_run_crate
 
-    root = quick_run / "results" / "quick"
+    root = quick_run / _merged(quick_run)["output_root"]
     check_workflow_run_crate(root)
     meta = json.loads((root / "ro-crate-metadata.json").read_text())
     ids = {e["@id"] for e in meta["@graph"]}
@@ -92,8 +106,7 @@ def test_report_has_its_categories_and_only_pngs(quick_run, tmp_path):
 
 def test_edits_rerun_exactly_what_reads_them(quick_run):
     proj = quick_run
-    cfg = yaml.safe_load((proj / "config" / "config.yaml").read_text())
-    quick = yaml.safe_load((proj / "config" / "quick.yaml").read_text())
+    cfg = _merged(proj)
     q0 = (proj / "config" / "quick.yaml").read_text()
     freqs = set(cfg["studies"]["motor_units"]["frequencies"]) | {cfg["studies"]["ca_precipitation"]["frequency"]}
 
@@ -121,6 +134,5 @@ def test_edits_rerun_exactly_what_reads_them(quick_run):
     sched = _scheduled(_snakemake(proj, *QUICK, "-n")[1])
     drawing = set(sched) - {"all", "attribution", "gsa_morris"}
     assert drawing and all(k.startswith("plot_") for k in drawing), sched
-    assert sched.get("attribution") == 1 and sched.get("gsa_morris") == len(quick["studies"]["global_sensitivity"]["sets"])
+    assert sched.get("attribution") == 1 and sched.get("gsa_morris") == len(cfg["studies"]["global_sensitivity"]["sets"])
     (proj / "config" / "quick.yaml").write_text(q0)
-    assert quick  # the quick config was read
