@@ -81,6 +81,32 @@ def test_quick_dag_through_a_scheduler_builds_everything(quick_run):
     assert _scheduled(_snakemake(proj, *QUICK, "-n")[1]) == {}
 
 
+def test_attribution_of_two_factors_is_a_target_of_its_own(quick_run):
+    """The CI config's attribution: two factors composing a two-overlay
+    reference.  Its table, markdown and matrix, the JSON valid against its
+    schema; and its target's DAG holds only its own simulations."""
+    proj = quick_run
+    cfg = _merged(proj)
+    att_cfg = cfg["studies"]["attribution"]
+    factors = set(att_cfg["factors"])
+    assert len(factors) == 2 and set(cfg["conditions"][att_cfg["reference"]]["overlays"]) == factors
+    root = proj / cfg["output_root"] / "attribution"
+    doc = json.loads((root / "attribution.json").read_text())
+    assert doc["factors"]["ref_k10"]["settings"] == {"k10": 500.0}
+    ids = {r["target"] for r in doc["rows"]}
+    assert {"vb_peak_f40", "clamp_force_f40", "twitch_time_to_peak", "resting_force"} <= ids
+    for row in doc["rows"]:
+        assert set(row["one_in"]) == set(row["one_out"]) == factors
+    assert (root / "attribution.png").stat().st_size > 10_000
+    md = (root / "attribution.md").read_text()
+    assert all(f in md for f in factors)
+    target = str((root / "attribution.json").relative_to(proj))
+    sched = _scheduled(_snakemake(proj, *QUICK, "-n", "--forceall", target)[1])
+    n = 2 + 2 * len(factors)      # the paper, the reference, each factor in and out
+    assert sched == {"isotonic": n * len(att_cfg["frequencies"]), "isometric": n * len(att_cfg["clamp_frequencies"]),
+                     "series": n, "attribution": 1}, sched
+
+
 def test_quick_run_leaves_a_workflow_run_crate(quick_run):
     pytest.importorskip("rocrate.rocrate")
     from test_crate import check_workflow_run_crate

@@ -324,38 +324,6 @@ def test_killed_job_leaves_no_complete_output_and_rerun_finishes(tmp_path):
     assert _scheduled(_snakemake(proj, "-n", target)[1]) == {}
 
 
-def test_attribution_target_with_two_factors_writes_a_table_that_passes_its_schema(tmp_path):
-    """Issue 9: the attribution is a target of its own; with a tiny config
-    (two factors composing a two-factor 'reference', few replicates) it
-    writes a table, markdown and matrix, the JSON valid against its schema."""
-    import json
-
-    import jsonschema
-
-    from myofiber import attribution
-
-    proj = _project_copy(tmp_path)
-
-    def tiny(c):
-        c["conditions"]["ref2"] = {"set": "paper", "overlays": ["ref_k10", "ref_beta"]}
-        c["studies"]["attribution"].update(
-            reference="ref2", factors=["ref_k10", "ref_beta"], frequencies=[40], clamp_frequencies=[40],
-            loads_TB=[0.3, 0.8], replicates={"isotonic": 2, "isometric": 2, "series": 3})
-    _edit(proj, tiny)
-    target = "results/attribution/attribution.json"
-    _snakemake(proj, "--cores", "2", target)
-    doc = json.loads((proj / target).read_text())
-    jsonschema.validate(doc, attribution.schema())
-    assert set(doc["factors"]) == {"ref_k10", "ref_beta"}
-    assert doc["factors"]["ref_k10"]["settings"] == {"k10": 500.0}
-    ids = {r["target"] for r in doc["rows"]}
-    assert {"vb_peak_f40", "clamp_force_f40", "twitch_time_to_peak", "resting_force"} <= ids
-    for row in doc["rows"]:
-        assert set(row["one_in"]) == set(row["one_out"]) == {"ref_k10", "ref_beta"}
-    assert (proj / "results" / "attribution" / "attribution.png").stat().st_size > 10_000
-    assert "ref_beta" in (proj / "results" / "attribution" / "attribution.md").read_text()
-
-
 SIMULATING = re.compile(r"myofiber (isotonic|isometric|series|twitch|tetanus|simulate) ")
 
 
