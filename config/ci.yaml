@@ -24,5 +24,3 @@ studies:
     replicates: {isotonic: 2, isometric: 2}
     repeats: 2
     resamples: 50
-protocols: {replicates: 2}
-calibrate: {spec: config/fit/paper_calibration_quick.yaml, jobs: 2}
