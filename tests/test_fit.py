@@ -307,3 +307,143 @@ def test_calibrate_is_its_own_target_in_no_profile_part_of_all(profile):
 
     assert "calibrate_fit" in jobs("calibrate")
     assert "calibrate_fit" not in jobs("all")
+
+
+# ---- a user's data as targets (fit.data) ----------------------------------------------------
+FV_SPEC = """\
+name: fv_data
+set: paper
+parameters:
+  - {{param: q_bind, scale: [0.8, 1.5]}}
+targets:
+  - {{id: my_fv, data: force_velocity, file: {file}, frequency: 40{extra}}}
+budget:
+  trials: 4
+  replicates: {{isotonic: 2, isometric: 2, series: 2}}
+seed: 1
+"""
+TRACE_SPEC = FV_SPEC.replace("data: force_velocity", "data: force_trace").replace(", frequency: 40", "")
+
+
+def _data(tmp_path, table, spec=FV_SPEC, extra="", name="data.csv"):
+    (tmp_path / name).write_text(textwrap.dedent(table))
+    return _write(tmp_path, spec.format(file=name, extra=extra))
+
+
+def test_data_table_units_convert_to_the_model_units(tmp_path):
+    # nN -> pN and um/s -> nm/s are each x 1000; the sd converts on its own unit
+    s = fspec.load(_data(tmp_path, """\
+        # loads in nN, velocities in um/s
+        load [nN],velocity [um/s],sd [nm/s]
+        0.05,0.4,20
+        0.125,0.1,10
+        """))
+    t = s.targets[0]
+    assert t.rule == "wls" and t.data.n == 2
+    assert list(t.data.x) == pytest.approx([0.05 * 1000, 0.125 * 1000], rel=1e-12)
+    assert list(t.data.y) == pytest.approx([0.4 * 1000, 0.1 * 1000], rel=1e-12)
+    assert list(t.data.sd) == [20.0, 10.0]
+    # the table's own run follows from it: its loads at its frequency, on the isotonic replicates
+    assert s.simulations == [("base", "data_isotonic", "my_fv")]
+    assert s.replicates_for("data_isotonic") == 2
+
+
+def test_relative_data_are_ratios_with_their_normalisation(tmp_path):
+    # P/P0 loads by the isometric plateau at the table's frequency (its clamp joins the simulations);
+    # velocities in L0/s, with an sd in 1/min, by the first row
+    s = fspec.load(_data(tmp_path, """\
+        load [P/P0],velocity [L0/s],sd [1/min]
+        0.2,2.0,6
+        0.5,0.5,3
+        """, extra=", normalise: {load: {by: isometric_plateau}, velocity: {by: row, row: 0}}"))
+    d = s.targets[0].data
+    assert list(d.x) == [0.2, 0.5]
+    assert list(d.y) == pytest.approx([1.0, 0.25])
+    assert list(d.sd) == pytest.approx([6 / 60 / 2.0, 3 / 60 / 2.0])
+    assert d.normalise["load"] == {"by": "isometric_plateau", "frequency": 40.0}
+    assert s.simulations == [("base", "isometric", 40.0), ("base", "data_isotonic", "my_fv")]
+    # a stress trace by its row 1
+    s = fspec.load(_data(tmp_path, """\
+        time [s],force [kPa],sd [Pa]
+        0.01,50,5000
+        0.05,100,5000
+        """, spec=TRACE_SPEC, extra=", protocol: twitch, normalise: {force: {by: row, row: 1}}"))
+    d = s.targets[0].data
+    assert list(d.x) == pytest.approx([10.0, 50.0]) and list(d.y) == pytest.approx([0.5, 1.0])
+    assert list(d.sd) == pytest.approx([0.05, 0.05])
+    assert s.simulations == [("base", "data_protocol", "my_fv")] and s.replicates_for("data_protocol") == 2
+
+
+def test_the_data_files_content_is_in_the_spec_hash(tmp_path):
+    table = "load [pN],velocity [nm/s],sd [nm/s]\n50,400,20\n"
+    h = fspec.load(_data(tmp_path, table)).hash()
+    assert fspec.load(_data(tmp_path, table.replace("400", "401"))).hash() != h
+
+
+FV_OK = "load [pN],velocity [nm/s],sd [nm/s]\n50,400,20\n150,100,10\n"
+BAD_DATA = {  # table (or None: no file), extra spec keys, what the one line names
+    "missing file": (None, "", "no such file"),
+    "header without a unit": (FV_OK.replace("velocity [nm/s]", "velocity"), "", "line 1, column 2 'velocity'"),
+    "empty unit": (FV_OK.replace("[nm/s],sd", "[],sd"), "", "column 2"),
+    "wrong dimension": (FV_OK.replace("load [pN]", "load [ms]"), "", "column 'load': unit [ms] has the wrong"),
+    "sd of another dimension": (FV_OK.replace("sd [nm/s]", "sd [pN]"), "", "column 'sd'"),
+    "not a unit": (FV_OK.replace("[pN]", "[furlongs]"), "", "column 'load'"),
+    "unknown column": (FV_OK.replace("sd [nm/s]", "sdev [nm/s]"), "", "column 'sdev'"),
+    "non-numeric cell": (FV_OK.replace("150,100", "150,fast"), "", "line 3, column 'velocity'"),
+    "non-finite cell": (FV_OK.replace("150,100", "150,nan"), "", "line 3, column 'velocity'"),
+    "infinite cell": (FV_OK.replace(",20\n", ",inf\n"), "", "line 2, column 'sd'"),
+    "sd <= 0": (FV_OK.replace(",10\n", ",0\n"), "", "line 3, column 'sd': must be > 0"),
+    "negative sd": (FV_OK.replace(",10\n", ",-1\n"), "", "line 3, column 'sd'"),
+    "empty table": ("load [pN],velocity [nm/s],sd [nm/s]\n", "", "an empty table"),
+    "empty file": ("", "", "empty"),
+    "short row": (FV_OK.replace("150,100,10", "150,100"), "", "line 3"),
+    "load <= 0": (FV_OK.replace("150,100", "-5,100"), "", "line 3, column 'load'"),
+    "load twice": (FV_OK.replace("150,100", "50,100"), "", "column 'load'"),
+    "ratio without a normalisation": (FV_OK.replace("load [pN]", "load [P/P0]"), "", "normalise.load"),
+    "stress loads": (FV_OK.replace("load [pN]", "load [kPa]"), "", "normalise.load"),
+    "row of the loads": (FV_OK.replace("load [pN]", "load [1]"), ", normalise: {load: {by: row, row: 0}}",
+                         "normalise.load"),
+    "row outside the table": (FV_OK, ", normalise: {velocity: {by: row, row: 2}}", "normalise.velocity.row"),
+    "unknown column to normalise": (FV_OK, ", normalise: {speed: {by: row, row: 0}}", "normalise.speed"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_DATA))
+def test_bad_data_file_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
+    table, extra, key = BAD_DATA[case]
+    spec = _data(tmp_path, table or "", extra=extra)
+    if table is None:
+        (tmp_path / "data.csv").unlink()
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert str(spec) in err[0] and "data.csv" in err[0] and key in err[0], err[0]
+    assert not out.exists()
+
+
+TRACE_OK = "time [ms],force [pN],sd [pN]\n5,10,2\n20,30,2\n"
+BAD_TRACE = {
+    "time after the protocol": (TRACE_OK.replace("20,30", "5000,30"), ", protocol: twitch", "line 3, column 'time'"),
+    "time before the protocol": (TRACE_OK.replace("5,10", "-900,10"), ", protocol: twitch", "line 2, column 'time'"),
+    "times not increasing": (TRACE_OK.replace("20,30", "5,30"), ", protocol: twitch", "line 3, column 'time'"),
+    "time in a length unit": (TRACE_OK.replace("time [ms]", "time [nm]"), ", protocol: twitch", "column 'time'"),
+    "unknown protocol": (TRACE_OK, ", protocol: no_such_protocol", "targets[0].protocol"),
+    "no protocol": (TRACE_OK, "", "protocol"),
+    "unknown key of a data target": (TRACE_OK, ", protocol: twitch, units: pN", "targets[0]: Additional"),
+    "plateau without its frequency": (TRACE_OK.replace("force [pN],sd [pN]", "force [1],sd [1]"),
+                                      ", protocol: twitch, normalise: {force: {by: isometric_plateau}}",
+                                      "normalise.force"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_TRACE))
+def test_bad_trace_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
+    table, extra, key = BAD_TRACE[case]
+    spec = _data(tmp_path, table, spec=TRACE_SPEC, extra=extra)
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert str(spec) in err[0] and key in err[0], err[0]
+    assert not out.exists()

@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import validation as val
 from ..params import ParameterError, overlay_info, resolve
-from .spec import EXCITATION_MS, EXCITATION_SAMPLE_MS, EXCITATION_WINDOW_MS, FitSpec
+from .spec import DATA_KIND, EXCITATION_MS, EXCITATION_SAMPLE_MS, EXCITATION_WINDOW_MS, FitSpec
 
 # the score of a target whose value is undefined at a point (every run
 # slipped, no peak, ...): worse than any miss a point of the ranges makes
@@ -69,16 +69,23 @@ def _excitation(ps, f):
 
 def simulate(spec: FitSpec, point: dict, seed: int, factor: int = 1) -> dict:
     """{role: {(kind, frequency or None): Dataset}}: every ensemble the
-    spec's targets need at a point, with `factor` x the budget's replicates."""
+    spec's targets need at a point, with `factor` x the budget's replicates;
+    a data target's run under (its kind, its id): the model's rows (fit.data.run)."""
     from ..protocols import paper as ens
+    from . import data
 
     roles: dict = {}
     ps_by_role = {}
+    by_id = {t.id: t for t in spec.targets}
     for role, kind, f in spec.simulations:
         if role not in ps_by_role:
             ps_by_role[role] = params_at(spec, point, role)
         ps = ps_by_role[role]
         n = spec.replicates_for(kind, factor) if kind != "excitation" else 1
+        if kind in DATA_KIND.values():  # after its normalisers' ensembles, which come first in the list
+            roles.setdefault(role, {})[(kind, f)] = data.run(by_id[f].data, ps, roles, n, seed,
+                                                             np.random.default_rng(0))
+            continue
         if kind == "isotonic":
             T0 = float(ps["T0_ref"])
             ds = ens.isotonic_ensemble(ps, f, [round(tb * T0, 6) for tb in spec.loads_TB], n, seed)
@@ -117,7 +124,13 @@ def score(t, value: float) -> tuple[float, bool]:
 def estimate_targets(spec: FitSpec, roles: dict, rng, n_boot: int) -> dict:
     """{target id: {"value", "sem", "n", "bound", "score", "met"}} at a point."""
     out = {}
+    from . import data
+
     for t in spec.targets:
+        if t.data is not None:
+            mean, sem, _, _ = roles[t.spec["role"]][(DATA_KIND[t.data.kind], t.id)]
+            out[t.id] = data.score(t.data, mean, sem)
+            continue
         if t.spec["statistic"] == "excitation":
             ds = roles[t.spec.get("role", "base")][("excitation", float(t.spec["frequency"]))]
             est = {"value": float(ds.attrs["r_active"]), "sem": 0.0, "n": 1, "bound": ""}
@@ -153,7 +166,8 @@ def evaluate(spec: FitSpec, point: dict, seed: int, factor: int = 1, n_boot: int
     try:
         roles = simulate(spec, point, seed, factor)
     except ParameterError as exc:
-        est = {t.id: {"value": math.nan, "sem": math.nan, "n": 0, "bound": "", "score": UNDEFINED_SCORE,
+        est = {t.id: {"value": math.nan, "sem": math.nan, "n": 0, "bound": "",
+                      "score": UNDEFINED_SCORE * (math.sqrt(t.data.n) if t.data is not None else 1.0),
                       "met": False} for t in spec.targets}
         return {"objective": objective(spec, est), "targets": est, "groups": group_objectives(spec, est),
                 "error": str(exc)}

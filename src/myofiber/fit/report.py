@@ -26,7 +26,16 @@ def _target_entry(t, est: dict) -> dict:
             "target": {"value": t.value, "sd": t.sd} if t.rule == "z" else None,
             "band": None if lim is None else {"lo": lim[0], "hi": lim[1], "text": val.band_text(band)},
             "value": est["value"], "sem": est["sem"], "n": est["n"], "bound": est.get("bound", "") or "",
-            "score": est["score"], "met": est["met"]}
+            "score": est["score"], "met": est["met"], "data": _data_entry(t, est)}
+
+
+def _data_entry(t, est: dict) -> dict | None:
+    if t.data is None:
+        return None
+    d = t.data
+    return {"kind": d.kind, "file": str(d.file), "sha256": d.sha256, "normalise": d.normalise,
+            "frequency": d.frequency, "protocol": d.protocol,
+            "units": {c.name: c.unit for c in d.columns.values()}, "rows": est.get("rows") or []}
 
 
 def document(spec: FitSpec, done, failed: int, candidates: list, unc: dict, provenance: dict,
@@ -137,11 +146,15 @@ def to_markdown(doc: dict, command: str = "") -> str:
                      f"± {_f(e['uncertainty'], 2)} | {_f(c['min'])}–{_f(c['max'])} (n = {c['n']}) |")
     lines += ["", "## Targets at the best point", "",
               "Value ± sem at the re-evaluation; `z`: scored by (value − target) / sd, met when |z| ≤ 2; "
-              "`band`: by the distance outside the band in half-widths, met inside it.", "",
+              "`band`: by the distance outside the band in half-widths, met inside it; `wls`: a data file, "
+              "by Σ((model − data)/sd)² over its rows (the value), met when every row is within 2 sd.", "",
               "| target | value | target or band | rule | score | met |", "|---|---|---|---|---|---|"]
     for t in doc["targets"]:
-        want = (f"{_f(t['target']['value'])} ± {_f(t['target']['sd'], 2)}" if t["target"]
-                else t["band"]["text"])
+        if t["data"]:
+            want = f"{len(t['data']['rows'])} rows of `{t['data']['file']}`"
+        else:
+            want = (f"{_f(t['target']['value'])} ± {_f(t['target']['sd'], 2)}" if t["target"]
+                    else t["band"]["text"])
         lines.append(f"| {t['label']} | {val.fmt_value(t['value'] if t['value'] is not None else math.nan, t['sem'] if t['sem'] is not None else math.nan, t['bound'])} | {want} | "
                      f"{t['rule']} | {_f(t['score'], 3)} | {'yes' if t['met'] else 'no'} |")
     lines += ["", "## Re-evaluated candidates", "", "| trial | objective (trial) | objective (again) | parameters |",

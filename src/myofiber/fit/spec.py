@@ -25,7 +25,10 @@ DEFAULT_FREQUENCIES = (20.0, 40.0, 100.0)
 DEFAULT_REEVALUATE = {"candidates": 3, "factor": 4}
 # the budget's replicate kinds and the protocols they size
 REPLICATE_KINDS = {"isotonic": "isotonic", "isometric": "isometric", "twitch": "series",
-                   "twitch_control": "series", "tetanus": "series", "excitation": None}
+                   "twitch_control": "series", "tetanus": "series", "excitation": None,
+                   "data_isotonic": "isotonic", "data_protocol": "series"}
+# the run of a data target (evaluate.simulate): its table's loads, or its protocol
+DATA_KIND = {"force_velocity": "data_isotonic", "force_trace": "data_protocol"}
 # deterministic targets of the excitation ODE alone (no validation band):
 # excitation_r_active_f<F>, the mean R_active over the last 100 ms of a
 # 500 ms train at F Hz (Fig. 2c's saturation)
@@ -65,9 +68,12 @@ class Target:
     sd: float | None = None
     weight: float = 1.0
     group: str = ""
+    data: object = None        # a user's data (fit.data.DataTarget)
 
     @property
     def rule(self) -> str:
+        if self.data is not None:
+            return "wls"
         return "z" if self.value is not None else "band"
 
 
@@ -93,8 +99,11 @@ class FitSpec:
     simulations: list = field(default_factory=list)  # (role, kind, frequency or None)
 
     def hash(self) -> str:
-        """sha256 of the spec's content (not its comments or layout) and the seed in use."""
-        blob = json.dumps({"doc": self.doc, "seed": self.seed}, sort_keys=True, default=str)
+        """sha256 of the spec's content (not its comments or layout), the seed
+        in use and the content of its data files."""
+        data = {t.id: t.data.sha256 for t in self.targets if t.data is not None}
+        blob = json.dumps({"doc": self.doc, "seed": self.seed, **({"data": data} if data else {})},
+                          sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def replicates_for(self, kind: str, factor: int = 1) -> int:
@@ -151,11 +160,16 @@ def _target_spec(tid: str, by_id: dict) -> dict | None:
         return None
 
 
-def target_simulations(t: dict, frequencies) -> list:
+def target_simulations(t: dict, frequencies, data=None) -> list:
     """The ensembles a target needs (morris.simulations: the same
-    derivation as the Morris points'), the excitation targets' own run."""
+    derivation as the Morris points'), the excitation targets' own run; a
+    data target: its normalisers' and its own run (kind `data`, keyed by its id)."""
     from ..morris import simulations
 
+    if data is not None:
+        from .data import simulations as data_simulations
+
+        return data_simulations(data) + [(t.get("role", "base"), DATA_KIND[data.kind], t["id"])]
     if t["statistic"] == "excitation":
         return [(t.get("role", "base"), "excitation", float(t["frequency"]))]
     return simulations(t, frequencies)
@@ -266,6 +280,21 @@ def load(path, seed: int | None = None) -> FitSpec:
     targets, tids = [], []
     for i, e in enumerate(doc["targets"]):
         where = f"targets[{i}]"
+        if "data" in e:
+            from . import data
+
+            try:
+                dt = data.load_target(e, path, where, base)
+            except data.DataError as exc:
+                # a key of the spec, or the data file's line and column
+                if str(exc).startswith(where):
+                    raise SpecError(f"fit spec {path}: {exc}") from None
+                fail(f"{where}.file", exc)
+            tids.append(e["id"])
+            targets.append(Target(e["id"], {"id": e["id"], "statistic": dt.kind, "role": "base", "unit": "1",
+                                            "label": dt.label()}, weight=float(e.get("weight", 1.0)),
+                                  group=e.get("group", ""), data=dt))
+            continue
         t = _target_spec(e["id"], by_id)
         if t is None:
             fail(f"{where}.id", f"unknown target {e['id']!r} (not in {tfile}, nor an id such as clamp_force_f40)")
@@ -283,12 +312,12 @@ def load(path, seed: int | None = None) -> FitSpec:
 
     sims = []
     for t in targets:
-        for s in target_simulations(t.spec, freqs):
+        for s in target_simulations(t.spec, freqs, t.data):
             if s not in sims:
                 sims.append(s)
     reps = doc["budget"]["replicates"]
     for i, t in enumerate(targets):
-        for _, kind, _ in target_simulations(t.spec, freqs):
+        for _, kind, _ in target_simulations(t.spec, freqs, t.data):
             need = REPLICATE_KINDS[kind]
             if need is not None and need not in reps:
                 fail("budget.replicates", f"target {t.id!r} runs {kind} ensembles: give budget.replicates.{need}")

@@ -329,6 +329,28 @@ def _sd_eff(t, est) -> float:
     return math.hypot(width or 1.0, sem) / math.sqrt(t.weight)
 
 
+def _num(x) -> float:
+    return math.nan if x is None else float(x)
+
+
+def _observations(t, est) -> list:
+    """(value of a trial's estimate, its allowed spread) per number a target
+    gives: its value; a data file: each row's model value, against the
+    row's sd and the best point's sem there."""
+    if t.data is None:
+        return [(lambda e: e.get("value"), _sd_eff(t, est))]
+
+    def row(j):
+        return lambda e: ((e.get("rows") or [])[j:j + 1] or [{}])[0].get("model")
+
+    out = []
+    for j, r in enumerate(est.get("rows") or []):
+        sem = r.get("sem")
+        sem = sem if sem is not None and math.isfinite(sem) else 0.0
+        out.append((row(j), math.hypot(r["sd"], sem) / math.sqrt(t.weight)))
+    return out
+
+
 def uncertainty(spec: FitSpec, done, candidates) -> dict:
     """How well the targets pin each parameter down.  `uncertainty`: the
     Gauss-Newton (Laplace) standard deviation at the best point,
@@ -336,8 +358,8 @@ def uncertainty(spec: FitSpec, done, candidates) -> dict:
     continuous parameters (least squares over the better half of the
     completed trials, at least parameters + 2 of them; overlays enter as
     0/1 covariates) and W = 1 / (sd or band half-width, and the best
-    point's sem)^2; in the parameter's factor (scale) or unit (range);
-    None where the targets do not pin it down.  Also the spread of the
+    point's sem)^2 (a data file: a row of J per row of the file); in the
+    parameter's factor (scale) or unit (range); None where the targets do not pin it down.  Also the spread of the
     re-evaluated candidates and the range of the trials within 1 of the
     best trial's objective."""
     best = min(candidates, key=lambda c: (c["objective"], c["trial"]))
@@ -351,12 +373,13 @@ def uncertainty(spec: FitSpec, done, candidates) -> dict:
         A = np.column_stack([np.ones(len(use)), X])
         rows = []
         for t in spec.targets:
-            y = np.array([(u.user_attrs.get("targets", {}).get(t.id) or {}).get("value") for u in use], float)
-            ok = np.isfinite(y)
-            if ok.sum() < len(keys) + 2:
-                continue
-            coef, *_ = np.linalg.lstsq(A[ok], y[ok], rcond=None)
-            rows.append(coef[1:] / _sd_eff(t, best["targets"][t.id]))
+            for get, width in _observations(t, best["targets"][t.id]):
+                y = np.array([_num(get((u.user_attrs.get("targets", {}).get(t.id) or {}))) for u in use], float)
+                ok = np.isfinite(y)
+                if ok.sum() < len(keys) + 2:
+                    continue
+                coef, *_ = np.linalg.lstsq(A[ok], y[ok], rcond=None)
+                rows.append(coef[1:] / width)
         if rows:
             J = np.array(rows)[:, cont]
             F = J.T @ J
