@@ -447,3 +447,65 @@ def test_bad_trace_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, ca
     assert len(err) == 1, err
     assert str(spec) in err[0] and key in err[0], err[0]
     assert not out.exists()
+
+
+TRAIN = """\
+name: train40
+description: a 40 Hz train from rest, 100 ms
+time_origin: stimulus
+record_ms: 1
+phases:
+  - name: pre
+    duration_ms: 20
+    control: {mode: length}
+  - name: stimulus
+    duration_ms: 100
+    control: {mode: length}
+    stimulus: {train: {frequency_hz: 40}}
+"""
+
+
+def test_force_trace_recovers_ka(tmp_path):
+    """A recovery from a user's data: a force trace under a protocol file,
+    made by the model at ka x 1.2 (the mean of 32 replicates of another
+    seed, in nN, its sd the mean's sem), is fitted by ka alone and found
+    within 0.1 and within the fit's own 95% interval."""
+    import numpy as np
+
+    from myofiber.protocols import simulate as sim
+
+    (tmp_path / "train40.yaml").write_text(TRAIN)
+    ds = sim.simulate(str(tmp_path / "train40.yaml"), params.resolve("paper", (), ["ka*=1.2"]), 32, 4242, jobs=2)
+    times = [10.0, 25.0, 50.0, 75.0, 100.0]
+    i = np.searchsorted(ds["time"].values, times)
+    f = ds["force"].values[:, i]
+    mean, sem = f.mean(0), f.std(0, ddof=1) / np.sqrt(f.shape[0])
+    rows = "".join(f"{t:g},{m / 1000:.6g},{max(s, 1.0) / 1000:.6g}\n" for t, m, s in zip(times, mean, sem))
+    (tmp_path / "trace.csv").write_text("time [ms],force [nN],sd [nN]\n" + rows)
+    spec = _write(tmp_path, """\
+        name: ka_trace
+        set: paper
+        parameters:
+          - {param: ka, scale: [0.8, 1.5]}
+        targets:
+          - {id: trace, data: force_trace, file: trace.csv, protocol: train40.yaml}
+        budget:
+          trials: 12
+          replicates: {series: 8}
+          reevaluate: {candidates: 3, factor: 4}
+        seed: 2
+        """)
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out), "--jobs", "2", "--no-figures"]) == 0
+    doc = json.loads((out / "fit.json").read_text())
+    jsonschema.validate(doc, report.schema())
+    t = doc["targets"][0]
+    assert t["rule"] == "wls" and len(t["data"]["rows"]) == 5
+    # the objective is the weighted sum of squares over the rows, from the rows fit.json gives
+    chi2 = sum(((r["model"] - r["data"]) / r["sd"]) ** 2 for r in t["data"]["rows"])
+    assert t["value"] == pytest.approx(chi2, rel=1e-9) and doc["best"]["objective"] == pytest.approx(chi2, rel=1e-9)
+    assert [r["data"] for r in t["data"]["rows"]] == pytest.approx(list(mean), rel=1e-5)  # nN read as pN
+    f = doc["best"]["parameters"]["ka"]["factor"]
+    lo, hi = doc["uncertainty"]["ka"]["interval95"]
+    assert abs(f - 1.2) < 0.1, doc["uncertainty"]
+    assert lo <= 1.2 <= hi, doc["uncertainty"]
