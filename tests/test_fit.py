@@ -509,3 +509,15 @@ def test_force_trace_recovers_ka(tmp_path):
     lo, hi = doc["uncertainty"]["ka"]["interval95"]
     assert abs(f - 1.2) < 0.1, doc["uncertainty"]
     assert lo <= 1.2 <= hi, doc["uncertainty"]
+
+
+@pytest.mark.parametrize("name", ["fv_data", "trace_data"])
+def test_the_shipped_data_examples_load(name):
+    s = fspec.load(REPO / "config" / "fit" / "examples" / f"{name}.yaml")
+    (t,) = s.targets
+    assert t.rule == "wls" and t.data.n >= 4 and t.data.file.is_file()
+    if name == "fv_data":  # P/P0 loads, um/s read as nm/s x 1000
+        assert s.simulations == [("base", "data_isotonic", "fv_40hz")] and t.data.normalise["load"]["by"] == "T0_ref"
+        assert t.data.y[0] == pytest.approx(1.3205e3)
+    else:  # s read as ms, kPa as a ratio to the last row
+        assert list(t.data.x[:2]) == pytest.approx([10.0, 25.0]) and t.data.y[-1] == pytest.approx(1.0)
