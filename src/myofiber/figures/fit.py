@@ -94,6 +94,11 @@ def draw(doc: dict, trials_csv, figdir, formats=("png",), style: dict | None = N
     span = 3.0
     for i, t in enumerate(ts):
         v, sem = t["value"], t["sem"] or 0.0
+        if t["rule"] == "wls":  # a data file: every row's residual (model - data) / sd, met within +-2
+            ax.fill_between([-2.0, 2.0], i - 0.3, i + 0.3, color="C0", alpha=0.15, lw=0)
+            res = [r["residual"] for r in t["data"]["rows"]]
+            ax.plot(res, [i] * len(res), "|", ms=10, color="C2" if t["met"] else "C3")
+            continue
         if t["rule"] == "z":  # z, met within +-2
             x, scale, met = t["score"], t["target"]["sd"], (-2.0, 2.0)
         else:  # the value against its band: the band is [-1, 1] (one-sided: its edge at -1 or 1)
@@ -111,7 +116,8 @@ def draw(doc: dict, trials_csv, figdir, formats=("png",), style: dict | None = N
         ax.errorbar([x], [i], xerr=[sem / scale], fmt="o", color="C2" if t["met"] else "C3")
     ax.set_yticks(range(len(ts)), [t["id"] for t in ts], fontsize=8)
     ax.axvline(0, color="0.7", lw=0.8)
-    ax.set(xlabel="at the best point: z, or the value against its band (the band is [-1, 1]), ± sem",
+    ax.set(xlabel="at the best point: z, or the value against its band (the band is [-1, 1]), ± sem; "
+                  "a data file: each row's z",
            title="targets at the best point (shaded: the band, or |z| ≤ 2; green: met)")
     out += _save(fig, "targets")
 
