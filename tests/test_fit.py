@@ -106,12 +106,16 @@ BAD = {
 def test_bad_spec_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
     (old, new), key = BAD[case]
     assert old in GOOD
-    spec = _write(tmp_path, GOOD.replace(old, new))
+    _refused(tmp_path, capsys, _write(tmp_path, GOOD.replace(old, new)), key)
+
+
+def _refused(tmp_path, capsys, spec, *names):
+    """`myofiber fit SPEC` exits 2 with one line naming the spec and `names`, and writes nothing."""
     out = tmp_path / "out"
     assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
-    assert str(spec) in err[0] and key in err[0], err[0]
+    assert str(spec) in err[0] and all(n in err[0] for n in names), err[0]
     assert not out.exists()
 
 
@@ -414,12 +418,7 @@ def test_bad_data_file_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys
     spec = _data(tmp_path, table or "", extra=extra)
     if table is None:
         (tmp_path / "data.csv").unlink()
-    out = tmp_path / "out"
-    assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1, err
-    assert str(spec) in err[0] and "data.csv" in err[0] and key in err[0], err[0]
-    assert not out.exists()
+    _refused(tmp_path, capsys, spec, "data.csv", key)
 
 
 TRACE_OK = "time [ms],force [pN],sd [pN]\n5,10,2\n20,30,2\n"
@@ -440,13 +439,7 @@ BAD_TRACE = {
 @pytest.mark.parametrize("case", sorted(BAD_TRACE))
 def test_bad_trace_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
     table, extra, key = BAD_TRACE[case]
-    spec = _data(tmp_path, table, spec=TRACE_SPEC, extra=extra)
-    out = tmp_path / "out"
-    assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1, err
-    assert str(spec) in err[0] and key in err[0], err[0]
-    assert not out.exists()
+    _refused(tmp_path, capsys, _data(tmp_path, table, spec=TRACE_SPEC, extra=extra), key)
 
 
 TRAIN = """\

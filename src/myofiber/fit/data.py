@@ -30,7 +30,6 @@ RELATIVE_UNITS = {"load": "kPa", "force": "kPa", "velocity": "1/s"}
 COLUMNS = {"force_velocity": ("load", "velocity", "sd"), "force_trace": ("time", "force", "sd")}
 MEASURED = {"force_velocity": "velocity", "force_trace": "force"}   # the column the sd belongs to
 ARGUMENT = {"force_velocity": "load", "force_trace": "time"}
-NORMALISERS = {"T0_ref", "isometric_plateau", "row"}
 # header spellings of a ratio that UDUNITS does not parse
 RATIO_SPELLINGS = {"P/P0": "1", "T/T0": "1", "F/F0": "1", "L0/s": "1/s"}
 HEADER = re.compile(r"^\s*([A-Za-z_]\w*)\s*\[\s*([^\]]*?)\s*\]\s*$")
@@ -62,7 +61,6 @@ class DataTarget:
     frequency: float | None = None    # force_velocity: the table's; a plateau's frequency
     protocol: str | None = None       # force_trace: a built-in name or a file
     time_ms: tuple = ()               # force_trace: the protocol's record range, at the set's parameters
-    extra: dict = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -72,9 +70,6 @@ class DataTarget:
         if self.kind == "force_velocity":
             return f"F-V table {self.file.name} at {self.frequency:g} Hz ({self.n} loads)"
         return f"force trace {self.file.name} under {self.protocol} ({self.n} times)"
-
-    def unit(self) -> str:
-        return "1"  # the score is a sum of squared z
 
 
 def _unit_factor(src: str, dst: str) -> float:

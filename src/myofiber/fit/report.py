@@ -155,7 +155,10 @@ def to_markdown(doc: dict, command: str = "") -> str:
         else:
             want = (f"{_f(t['target']['value'])} ± {_f(t['target']['sd'], 2)}" if t["target"]
                     else t["band"]["text"])
-        lines.append(f"| {t['label']} | {val.fmt_value(t['value'] if t['value'] is not None else math.nan, t['sem'] if t['sem'] is not None else math.nan, t['bound'])} | {want} | "
+        got = (f"χ² = {_f(t['value'])}" if t["data"] else
+               val.fmt_value(t['value'] if t['value'] is not None else math.nan,
+                             t['sem'] if t['sem'] is not None else math.nan, t['bound']))
+        lines.append(f"| {t['label']} | {got} | {want} | "
                      f"{t['rule']} | {_f(t['score'], 3)} | {'yes' if t['met'] else 'no'} |")
     lines += ["", "## Re-evaluated candidates", "", "| trial | objective (trial) | objective (again) | parameters |",
               "|---|---|---|---|"]
