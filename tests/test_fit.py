@@ -366,6 +366,10 @@ def test_relative_data_are_ratios_with_their_normalisation(tmp_path):
     assert list(d.sd) == pytest.approx([6 / 60 / 2.0, 3 / 60 / 2.0])
     assert d.normalise["load"] == {"by": "isometric_plateau", "frequency": 40.0}
     assert s.simulations == [("base", "isometric", 40.0), ("base", "data_isotonic", "my_fv")]
+    # a ratio in % is a fraction
+    s = fspec.load(_data(tmp_path, "load [%],velocity [nm/s],sd [nm/s]\n20,400,20\n",
+                         extra=", normalise: {load: {by: T0_ref}}"))
+    assert list(s.targets[0].data.x) == pytest.approx([0.2])
     # a stress trace by its row 1
     s = fspec.load(_data(tmp_path, """\
         time [s],force [kPa],sd [Pa]
@@ -427,6 +431,7 @@ BAD_TRACE = {
     "time before the protocol": (TRACE_OK.replace("5,10", "-900,10"), ", protocol: twitch", "line 2, column 'time'"),
     "times not increasing": (TRACE_OK.replace("20,30", "5,30"), ", protocol: twitch", "line 3, column 'time'"),
     "time in a length unit": (TRACE_OK.replace("time [ms]", "time [nm]"), ", protocol: twitch", "column 'time'"),
+    "time as a ratio": (TRACE_OK.replace("time [ms]", "time [1]"), ", protocol: twitch", "column 'time': unit [1]"),
     "unknown protocol": (TRACE_OK, ", protocol: no_such_protocol", "targets[0].protocol"),
     "no protocol": (TRACE_OK, "", "protocol"),
     "unknown key of a data target": (TRACE_OK, ", protocol: twitch, units: pN", "targets[0]: Additional"),

@@ -9,7 +9,7 @@ parameters:
 targets:
   - id: fv_40hz
     data: force_velocity
-    file: fv_40hz.csv             # relative to this file
+    file: fv_40hz.csv             # beside this file
     frequency: 40
     normalise: {load: {by: T0_ref}}
 budget:

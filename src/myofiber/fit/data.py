@@ -81,7 +81,9 @@ def _unit_factor(src: str, dst: str) -> float:
 
 
 def _dimension(unit: str, column: str) -> tuple[str, float | None]:
-    """(kind, factor to the model's unit or None) of a header unit."""
+    """(kind, factor) of a header unit: absolute (the factor to the model's
+    unit), relative (another dimension, kPa or L0/s: None, kept as written)
+    or ratio (the factor to 1)."""
     import cf_units
 
     u = RATIO_SPELLINGS.get(unit, unit)
@@ -99,11 +101,10 @@ def _dimension(unit: str, column: str) -> tuple[str, float | None]:
             return "relative", None
         except ValueError:
             pass
-    try:
-        _unit_factor(u, "1")
-        return "ratio", None
-    except ValueError:
-        pass
+        try:  # a ratio, as a fraction (a % column is read / 100)
+            return "ratio", _unit_factor(u, "1")
+        except ValueError:
+            pass
     want = [MODEL_UNITS[column]] + ([RELATIVE_UNITS[column], "1"] if column in RELATIVE_UNITS else [])
     raise ValueError(f"unit [{unit}] has the wrong dimension (expected one of {', '.join(want)})")
 
@@ -171,12 +172,13 @@ def read_table(path, kind: str) -> tuple[dict, str]:
     bad = np.flatnonzero(~(sd.values > 0))
     if bad.size:
         raise DataError(f"{path}: line {lineno[bad[0]]}, column 'sd': must be > 0, got {values['sd'][bad[0]]!r}")
-    # the sd in its column's unit: converted as the column is
+    # the sd in its column's unit: an absolute or ratio column and its sd are converted alike,
+    # a relative one's sd into the column's unit as written
     m = out[measured]
     if sd.kind != m.kind:
         raise DataError(f"{path}: line {hline}, column 'sd': unit [{sd.unit}] is not of the dimension of "
                         f"{measured} [{m.unit}]")
-    if m.kind != "absolute":
+    if m.kind == "relative":
         sd.values = sd.values * _unit_factor(RATIO_SPELLINGS.get(sd.unit, sd.unit),
                                              RATIO_SPELLINGS.get(m.unit, m.unit))
     return out, hashlib.sha256(raw).hexdigest()
@@ -228,12 +230,13 @@ def load_target(e: dict, spec_path: Path, where: str, ps) -> DataTarget:
     from .. import checks
 
     kind = e["data"]
+    # a relative path: beside the spec (a spec and its data travel together), else from the working directory
     f = Path(e["file"])
-    if not f.is_absolute() and not f.is_file() and (spec_path.parent / f).is_file():
+    if not f.is_absolute() and (spec_path.parent / f).is_file():
         f = spec_path.parent / f
     if not f.is_file():
-        raise DataError(f"{where}.file: {e['file']}: no such file (relative paths: to the working directory, "
-                        "then to the spec's)")
+        raise DataError(f"{where}.file: {e['file']}: no such file (a relative path is read beside the spec, "
+                        "else from the working directory)")
     cols, sha = read_table(f, kind)
     e = dict(e, file=str(f))
     n_rows = cols["sd"].values.size
@@ -284,7 +287,7 @@ def load_target(e: dict, spec_path: Path, where: str, ps) -> DataTarget:
             raise DataError(f"{where}.frequency ({f}): a trace's stimulation is its protocol's")
         proto = e["protocol"]
         p = Path(proto)
-        if not p.is_absolute() and not p.is_file() and (spec_path.parent / p).is_file():
+        if not p.is_absolute() and (spec_path.parent / p).is_file():
             proto = str(spec_path.parent / p)
         try:
             c = schedule.compile_protocol(schedule.load(proto), ps, {})
@@ -348,6 +351,9 @@ def run(dt: DataTarget, ps, roles: dict, replicates: int, seed: int, rng):
         loads = dt.x.copy()
         if "load" in dt.normalise:
             loads = loads * _norm_value(dt.normalise["load"], ps, roles, rng)
+            if not np.all(np.isfinite(loads) & (loads > 0)):  # no plateau at this point (every clamp slipped)
+                nan = np.full(dt.n, np.nan)
+                return nan, nan, loads, 0
         ds = ens.isotonic_ensemble(ps, dt.frequency, [round(float(v), 6) for v in loads], replicates, seed)
         v = ds["velocity"].values  # (load, replicate), nm/s
     else:

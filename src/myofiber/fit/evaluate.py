@@ -123,9 +123,9 @@ def score(t, value: float) -> tuple[float, bool]:
 
 def estimate_targets(spec: FitSpec, roles: dict, rng, n_boot: int) -> dict:
     """{target id: {"value", "sem", "n", "bound", "score", "met"}} at a point."""
-    out = {}
     from . import data
 
+    out = {}
     for t in spec.targets:
         if t.data is not None:
             mean, sem, _, _ = roles[t.spec["role"]][(DATA_KIND[t.data.kind], t.id)]

@@ -163,7 +163,7 @@ def _target_spec(tid: str, by_id: dict) -> dict | None:
 def target_simulations(t: dict, frequencies, data=None) -> list:
     """The ensembles a target needs (morris.simulations: the same
     derivation as the Morris points'), the excitation targets' own run; a
-    data target: its normalisers' and its own run (kind `data`, keyed by its id)."""
+    data target: its normalisers' and its own run (DATA_KIND, keyed by its id)."""
     from ..morris import simulations
 
     if data is not None:

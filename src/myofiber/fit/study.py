@@ -329,10 +329,6 @@ def _sd_eff(t, est) -> float:
     return math.hypot(width or 1.0, sem) / math.sqrt(t.weight)
 
 
-def _num(x) -> float:
-    return math.nan if x is None else float(x)
-
-
 def _observations(t, est) -> list:
     """(value of a trial's estimate, its allowed spread) per number a target
     gives: its value; a data file: each row's model value, against the
@@ -359,8 +355,8 @@ def uncertainty(spec: FitSpec, done, candidates) -> dict:
     completed trials, at least parameters + 2 of them; overlays enter as
     0/1 covariates) and W = 1 / (sd or band half-width, and the best
     point's sem)^2 (a data file: a row of J per row of the file); in the
-    parameter's factor (scale) or unit (range); None where the targets do not pin it down.  Also the spread of the
-    re-evaluated candidates and the range of the trials within 1 of the
+    parameter's factor (scale) or unit (range); None where the targets do
+    not pin it down.  Also the spread of the re-evaluated candidates and the range of the trials within 1 of the
     best trial's objective."""
     best = min(candidates, key=lambda c: (c["objective"], c["trial"]))
     keys = [p.key for p in spec.parameters]
@@ -374,7 +370,7 @@ def uncertainty(spec: FitSpec, done, candidates) -> dict:
         rows = []
         for t in spec.targets:
             for get, width in _observations(t, best["targets"][t.id]):
-                y = np.array([_num(get((u.user_attrs.get("targets", {}).get(t.id) or {}))) for u in use], float)
+                y = np.array([get(u.user_attrs.get("targets", {}).get(t.id) or {}) for u in use], float)
                 ok = np.isfinite(y)
                 if ok.sum() < len(keys) + 2:
                     continue
