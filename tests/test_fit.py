@@ -1,9 +1,11 @@
 """`myofiber fit` (docs/fitting.md): the spec's checks, parameter recovery
-(a deterministic excitation target; a stochastic clamp force), resume after
-SIGTERM, two workers on one study, fit.json's schema, --overlay PATH."""
+(a deterministic excitation target; a stochastic clamp force; a user's
+force trace), resume after SIGTERM, two workers on one study, fit.json's
+schema, --overlay PATH; data targets: units, normalisation, scores, bad files."""
 
 import csv
 import json
+import math
 import os
 import signal
 import subprocess
@@ -519,3 +521,38 @@ def test_the_shipped_data_examples_load(name):
         assert t.data.y[0] == pytest.approx(1.3205e3)
     else:  # s read as ms, kPa as a ratio to the last row
         assert list(t.data.x[:2]) == pytest.approx([10.0, 25.0]) and t.data.y[-1] == pytest.approx(1.0)
+
+
+def test_data_scores_are_the_weighted_squares_of_the_models_own_runs(tmp_path):
+    """evaluate's rows against the same runs made directly: an F-V table in
+    P/P0 (x T0_ref) with its velocities by row 0, and a trace in P/P0 of the
+    40 Hz isometric plateau (the clamp_force statistic: the clamps' mean)."""
+    import numpy as np
+
+    from myofiber.fit import evaluate
+    from myofiber.protocols import paper as ens
+    from myofiber.protocols import simulate as sim
+
+    s = fspec.load(_data(tmp_path, "load [P/P0],velocity [1],sd [1]\n0.2,1.0,0.05\n0.4,0.5,0.05\n",
+                         extra=", normalise: {load: {by: T0_ref}, velocity: {by: row, row: 0}}"))
+    point, seed = {"q_bind": 1.1}, 17
+    res = evaluate.evaluate(s, point, seed)["targets"]["my_fv"]
+    ps = params.resolve("paper", (), ["q_bind*=1.1"])
+    v = ens.isotonic_ensemble(ps, 40.0, [0.2 * ps["T0_ref"], 0.4 * ps["T0_ref"]], 2, seed)["velocity"].values
+    m = np.nanmean(v, axis=1)
+    model = m / m[0]
+    assert [r["model"] for r in res["rows"]] == pytest.approx(list(model), rel=1e-12)
+    assert res["value"] == pytest.approx(float(np.sum(((model - [1.0, 0.5]) / 0.05) ** 2)), rel=1e-12)
+    assert res["score"] == pytest.approx(math.sqrt(res["value"]))
+
+    (tmp_path / "train40.yaml").write_text(TRAIN)
+    s = fspec.load(_data(tmp_path, "time [ms],force [1],sd [1]\n25,0.4,0.1\n100,0.9,0.1\n", spec=TRACE_SPEC,
+                         extra=", protocol: train40.yaml, normalise: {force: {by: isometric_plateau, frequency: 40}}"))
+    assert s.simulations == [("base", "isometric", 40.0), ("base", "data_protocol", "my_fv")]
+    res = evaluate.evaluate(s, point, seed)["targets"]["my_fv"]
+    p0 = float(ens.isometric_ensemble(ps, 40.0, 2, seed)["isometric_force"].values.mean())
+    ds = sim.simulate(str(tmp_path / "train40.yaml"), ps, 2, seed)
+    f = ds["force"].values.mean(axis=0)
+    model = np.interp([25.0, 100.0], ds["time"].values, f) / p0
+    assert [r["model"] for r in res["rows"]] == pytest.approx(list(model), rel=1e-12)
+    assert res["met"] == bool(np.all(np.abs((model - [0.4, 0.9]) / 0.1) <= 2))
