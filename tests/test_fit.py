@@ -408,7 +408,7 @@ BAD_DATA = {  # table (or None: no file), extra spec keys, what the one line nam
     "empty file": ("", "", "empty"),
     "short row": (FV_OK.replace("150,100,10", "150,100"), "", "line 3"),
     "load <= 0": (FV_OK.replace("150,100", "-5,100"), "", "line 3, column 'load'"),
-    "load twice": (FV_OK.replace("150,100", "50,100"), "", "column 'load'"),
+    "load twice": (FV_OK.replace("150,100", "50,100"), "", "line 3, column 'load'"),
     "ratio without a normalisation": (FV_OK.replace("load [pN]", "load [P/P0]"), "", "normalise.load"),
     "stress loads": (FV_OK.replace("load [pN]", "load [kPa]"), "", "normalise.load"),
     "row of the loads": (FV_OK.replace("load [pN]", "load [1]"), ", normalise: {load: {by: row, row: 0}}",

@@ -308,8 +308,9 @@ def load_target(e: dict, spec_path: Path, where: str, ps) -> DataTarget:
 
 
 def _bad_row(x) -> int:
+    """The first row checks.loads refuses: not > 0, or a load an earlier row gave."""
     for i, v in enumerate(x):
-        if not v > 0 or list(x).count(v) > 1:
+        if not v > 0 or v in list(x[:i]):
             return i
     return 0
 
