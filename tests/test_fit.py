@@ -1,9 +1,11 @@
 """`myofiber fit` (docs/fitting.md): the spec's checks, parameter recovery
-(a deterministic excitation target; a stochastic clamp force), resume after
-SIGTERM, two workers on one study, fit.json's schema, --overlay PATH."""
+(a deterministic excitation target; a stochastic clamp force; a user's
+force trace), resume after SIGTERM, two workers on one study, fit.json's
+schema, --overlay PATH; data targets: units, normalisation, scores, bad files."""
 
 import csv
 import json
+import math
 import os
 import signal
 import subprocess
@@ -106,12 +108,16 @@ BAD = {
 def test_bad_spec_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
     (old, new), key = BAD[case]
     assert old in GOOD
-    spec = _write(tmp_path, GOOD.replace(old, new))
+    _refused(tmp_path, capsys, _write(tmp_path, GOOD.replace(old, new)), key)
+
+
+def _refused(tmp_path, capsys, spec, *names):
+    """`myofiber fit SPEC` exits 2 with one line naming the spec and `names`, and writes nothing."""
     out = tmp_path / "out"
     assert cli.main(["fit", str(spec), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
-    assert str(spec) in err[0] and key in err[0], err[0]
+    assert str(spec) in err[0] and all(n in err[0] for n in names), err[0]
     assert not out.exists()
 
 
@@ -307,3 +313,246 @@ def test_calibrate_is_its_own_target_in_no_profile_part_of_all(profile):
 
     assert "calibrate_fit" in jobs("calibrate")
     assert "calibrate_fit" not in jobs("all")
+
+
+# ---- a user's data as targets (fit.data) ----------------------------------------------------
+FV_SPEC = """\
+name: fv_data
+set: paper
+parameters:
+  - {{param: q_bind, scale: [0.8, 1.5]}}
+targets:
+  - {{id: my_fv, data: force_velocity, file: {file}, frequency: 40{extra}}}
+budget:
+  trials: 4
+  replicates: {{isotonic: 2, isometric: 2, series: 2}}
+seed: 1
+"""
+TRACE_SPEC = FV_SPEC.replace("data: force_velocity", "data: force_trace").replace(", frequency: 40", "")
+
+
+def _data(tmp_path, table, spec=FV_SPEC, extra="", name="data.csv"):
+    (tmp_path / name).write_text(textwrap.dedent(table))
+    return _write(tmp_path, spec.format(file=name, extra=extra))
+
+
+def test_data_table_units_convert_to_the_model_units(tmp_path):
+    # nN -> pN and um/s -> nm/s are each x 1000; the sd converts on its own unit
+    s = fspec.load(_data(tmp_path, """\
+        # loads in nN, velocities in um/s
+        load [nN],velocity [um/s],sd [nm/s]
+        0.05,0.4,20
+        0.125,0.1,10
+        """))
+    t = s.targets[0]
+    assert t.rule == "wls" and t.data.n == 2
+    assert list(t.data.x) == pytest.approx([0.05 * 1000, 0.125 * 1000], rel=1e-12)
+    assert list(t.data.y) == pytest.approx([0.4 * 1000, 0.1 * 1000], rel=1e-12)
+    assert list(t.data.sd) == [20.0, 10.0]
+    # the table's own run follows from it: its loads at its frequency, on the isotonic replicates
+    assert s.simulations == [("base", "data_isotonic", "my_fv")]
+    assert s.replicates_for("data_isotonic") == 2
+
+
+def test_relative_data_are_ratios_with_their_normalisation(tmp_path):
+    # P/P0 loads by the isometric plateau at the table's frequency (its clamp joins the simulations);
+    # velocities in L0/s, with an sd in 1/min, by the first row
+    s = fspec.load(_data(tmp_path, """\
+        load [P/P0],velocity [L0/s],sd [1/min]
+        0.2,2.0,6
+        0.5,0.5,3
+        """, extra=", normalise: {load: {by: isometric_plateau}, velocity: {by: row, row: 0}}"))
+    d = s.targets[0].data
+    assert list(d.x) == [0.2, 0.5]
+    assert list(d.y) == pytest.approx([1.0, 0.25])
+    assert list(d.sd) == pytest.approx([6 / 60 / 2.0, 3 / 60 / 2.0])
+    assert d.normalise["load"] == {"by": "isometric_plateau", "frequency": 40.0}
+    assert s.simulations == [("base", "isometric", 40.0), ("base", "data_isotonic", "my_fv")]
+    # a ratio in % is a fraction
+    s = fspec.load(_data(tmp_path, "load [%],velocity [nm/s],sd [nm/s]\n20,400,20\n",
+                         extra=", normalise: {load: {by: T0_ref}}"))
+    assert list(s.targets[0].data.x) == pytest.approx([0.2])
+    # a stress trace by its row 1
+    s = fspec.load(_data(tmp_path, """\
+        time [s],force [kPa],sd [Pa]
+        0.01,50,5000
+        0.05,100,5000
+        """, spec=TRACE_SPEC, extra=", protocol: twitch, normalise: {force: {by: row, row: 1}}"))
+    d = s.targets[0].data
+    assert list(d.x) == pytest.approx([10.0, 50.0]) and list(d.y) == pytest.approx([0.5, 1.0])
+    assert list(d.sd) == pytest.approx([0.05, 0.05])
+    assert s.simulations == [("base", "data_protocol", "my_fv")] and s.replicates_for("data_protocol") == 2
+
+
+def test_the_data_files_content_is_in_the_spec_hash(tmp_path):
+    table = "load [pN],velocity [nm/s],sd [nm/s]\n50,400,20\n"
+    h = fspec.load(_data(tmp_path, table)).hash()
+    assert fspec.load(_data(tmp_path, table.replace("400", "401"))).hash() != h
+
+
+FV_OK = "load [pN],velocity [nm/s],sd [nm/s]\n50,400,20\n150,100,10\n"
+BAD_DATA = {  # table (or None: no file), extra spec keys, what the one line names
+    "missing file": (None, "", "no such file"),
+    "header without a unit": (FV_OK.replace("velocity [nm/s]", "velocity"), "", "line 1, column 2 'velocity'"),
+    "empty unit": (FV_OK.replace("[nm/s],sd", "[],sd"), "", "column 2"),
+    "wrong dimension": (FV_OK.replace("load [pN]", "load [ms]"), "", "column 'load': unit [ms] has the wrong"),
+    "sd of another dimension": (FV_OK.replace("sd [nm/s]", "sd [pN]"), "", "column 'sd'"),
+    "not a unit": (FV_OK.replace("[pN]", "[furlongs]"), "", "column 'load'"),
+    "unknown column": (FV_OK.replace("sd [nm/s]", "sdev [nm/s]"), "", "column 'sdev'"),
+    "non-numeric cell": (FV_OK.replace("150,100", "150,fast"), "", "line 3, column 'velocity'"),
+    "non-finite cell": (FV_OK.replace("150,100", "150,nan"), "", "line 3, column 'velocity'"),
+    "infinite cell": (FV_OK.replace(",20\n", ",inf\n"), "", "line 2, column 'sd'"),
+    "sd <= 0": (FV_OK.replace(",10\n", ",0\n"), "", "line 3, column 'sd': must be > 0"),
+    "negative sd": (FV_OK.replace(",10\n", ",-1\n"), "", "line 3, column 'sd'"),
+    "empty table": ("load [pN],velocity [nm/s],sd [nm/s]\n", "", "an empty table"),
+    "empty file": ("", "", "empty"),
+    "short row": (FV_OK.replace("150,100,10", "150,100"), "", "line 3"),
+    "load <= 0": (FV_OK.replace("150,100", "-5,100"), "", "line 3, column 'load'"),
+    "load twice": (FV_OK.replace("150,100", "50,100"), "", "line 3, column 'load'"),
+    "ratio without a normalisation": (FV_OK.replace("load [pN]", "load [P/P0]"), "", "normalise.load"),
+    "stress loads": (FV_OK.replace("load [pN]", "load [kPa]"), "", "normalise.load"),
+    "row of the loads": (FV_OK.replace("load [pN]", "load [1]"), ", normalise: {load: {by: row, row: 0}}",
+                         "normalise.load"),
+    "row outside the table": (FV_OK, ", normalise: {velocity: {by: row, row: 2}}", "normalise.velocity.row"),
+    "unknown column to normalise": (FV_OK, ", normalise: {speed: {by: row, row: 0}}", "normalise.speed"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_DATA))
+def test_bad_data_file_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
+    table, extra, key = BAD_DATA[case]
+    spec = _data(tmp_path, table or "", extra=extra)
+    if table is None:
+        (tmp_path / "data.csv").unlink()
+    _refused(tmp_path, capsys, spec, "data.csv", key)
+
+
+TRACE_OK = "time [ms],force [pN],sd [pN]\n5,10,2\n20,30,2\n"
+BAD_TRACE = {
+    "time after the protocol": (TRACE_OK.replace("20,30", "5000,30"), ", protocol: twitch", "line 3, column 'time'"),
+    "time before the protocol": (TRACE_OK.replace("5,10", "-900,10"), ", protocol: twitch", "line 2, column 'time'"),
+    "times not increasing": (TRACE_OK.replace("20,30", "5,30"), ", protocol: twitch", "line 3, column 'time'"),
+    "time in a length unit": (TRACE_OK.replace("time [ms]", "time [nm]"), ", protocol: twitch", "column 'time'"),
+    "time as a ratio": (TRACE_OK.replace("time [ms]", "time [1]"), ", protocol: twitch", "column 'time': unit [1]"),
+    "unknown protocol": (TRACE_OK, ", protocol: no_such_protocol", "targets[0].protocol"),
+    "no protocol": (TRACE_OK, "", "protocol"),
+    "unknown key of a data target": (TRACE_OK, ", protocol: twitch, units: pN", "targets[0]: Additional"),
+    "plateau without its frequency": (TRACE_OK.replace("force [pN],sd [pN]", "force [1],sd [1]"),
+                                      ", protocol: twitch, normalise: {force: {by: isometric_plateau}}",
+                                      "normalise.force"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_TRACE))
+def test_bad_trace_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, case):
+    table, extra, key = BAD_TRACE[case]
+    _refused(tmp_path, capsys, _data(tmp_path, table, spec=TRACE_SPEC, extra=extra), key)
+
+
+TRAIN = """\
+name: train40
+description: a 40 Hz train from rest, 100 ms
+time_origin: stimulus
+record_ms: 1
+phases:
+  - name: pre
+    duration_ms: 20
+    control: {mode: length}
+  - name: stimulus
+    duration_ms: 100
+    control: {mode: length}
+    stimulus: {train: {frequency_hz: 40}}
+"""
+
+
+def test_force_trace_recovers_ka(tmp_path):
+    """A recovery from a user's data: a force trace under a protocol file,
+    made by the model at ka x 1.2 (the mean of 32 replicates of another
+    seed, in nN, its sd the mean's sem), is fitted by ka alone and found
+    within 0.1 and within the fit's own 95% interval."""
+    import numpy as np
+
+    from myofiber.protocols import simulate as sim
+
+    (tmp_path / "train40.yaml").write_text(TRAIN)
+    ds = sim.simulate(str(tmp_path / "train40.yaml"), params.resolve("paper", (), ["ka*=1.2"]), 32, 4242, jobs=2)
+    times = [10.0, 25.0, 50.0, 75.0, 100.0]
+    i = np.searchsorted(ds["time"].values, times)
+    f = ds["force"].values[:, i]
+    mean, sem = f.mean(0), f.std(0, ddof=1) / np.sqrt(f.shape[0])
+    rows = "".join(f"{t:g},{m / 1000:.6g},{max(s, 1.0) / 1000:.6g}\n" for t, m, s in zip(times, mean, sem))
+    (tmp_path / "trace.csv").write_text("time [ms],force [nN],sd [nN]\n" + rows)
+    spec = _write(tmp_path, """\
+        name: ka_trace
+        set: paper
+        parameters:
+          - {param: ka, scale: [0.8, 1.5]}
+        targets:
+          - {id: trace, data: force_trace, file: trace.csv, protocol: train40.yaml}
+        budget:
+          trials: 12
+          replicates: {series: 8}
+          reevaluate: {candidates: 3, factor: 4}
+        seed: 2
+        """)
+    out = tmp_path / "out"
+    assert cli.main(["fit", str(spec), "--out", str(out), "--jobs", "2", "--no-figures"]) == 0
+    doc = json.loads((out / "fit.json").read_text())
+    jsonschema.validate(doc, report.schema())
+    t = doc["targets"][0]
+    assert t["rule"] == "wls" and len(t["data"]["rows"]) == 5
+    # the objective is the weighted sum of squares over the rows, from the rows fit.json gives
+    chi2 = sum(((r["model"] - r["data"]) / r["sd"]) ** 2 for r in t["data"]["rows"])
+    assert t["value"] == pytest.approx(chi2, rel=1e-9) and doc["best"]["objective"] == pytest.approx(chi2, rel=1e-9)
+    assert [r["data"] for r in t["data"]["rows"]] == pytest.approx(list(mean), rel=1e-5)  # nN read as pN
+    f = doc["best"]["parameters"]["ka"]["factor"]
+    lo, hi = doc["uncertainty"]["ka"]["interval95"]
+    assert abs(f - 1.2) < 0.1, doc["uncertainty"]
+    assert lo <= 1.2 <= hi, doc["uncertainty"]
+
+
+@pytest.mark.parametrize("name", ["fv_data", "trace_data"])
+def test_the_shipped_data_examples_load(name):
+    s = fspec.load(REPO / "config" / "fit" / "examples" / f"{name}.yaml")
+    (t,) = s.targets
+    assert t.rule == "wls" and t.data.n >= 4 and t.data.file.is_file()
+    if name == "fv_data":  # P/P0 loads, um/s read as nm/s x 1000
+        assert s.simulations == [("base", "data_isotonic", "fv_40hz")] and t.data.normalise["load"]["by"] == "T0_ref"
+        assert t.data.y[0] == pytest.approx(1.3205e3)
+    else:  # s read as ms, kPa as a ratio to the last row
+        assert list(t.data.x[:2]) == pytest.approx([10.0, 25.0]) and t.data.y[-1] == pytest.approx(1.0)
+
+
+def test_data_scores_are_the_weighted_squares_of_the_models_own_runs(tmp_path):
+    """evaluate's rows against the same runs made directly: an F-V table in
+    P/P0 (x T0_ref) with its velocities by row 0, and a trace in P/P0 of the
+    40 Hz isometric plateau (the clamp_force statistic: the clamps' mean)."""
+    import numpy as np
+
+    from myofiber.fit import evaluate
+    from myofiber.protocols import paper as ens
+    from myofiber.protocols import simulate as sim
+
+    s = fspec.load(_data(tmp_path, "load [P/P0],velocity [1],sd [1]\n0.2,1.0,0.05\n0.4,0.5,0.05\n",
+                         extra=", normalise: {load: {by: T0_ref}, velocity: {by: row, row: 0}}"))
+    point, seed = {"q_bind": 1.1}, 17
+    res = evaluate.evaluate(s, point, seed)["targets"]["my_fv"]
+    ps = params.resolve("paper", (), ["q_bind*=1.1"])
+    v = ens.isotonic_ensemble(ps, 40.0, [0.2 * ps["T0_ref"], 0.4 * ps["T0_ref"]], 2, seed)["velocity"].values
+    m = np.nanmean(v, axis=1)
+    model = m / m[0]
+    assert [r["model"] for r in res["rows"]] == pytest.approx(list(model), rel=1e-12)
+    assert res["value"] == pytest.approx(float(np.sum(((model - [1.0, 0.5]) / 0.05) ** 2)), rel=1e-12)
+    assert res["score"] == pytest.approx(math.sqrt(res["value"]))
+
+    (tmp_path / "train40.yaml").write_text(TRAIN)
+    s = fspec.load(_data(tmp_path, "time [ms],force [1],sd [1]\n25,0.4,0.1\n100,0.9,0.1\n", spec=TRACE_SPEC,
+                         extra=", protocol: train40.yaml, normalise: {force: {by: isometric_plateau, frequency: 40}}"))
+    assert s.simulations == [("base", "isometric", 40.0), ("base", "data_protocol", "my_fv")]
+    res = evaluate.evaluate(s, point, seed)["targets"]["my_fv"]
+    p0 = float(ens.isometric_ensemble(ps, 40.0, 2, seed)["isometric_force"].values.mean())
+    ds = sim.simulate(str(tmp_path / "train40.yaml"), ps, 2, seed)
+    f = ds["force"].values.mean(axis=0)
+    model = np.interp([25.0, 100.0], ds["time"].values, f) / p0
+    assert [r["model"] for r in res["rows"]] == pytest.approx(list(model), rel=1e-12)
+    assert res["met"] == bool(np.all(np.abs((model - [0.4, 0.9]) / 0.1) <= 2))
