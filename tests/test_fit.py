@@ -313,6 +313,8 @@ def test_calibrate_is_its_own_target_in_no_profile_part_of_all(profile):
 
     assert "calibrate_fit" in jobs("calibrate")
     assert "calibrate_fit" not in jobs("all")
+    # the calibrated figure set reads the fit's best point: the fit is its checkpoint
+    assert "calibrate_fit" in jobs("calibrated")
 
 
 # ---- a user's data as targets (fit.data) ----------------------------------------------------

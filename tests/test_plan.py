@@ -404,3 +404,53 @@ def test_target_needs_are_what_each_statistic_reads():
                 continue
             with pytest.raises(validation.NotRun):
                 validation.prepare(t, roles_of(rest))
+
+
+# ---- the calibrated figure set -------------------------------------------------------
+def test_calibrated_set_is_planned_but_not_in_all_until_the_fit_has_run(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the workflow's jobs read the fit's best.yaml relative to their directory
+    cfg = _config()
+    p = _plan(cfg)
+    name = cfg["calibrate"]["figure_set"]["name"]
+    assert p.calibrated == name
+    assert p.conditions.pending(name)  # best.yaml not yet written: resolved only once a job of it is planned
+    assert not any(f"/{name}/" in f for f in p.figures.figure_outputs())  # `all` builds the configured sets
+    outs = p.calibrated_outputs()
+    root = cfg["output_root"]
+    assert f"{root}/figures/{name}/fig3.png" in outs
+    assert outs[-2:] == [f"{root}/validation/report_calibrated.md", f"{root}/validation/report_calibrated.json"]
+    assert set(json.loads(p.calibrated_validation_columns)) == set(cfg["figure_sets"]) | {name}
+    assert json.loads(p.validation_columns).keys() == cfg["figure_sets"].keys()
+
+
+def test_calibrated_conditions_put_the_fits_point_before_a_roles_overlays(tmp_path, monkeypatch):
+    from myofiber.params import resolve
+
+    monkeypatch.chdir(tmp_path)
+    cfg = _config()
+    best = Path(cfg["output_root"]) / "calibrate" / "best.yaml"
+    best.parent.mkdir(parents=True)
+    best.write_text("name: best\ndescription: a fitted point\ninclude: [ref_beta]\nset:\n  kPi: 77.0\n  Pi: 3.0\n")
+    p = _plan(cfg)
+    name, like = cfg["calibrate"]["figure_set"]["name"], cfg["calibrate"]["figure_set"]["like"]
+    assert not p.conditions.pending(name)
+    base = p.conditions.resolved(name)
+    assert base.canonical_json() == resolve("paper", [str(best)]).canonical_json()
+    assert base["kPi"] == 77.0 and base["q_bind"] == 3.0
+    role = p.conditions.resolved(f"{name}_pi20")  # the role's pi20 comes after the point, as in the fit
+    assert role["Pi"] == 20.0 and role["kPi"] == 77.0
+    assert p.conditions[f"{name}_pi20"]["overlays"] == [str(best), "pi20"]
+    assert set(p.conditions.table) >= {name, f"{name}_pi20", f"{name}_pi20_cavail"}
+    assert like in cfg["figure_sets"]
+
+
+@pytest.mark.parametrize("edit, needles", [
+    (lambda c: c["calibrate"]["figure_set"].update(like="nosuch"), ["calibrate.figure_set.like", "'nosuch'"]),
+    (lambda c: c["calibrate"]["figure_set"].update(like="authors-code"),
+     ["calibrate.figure_set.like", "'authors-code'", "'reference'", "'paper'"]),
+    (lambda c: c["calibrate"]["figure_set"].update(name="authors-code"), ["calibrate.figure_set.name", "already"]),
+])
+def test_a_calibrated_set_the_fit_cannot_give_is_named(edit, needles):
+    cfg = _config()
+    edit(cfg)
+    _fails(cfg, *needles)
