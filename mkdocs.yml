@@ -37,6 +37,7 @@ nav:
       - Validation report: validation-report.md
       - Attribution: attribution.md
       - Global sensitivity: sensitivity.md
+      - Calibration: calibration.md
       - Twitch study: twitch-study.md
       - Work loops: work-loop.md
   - Reliability: reliability.md
