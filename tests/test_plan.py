@@ -94,7 +94,8 @@ def test_conditions_hold_the_configured_ones_and_every_generated_variant(default
     table = default_plan.conditions.table
     sens, att = cfg["studies"]["sensitivity"], cfg["studies"]["attribution"]
     scans = [(s, p, x) for s in sens["sets"] for p in sens["parameters"] for x in sens["scales"] if x != 1.0]
-    assert len(table) == len(cfg["conditions"]) + len(scans) + 2 + 2 * len(att["factors"])
+    calibrated = 1 + len(cfg["figure_sets"][cfg["calibrate"]["figure_set"]["like"]])  # its base and roles
+    assert len(table) == len(cfg["conditions"]) + len(scans) + 2 + 2 * len(att["factors"]) + calibrated
     for s, par, x in scans:
         c = table[f"{s}-{par}_x{x:g}"]
         assert c["overrides"] == [f"{par}*={x:g}"] and c["replicates"]["isotonic"] == sens["replicates"]

@@ -248,6 +248,7 @@ def test_renamed_condition_builds_the_same_dag_under_the_new_name(tmp_path, conf
             c["studies"][study]["sets"] = ["paper_text" if s == "paper-text" else s for s in c["studies"][study]["sets"]]
         c["protocols"]["sets"] = ["paper_text" if s == "paper-text" else s for s in c["protocols"]["sets"]]
         c["studies"]["attribution"]["paper"] = "paper_text"
+        c["calibrate"]["figure_set"]["like"] = "paper_text"
     _edit(proj, rename)
     after = _outputs(proj)
 

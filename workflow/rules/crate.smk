@@ -3,7 +3,8 @@
 
 rule crate:
     """The output root as a Workflow Run RO-Crate: every output with its
-    provenance, the workflow and configuration that made them."""
+    provenance, the workflow and configuration that made them.  No
+    benchmark file: it would land in the root after the crate recorded it."""
     input:
         rules.all.input,
     output:
@@ -11,8 +12,6 @@ rule crate:
         workflow=directory(out("workflow")),
     log:
         log_file("crate.log"),
-    benchmark:
-        out("benchmarks/crate.tsv")
     localrule: True
     conda:
         ENV

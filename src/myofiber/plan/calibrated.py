@@ -43,6 +43,8 @@ def extend(cfg, files, basedir):
     if like not in cfg["figure_sets"]:
         fail(f"calibrate.figure_set.like names {like!r}, which is not a figure set; "
              f"figure sets: {sorted(cfg['figure_sets'])}")
+    if any(c not in cfg["conditions"] for c in (like, *cfg["figure_sets"][like].values())):
+        return cfg, None  # an undefined condition: the conditions' own check names it
     base = cfg["conditions"][like]
     set_name, overlays = base.get("set", "paper"), list(base.get("overlays", []))
     spec_set, spec_overlays = _spec_recipe(basedir, cal["spec"])
