@@ -62,5 +62,7 @@ budget:
   replicates: {isotonic: 16, series: 256}
   reevaluate: {candidates: 8, factor: 4}
 frequencies: [20, 40, 100]
-loads_TB: [0.04, 0.08, 0.12, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.1]
+# the pipeline's own F-V grid (config/config.yaml loads_TB): the default study's
+# point, read on that grid, met fewer targets (docs/calibration.md)
+loads_TB: [0.08, 0.12, 0.16, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
 seed: 20260101
