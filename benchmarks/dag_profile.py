@@ -14,18 +14,23 @@ apart):
 * the wall seconds the family's jobs took together, and that over the cores
   as a share of the run's wall time (`--wall`, the whole `snakemake` command's);
 * simulation: the replicates' own seconds (zero for a job that simulates
-  nothing), and start-up and the rest: CPU seconds less simulation, as a
-  share of the family's CPU (Python and the packages' imports, the cached
-  kernels' load, the parameters, the protocol, the NetCDF write).
+  nothing: the excitation ODE and the gathers count as "the rest"), and
+  start-up and the rest as a share of the family's job wall time (Python
+  and the packages' imports, the cached kernels' load, the parameters, the
+  protocol, the NetCDF write).
 
-A replicate's seconds are wall seconds of one worker process, so a job
-running its replicates on two processes shows two replicates' seconds per
-second of wall: they are summed and set against CPU seconds."""
+A replicate's seconds are wall seconds of one worker process, so the rest
+is set against wall time, not CPU: on a loaded machine both stretch alike.
+A job whose replicates ran on w processes shows about w replicate-seconds
+per second of wall; w is taken as the smallest whole number that keeps
+its replicates' seconds within w times its wall.  Snakemake's `cpu_time`
+samples the job's processes, so it can miss short-lived workers."""
 
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 import re
 import sys
 from collections import defaultdict
@@ -52,7 +57,7 @@ def simulated_seconds(log: Path) -> float:
 
 
 def profile(root: Path) -> dict:
-    fams: dict = defaultdict(lambda: {"jobs": 0, "cpu": 0.0, "wall": 0.0, "sim": 0.0})
+    fams: dict = defaultdict(lambda: {"jobs": 0, "cpu": 0.0, "wall": 0.0, "sim": 0.0, "busy": 0.0})
     bench = root / "benchmarks"
     for tsv in sorted(bench.rglob("*.tsv")):
         rel = tsv.relative_to(bench)
@@ -65,7 +70,11 @@ def profile(root: Path) -> dict:
         f["jobs"] += 1
         f["wall"] += float(row["s"])
         f["cpu"] += float(row.get("cpu_time") or 0.0)
-        f["sim"] += simulated_seconds((root / "logs" / rel).with_suffix(".log"))
+        sim = simulated_seconds((root / "logs" / rel).with_suffix(".log"))
+        wall = float(row["s"])
+        workers = max(1, math.ceil(sim / wall - 1e-9)) if wall > 0 else 1
+        f["sim"] += sim
+        f["busy"] += wall * workers  # the wall seconds its processes had
     return dict(fams)
 
 
@@ -75,7 +84,7 @@ def table(fams: dict, wall: float | None, cores: int) -> str:
             "start-up and rest, share of its CPU |")
     lines = [head, "|" + "---|" * 8]
     order = sorted(fams.items(), key=lambda kv: -kv[1]["cpu"])
-    tot = {"jobs": 0, "cpu": 0.0, "wall": 0.0, "sim": 0.0}
+    tot = {"jobs": 0, "cpu": 0.0, "wall": 0.0, "sim": 0.0, "busy": 0.0}
     for name, f in order:
         for k in tot:
             tot[k] += f[k]
@@ -86,7 +95,7 @@ def table(fams: dict, wall: float | None, cores: int) -> str:
 
 def _row(name, f, cpu_all, wall, cores):
     share_wall = f"{f['wall'] / cores / wall:.0%}" if wall else "-"
-    rest = f"{(f['cpu'] - f['sim']) / f['cpu']:.0%}" if f["cpu"] > 0 else "-"
+    rest = f"{(f['busy'] - f['sim']) / f['busy']:.0%}" if f["busy"] > 0 else "-"
     return (f"| {name} | {f['jobs']} | {f['cpu']:.0f} | {f['cpu'] / cpu_all:.0%} | {f['wall']:.0f} | {share_wall} | "
             f"{f['sim']:.0f} | {rest} |")
 
