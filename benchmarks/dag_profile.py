@@ -81,7 +81,7 @@ def profile(root: Path) -> dict:
 def table(fams: dict, wall: float | None, cores: int) -> str:
     cpu_all = sum(f["cpu"] for f in fams.values()) or 1.0
     head = ("| family | jobs | CPU s | share of CPU | job wall s | share of run wall | simulation s | "
-            "start-up and rest, share of its CPU |")
+            "start-up and rest, share of its wall |")
     lines = [head, "|" + "---|" * 8]
     order = sorted(fams.items(), key=lambda kv: -kv[1]["cpu"])
     tot = {"jobs": 0, "cpu": 0.0, "wall": 0.0, "sim": 0.0, "busy": 0.0}
