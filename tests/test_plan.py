@@ -455,3 +455,11 @@ def test_a_calibrated_set_the_fit_cannot_give_is_named(edit, needles):
     cfg = _config()
     edit(cfg)
     _fails(cfg, *needles)
+
+
+def test_a_calibration_spec_naming_no_set_is_named(tmp_path):
+    spec = tmp_path / "nosets.yaml"
+    spec.write_text("name: x\nparameters: []\ntargets: []\n")
+    cfg = _config()
+    cfg["calibrate"]["spec"] = str(spec)
+    _fails(cfg, "calibrate.spec", "nosets.yaml", "`set`")

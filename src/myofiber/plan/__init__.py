@@ -61,9 +61,14 @@ class Plan:
         self.targets = self._targets()
         self.validation_inputs = inputs.validation_inputs(config, self.targets, self.files)
         self.validation_columns = inputs.validation_columns(config)
-        # the report with the calibrated set's column beside the others'
-        self.calibrated_validation_inputs = inputs.validation_inputs(extended, self.targets, self.files)
-        self.calibrated_validation_columns = inputs.validation_columns(extended)
+        # the report with the calibrated set's column beside the others' (the
+        # same report when the config names no calibrated set)
+        if self.calibrated is None:
+            self.calibrated_validation_inputs, self.calibrated_validation_columns = \
+                self.validation_inputs, self.validation_columns
+        else:
+            self.calibrated_validation_inputs = inputs.validation_inputs(extended, self.targets, self.files)
+            self.calibrated_validation_columns = inputs.validation_columns(extended)
         att = config["studies"]["attribution"]
         self.attribution_variants = json.dumps(inputs.attribution_names(att["factors"]), sort_keys=True)
         self.attribution_inputs = inputs.attribution_inputs(att, self.files)

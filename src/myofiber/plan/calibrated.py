@@ -27,9 +27,10 @@ def _spec_recipe(basedir, spec_path):
         spec = load_strict(basedir / spec_path)
     except (OSError, YAMLInputError) as exc:
         fail(f"calibrate.spec: {exc}")
-    if not isinstance(spec, dict):
-        fail(f"calibrate.spec: {spec_path} is not a mapping")
-    return spec.get("set", "paper"), list(spec.get("overlays", []))
+    if not isinstance(spec, dict) or "set" not in spec:
+        # `set` is required of a fit spec (its schema): the fit would refuse it
+        fail(f"calibrate.spec: {spec_path} is not a fit spec naming its `set`")
+    return spec["set"], list(spec.get("overlays", []))
 
 
 def extend(cfg, files, basedir):
