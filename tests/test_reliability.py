@@ -621,7 +621,7 @@ def test_run_time_is_bounded_before_the_run(tmp_path, capsys):
 
 def test_step_estimate_matches_the_steps_taken():
     from myofiber import excitation as ex
-    from myofiber import protocols
+    from myofiber import limits, protocols
 
     ps = P.resolve("paper")
     rec = ps.to_record()
@@ -629,13 +629,13 @@ def test_step_estimate_matches_the_steps_taken():
         y = ex.initial_state(ps)
         taken = ex.advance(y, 0.0, dur, rec, ex.spike_train(f, 0.0, dur), dur, ex.make_workspace(rec))
         n = ex.spike_count(f, 0.0, dur)
-        est = ex.estimate_steps(ps, dur, n, 1000.0 / f if f else math.inf, rest=False)
+        est = limits.estimate_steps(ps, dur, n, 1000.0 / f if f else math.inf, rest=False)
         assert est == pytest.approx(taken, rel=0.03), (f, dur)
-        assert ex.estimate_steps_of(ps, dur, ex.spike_train(f, 0.0, dur), dur, rest=False) == pytest.approx(est)
+        assert limits.estimate_steps_of(ps, dur, ex.spike_train(f, 0.0, dur), dur, rest=False) == pytest.approx(est)
     # an irregular train (a doublet, as a protocol file may give): the explicit-onset estimate
     spikes = np.array([0.0, 0.8, 60.0])
     taken = ex.advance(ex.initial_state(ps), 0.0, 100.0, rec, spikes, 100.0, ex.make_workspace(rec))
-    assert ex.estimate_steps_of(ps, 100.0, spikes, 100.0, rest=False) == pytest.approx(taken, rel=0.03)
+    assert limits.estimate_steps_of(ps, 100.0, spikes, 100.0, rest=False) == pytest.approx(taken, rel=0.03)
     # a default run is far below the limit
     steps, records = protocols.run_size("isotonic", ps, frequency_hz=40.0)
     assert steps < 1e5 and records == ps["loading_duration"] / ps["record_dt"] + 1

@@ -7,12 +7,11 @@ the parameter record `p` comes from `ParamSet.to_record()`.  `A` (units with
 a motor bound) has no dynamics here: it is an input set from outside.
 
 Integrator: ROS2, the two-stage L-stable Rosenbrock method of Verwer et al.
-(1999; stages and sparse LU in `numerics`), with the analytic Jacobian and
-the explicit time derivative of the action potential.  Rosenbrock stages solve with the exact Jacobian, so every
-linear conservation law of the model is kept to round-off.  The Rosenbrock
-matrix is factorised along one static sparse plan (`numerics`), written out
-as straight-line code for the pattern every set has (`lu_generated`).
-"""
+(1999; stages and sparse LU in `numerics`), with the analytic Jacobian and the
+explicit time derivative of the action potential.  The stages solve with the
+exact Jacobian, so every linear conservation law is kept to round-off.  The
+matrix is factorised along one static sparse plan (`numerics`), written out as
+straight-line code for the pattern every set has (`lu_generated`)."""
 
 from __future__ import annotations
 
@@ -79,14 +78,6 @@ def membrane_potential_on(t, s, p, spikes, t_off):
 def membrane_potential(t, p, spikes, t_off):
     """(V, dV/dt) at time t (ms), docs/model/excitation.md#membrane-potential."""
     return membrane_potential_on(t, t, p, spikes, t_off)
-
-
-@njit(cache=True)
-def potential_trace(times, p, spikes, t_off):
-    out = np.empty(times.shape[0])
-    for i in range(times.shape[0]):
-        out[i] = membrane_potential(times[i], p, spikes, t_off)[0]
-    return out
 
 
 # ---- §2 DHPR-RyR rates ------------------------------------------------------
@@ -165,8 +156,7 @@ def ryr_flux(y, a, b, kr, kmr, g, out):
 
 @njit(cache=True)
 def ryr_matrix(V, p, M):
-    """Generator M (10x10, column = source state) of the Ríos scheme at V:
-    d(ryr)/dt = M @ ryr.  States C0..C4 (0..4), O0..O4 (5..9)."""
+    """Generator M (10x10, column = source state; C0..C4, O0..O4) of the Ríos scheme at V: d(ryr)/dt = M @ ryr."""
     kD, kmD = sensor_rates(V, p)
     _ryr_fill(M, kD, kmD, p.kR, p.kmR, p.gamma)
 
@@ -433,6 +423,36 @@ def ros2_step(t, y, h, p, spikes, t_off, ws):
 
 
 @njit(cache=True, _nrt=False)
+def _step_start(t, y, p, spikes, t_off, v):
+    """f(t, y) into v[V_F0], its explicit time derivative into v[V_FT]; keeps and returns (V, kD, kmD) at t."""
+    f0, ft = v[V_F0], v[V_FT]
+    V, dVdt = membrane_potential(t, p, spikes, t_off)
+    kD, kmD = sensor_rates(V, p)
+    v[V_MISC, 2], v[V_MISC, 3], v[V_MISC, 4] = V, kD, kmD
+    ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
+    if dVdt != 0.0:  # explicit time dependence only while an AP is on: dM/dV y dV/dt
+        sv = dVdt / (8.0 * p.K_V)
+        ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
+    else:
+        for i in range(N_RYR):
+            ft[i] = 0.0
+    rhs_calcium(y, p, f0)
+    for i in range(N_RYR, N_STATE):
+        ft[i] = 0.0
+    return V, kD, kmD
+
+
+@njit(cache=True, _nrt=False)
+def _stage_end(t, h, p, spikes, t_off, V, kD, kmD, ytmp, f1):
+    """f(t + h, ytmp) into f1, the rates at t + h computed again only if V moved."""
+    V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
+    if V1 != V:
+        kD, kmD = sensor_rates(V1, p)
+    ryr_flux(ytmp, kD, kmD, p.kR, p.kmR, p.gamma, f1)
+    rhs_calcium(ytmp, p, f1)
+
+
+@njit(cache=True, _nrt=False)
 def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
     """One ROS2 step from (t, y) to t + h in place on y, on the unpacked
     workspace.  fresh=False: the step starts at the same (t, y) as the
@@ -440,23 +460,12 @@ def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
     Jacobian are reused (bit-identical; the engine's partial steps)."""
     f0, k1, ytmp, f1, k2, ft, scratch = v[V_F0], v[V_K1], v[V_YTMP], v[V_F1], v[V_K2], v[V_FT], v[V_SCRATCH]
     if fresh:
-        V, dVdt = membrane_potential(t, p, spikes, t_off)
-        kD, kmD = sensor_rates(V, p)
+        V, kD, kmD = _step_start(t, y, p, spikes, t_off, v)
         if v[V_MISC, 1] == 0.0 or v[V_MISC, 0] != V:  # the generator depends on V only: reuse it
             _ryr_fill(J, kD, kmD, p.kR, p.kmR, p.gamma)
             v[V_MISC, 0] = V
             v[V_MISC, 1] = 1.0
-        v[V_MISC, 2], v[V_MISC, 3], v[V_MISC, 4] = V, kD, kmD
-        ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
-        if dVdt != 0.0:  # explicit time dependence only while an AP is on: dM/dV y dV/dt
-            sv = dVdt / (8.0 * p.K_V)
-            ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
-        else:
-            for i in range(N_RYR):
-                ft[i] = 0.0
-        rhs_calcium(y, p, f0)
         for i in range(N_RYR, N_STATE):
-            ft[i] = 0.0
             for j in range(N_STATE):  # rows 10..34 of J, refilled below
                 J[i, j] = 0.0
         jac_calcium(y, p, J)
@@ -474,11 +483,7 @@ def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
         nu.ros2_factor(w, J.reshape(N_STATE * N_STATE), gh, ip, dia)
         nu.ros2_stage1(k1, f0, ft, gh, w, ip, scratch)
     nu.ros2_predict(ytmp, y, h, k1)
-    V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
-    if V1 != V:  # the rates at t + h differ only if V moved
-        kD, kmD = sensor_rates(V1, p)
-    ryr_flux(ytmp, kD, kmD, p.kR, p.kmR, p.gamma, f1)
-    rhs_calcium(ytmp, p, f1)
+    _stage_end(t, h, p, spikes, t_off, V, kD, kmD, ytmp, f1)
     if straight:
         for i in range(N_STATE):
             k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
@@ -500,29 +505,13 @@ def ros2_grid(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, wg, wst, n_
     fresh=False, factor it with their own h).  Returns whether W was reused."""
     if straight and abs(h - wst[0]) <= 1e-9 * wst[0] and wst[2] < n_reuse:
         f0, k1, ytmp, f1, k2, ft = v[V_F0], v[V_K1], v[V_YTMP], v[V_F1], v[V_K2], v[V_FT]
-        V, dVdt = membrane_potential(t, p, spikes, t_off)
-        kD, kmD = sensor_rates(V, p)
-        v[V_MISC, 2], v[V_MISC, 3], v[V_MISC, 4] = V, kD, kmD
-        ryr_flux(y, kD, kmD, p.kR, p.kmR, p.gamma, f0)
-        if dVdt != 0.0:  # as in ros2_stages
-            sv = dVdt / (8.0 * p.K_V)
-            ryr_flux(y, kD * sv, -kmD * sv, 0.0, 0.0, p.gamma, ft)
-        else:
-            for i in range(N_RYR):
-                ft[i] = 0.0
-        rhs_calcium(y, p, f0)
-        for i in range(N_RYR, N_STATE):
-            ft[i] = 0.0
+        V, kD, kmD = _step_start(t, y, p, spikes, t_off, v)
         gh = GAMMA_ROS2 * h
         for i in range(N_STATE):
             k1[i] = f0[i] + gh * ft[i]
         lug.solve(wg, k1)
         nu.ros2_predict(ytmp, y, h, k1)
-        V1, _ = membrane_potential_on(t + h, t + 0.5 * h, p, spikes, t_off)
-        if V1 != V:
-            kD, kmD = sensor_rates(V1, p)
-        ryr_flux(ytmp, kD, kmD, p.kR, p.kmR, p.gamma, f1)
-        rhs_calcium(ytmp, p, f1)
+        _stage_end(t, h, p, spikes, t_off, V, kD, kmD, ytmp, f1)
         for i in range(N_STATE):
             k2[i] = f1[i] - 2.0 * k1[i] - gh * ft[i]
         lug.solve(wg, k2)
@@ -537,6 +526,14 @@ def ros2_grid(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, wg, wst, n_
 
 
 # ---- step schedule ---------------------------------------------------------
+@njit(cache=True)
+def potential_trace(times, p, spikes, t_off):
+    out = np.empty(times.shape[0])
+    for i in range(times.shape[0]):
+        out[i] = membrane_potential(times[i], p, spikes, t_off)[0]
+    return out
+
+
 @njit(cache=True)
 def next_step_end(t, t_end, p, spikes, t_off):
     """End of the excitation step that starts at t: h_max normally, h_ap within
@@ -559,40 +556,6 @@ def next_step_end(t, t_end, p, spikes, t_off):
     if te > t_end or t_end - te < 1e-9:
         te = t_end
     return te
-
-
-def estimate_steps(ps, t_end_ms: float, n_spikes: int, period_ms: float = math.inf, t_on_ms: float = 0.0,
-                   rest: bool = True) -> float:
-    """Steps of `advance` from 0 to t_end_ms along the schedule of
-    `next_step_end` for `n_spikes` onsets t_on + k period (all before t_off):
-    h_max, but h_ap within ap_fine_window of each onset, and a few
-    breakpoints per spike; plus the rest equilibration (rest_duration /
-    h_rest) if `rest`.  Plain Python and O(1), for the run-size check
-    before a run (limits.check_run_size)."""
-    steps = t_end_ms / ps["h_max"]
-    if n_spikes > 0 and t_end_ms > t_on_ms:
-        win = ps["ap_fine_window"]
-        last = t_on_ms + (n_spikes - 1) * period_ms if n_spikes > 1 else t_on_ms
-        fine = (n_spikes - 1) * min(win, period_ms) + min(win, max(t_end_ms - last, 0.0))
-        steps += fine * (1.0 / ps["h_ap"] - 1.0 / ps["h_max"]) + 4 * n_spikes
-    if rest:
-        steps += ps["rest_duration"] / ps["h_rest"]
-    return float(steps)
-
-
-def estimate_steps_of(ps, t_end_ms: float, spikes_ms, t_off_ms: float, rest: bool = True) -> float:
-    """`estimate_steps` for explicit spike onsets (any train: a doublet, a
-    protocol file's bursts); the onsets from t_off on start no fine window."""
-    on = np.asarray(spikes_ms, float)
-    on = on[(on >= 0.0) & (on < min(t_off_ms, t_end_ms))]
-    steps = t_end_ms / ps["h_max"]
-    if on.size:
-        gaps = np.minimum(np.append(np.diff(on), np.inf), t_end_ms - on)
-        fine = np.minimum(ps["ap_fine_window"], gaps).sum()
-        steps += fine * (1.0 / ps["h_ap"] - 1.0 / ps["h_max"]) + 4 * on.size
-    if rest:
-        steps += ps["rest_duration"] / ps["h_rest"]
-    return float(steps)
 
 
 @njit(cache=True)

@@ -6,6 +6,10 @@ Each check raises ValueError with a one-line message naming the value."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 # the parameter sets a run starts from: the paper's text and the authors'
 # program (docs/model/reference-set.md); the CLI's --set and the workflow's
 # recipes (its schema's enum, pinned by a test) take these names
@@ -61,6 +65,40 @@ def check_run_size(steps: float, records: float) -> None:
     if steps > MAX_EXCITATION_STEPS:
         raise ValueError(f"the run needs about {steps:.3g} excitation steps, above {MAX_EXCITATION_STEPS:.3g} "
                          "(check h_max, h_ap, h_rest, ap_fine_window and the durations)")
+
+
+def estimate_steps(ps, t_end_ms: float, n_spikes: int, period_ms: float = math.inf, t_on_ms: float = 0.0,
+                   rest: bool = True) -> float:
+    """Steps of `excitation.advance` from 0 to t_end_ms along the schedule of
+    `excitation.next_step_end` for `n_spikes` onsets t_on + k period (all before t_off):
+    h_max, but h_ap within ap_fine_window of each onset, and a few
+    breakpoints per spike; plus the rest equilibration (rest_duration /
+    h_rest) if `rest`.  Plain Python and O(1), for the run-size check
+    before a run (check_run_size)."""
+    steps = t_end_ms / ps["h_max"]
+    if n_spikes > 0 and t_end_ms > t_on_ms:
+        win = ps["ap_fine_window"]
+        last = t_on_ms + (n_spikes - 1) * period_ms if n_spikes > 1 else t_on_ms
+        fine = (n_spikes - 1) * min(win, period_ms) + min(win, max(t_end_ms - last, 0.0))
+        steps += fine * (1.0 / ps["h_ap"] - 1.0 / ps["h_max"]) + 4 * n_spikes
+    if rest:
+        steps += ps["rest_duration"] / ps["h_rest"]
+    return float(steps)
+
+
+def estimate_steps_of(ps, t_end_ms: float, spikes_ms, t_off_ms: float, rest: bool = True) -> float:
+    """`estimate_steps` for explicit spike onsets (any train: a doublet, a
+    protocol file's bursts); the onsets from t_off on start no fine window."""
+    on = np.asarray(spikes_ms, float)
+    on = on[(on >= 0.0) & (on < min(t_off_ms, t_end_ms))]
+    steps = t_end_ms / ps["h_max"]
+    if on.size:
+        gaps = np.minimum(np.append(np.diff(on), np.inf), t_end_ms - on)
+        fine = np.minimum(ps["ap_fine_window"], gaps).sum()
+        steps += fine * (1.0 / ps["h_ap"] - 1.0 / ps["h_max"]) + 4 * on.size
+    if rest:
+        steps += ps["rest_duration"] / ps["h_rest"]
+    return float(steps)
 
 
 # the free-space estimate of a NetCDF output: 8 bytes a value (float64; zlib

@@ -136,11 +136,12 @@ def run_size(kind: str, ps, frequency_hz: float = 0.0, duration_ms: float | None
     t_off_ms) from its train, every other kind from its built-in protocol
     file (`schedule.run_size`; compiling it checks the bounds too)."""
     from .. import excitation as ex
+    from .. import limits
 
     if kind == "excitation":
         t_off = duration_ms if t_off_ms is None else t_off_ms
         n = ex.spike_count(frequency_hz, 0.0, min(t_off, duration_ms))
-        return ex.estimate_steps(ps, duration_ms, n, 1000.0 / frequency_hz if n else math.inf), \
+        return limits.estimate_steps(ps, duration_ms, n, 1000.0 / frequency_hz if n else math.inf), \
             duration_ms / sample_ms + 1
     from . import paper, registry, schedule
 

@@ -532,8 +532,8 @@ def compile_protocol(spec: ProtocolSpec, ps, variables: dict | None = None) -> C
 
 def run_size(c: Compiled, ps) -> tuple[float, float]:
     """(excitation steps, records) of one replicate, estimated before it runs
-    (excitation.estimate_steps_of; the bounds are limits.check_run_size)."""
-    return ex.estimate_steps_of(ps, c.duration_ms, c.spikes_ms, c.t_off_ms), float(c.record_ms.size)
+    (limits.estimate_steps_of; the bounds are limits.check_run_size)."""
+    return limits.estimate_steps_of(ps, c.duration_ms, c.spikes_ms, c.t_off_ms), float(c.record_ms.size)
 
 
 def _check_steps(c: Compiled, ps) -> None:
