@@ -244,6 +244,10 @@ def test_a_config_the_figures_cannot_follow_is_a_value_error(config):
     bad["studies"]["work_loop"]["sets"] = ["nowhere"]
     with pytest.raises(ValueError, match="studies.work_loop.sets names 'nowhere'"):
         registry.figure_table(bad)
+    # a config without a protocol study draws no figure of it, and is no error
+    less = json.loads(json.dumps(config))
+    del less["studies"]["work_loop"], less["studies"]["length_steps"]
+    assert not any({"work_loop", "length_steps"} & set(jobs) for jobs in registry.figure_table(less).values())
     bad = json.loads(json.dumps(config))
     s = next(iter(bad["studies"]["sensitivity"]["parameters"]))
     bad["studies"]["sensitivity"]["parameters"][s] = "fig3"  # a scan under the name of another figure

@@ -232,8 +232,8 @@ def _scans(cfg, s, roles):
 
 
 def _work_loop(cfg, s, roles):
-    wl = cfg["studies"]["work_loop"]
-    if s not in wl["sets"]:
+    wl = cfg["studies"].get("work_loop")
+    if wl is None or s not in wl["sets"]:
         return {}
     inputs = tuple(Input("study", s, ("work_loop", f, p)) for f in wl["frequencies"] for p in wl["phases"])
     return {"work_loop": Need(inputs, {"condition": s, "loop_frequencies": wl["loop_frequencies"],
@@ -241,8 +241,8 @@ def _work_loop(cfg, s, roles):
 
 
 def _length_steps(cfg, s, roles):
-    ls = cfg["studies"]["length_steps"]
-    if s not in ls["sets"]:
+    ls = cfg["studies"].get("length_steps")
+    if ls is None or s not in ls["sets"]:
         return {}
     inputs = tuple(Input("study", s, ("length_steps", x)) for x in ls["steps_nm"])
     return {"length_steps": Need(inputs, {"condition": s})}
@@ -305,12 +305,12 @@ def check_config(cfg: dict) -> None:
     """The figure studies name figure sets that exist; ValueError naming
     the key otherwise."""
     st = cfg["studies"]
-    for key in ("work_loop", "length_steps"):
-        for s in st[key]["sets"]:
+    for key in ("work_loop", "length_steps"):  # the studies whose figures this registry draws; either may be absent
+        for s in st.get(key, {}).get("sets", []):
             if s not in cfg["figure_sets"]:
                 raise ValueError(f"studies.{key}.sets names {s!r}, which is not a figure set")
-    wl = st["work_loop"]
-    if wl["loop_phase"] not in wl["phases"]:
+    wl = st.get("work_loop")
+    if wl is not None and wl["loop_phase"] not in wl["phases"]:
         raise ValueError(f"studies.work_loop.loop_phase {wl['loop_phase']} is not one of its phases {wl['phases']}")
     for s in cfg["protocols"]["sets"]:
         if s not in cfg["figure_sets"]:
