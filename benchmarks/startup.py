@@ -16,6 +16,7 @@ order the CLI meets them, timed by wrapping the functions the CLI calls:
   - the rest: loading the compiled kernels from Numba's cache (and
     importing Numba), compiling the protocol;
 * write: building the dataset and writing the NetCDF file (xarray, netCDF4);
+* the interpreter's exit: from the exit handlers to the process's end;
 * the process's whole wall time, measured from outside.
 
 The median over the repeats is printed per phase.  Run it on a quiet
@@ -68,9 +69,14 @@ def ensemble(*a, progress=None, **k):
     finally:
         t["ensemble"] = time.perf_counter() - s
 paper.isotonic_ensemble = ensemble
-rc = cli.main(sys.argv[1:])
-t["simulation"] = sum(sim)
-print(json.dumps({"rc": rc, **t}))
+import atexit
+def report():  # at the exit handlers: after the command, before the interpreter's exit
+    t["simulation"] = sum(sim)
+    print(json.dumps({"rc": 0, "exit_stamp": time.time(), **t}), flush=True)
+atexit.register(report)
+if hasattr(cli, "run"):  # the console script's own exit (commits from 2026-12-21 on)
+    cli.run()
+sys.exit(cli.main(sys.argv[1:]))
 """
 
 
@@ -79,11 +85,12 @@ def one(out: Path) -> dict:
             "--seed", "1", "--out", str(out)]
     s = time.perf_counter()
     p = subprocess.run([sys.executable, "-c", DRIVER, *args], capture_output=True, text=True)
-    wall = time.perf_counter() - s
+    wall, end = time.perf_counter() - s, time.time()
     if p.returncode != 0:
         sys.exit(f"startup: the job failed: {p.stderr.strip().splitlines()[-1:]}")
     rec = json.loads(p.stdout.strip().splitlines()[-1])
     rec["process"] = wall
+    rec["exit"] = end - rec.pop("exit_stamp")  # the interpreter's exit, as the parent sees it end
     return rec
 
 
@@ -103,7 +110,7 @@ def main(argv=None) -> int:
         runs = [one(Path(d) / f"r{i}.nc") for i in range(a.repeats)]
     floor = statistics.median(interpreter() for _ in range(a.repeats))
     med = {k: statistics.median(r[k] for r in runs) for k in ("import", "engine_import", "parameters", "ensemble",
-                                                              "simulation", "write", "process")}
+                                                              "simulation", "write", "exit", "process")}
     rows = [
         ("interpreter (python -c pass)", floor),
         ("import myofiber.cli, parse", med["import"]),
@@ -113,8 +120,9 @@ def main(argv=None) -> int:
         ("simulation (one replicate)", med["simulation"]),
         ("dataset and NetCDF write", med["write"]),
     ]
-    accounted = floor + med["import"] + med["engine_import"] + med["parameters"] + med["ensemble"] + med["write"]
-    rows.append(("other (exit, unwrapped code)", med["process"] - accounted))
+    rows.append(("interpreter exit", med["exit"]))
+    accounted = sum(v for _, v in rows)
+    rows.append(("other (unwrapped code: pre-run checks, the summary line)", med["process"] - accounted))
     print(f"| phase | median s ({a.repeats} runs) |\n|---|---|")
     for name, v in rows:
         print(f"| {name} | {v:.3f} |")

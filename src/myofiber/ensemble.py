@@ -186,6 +186,7 @@ def summary_attrs(name: str, stat: str, units: str, long_name: str | None = None
 
 def summarize(ds: xr.Dataset, names) -> xr.Dataset:
     """Add mean/sd/sem/n over `replicate` (slipped runs are NaN: excluded)."""
+    out = {}  # added in one update: one merge instead of four a variable
     for name in names:
         units = ds[name].attrs.get("units", "1")
         ln = ds[name].attrs.get("long_name", name)
@@ -199,10 +200,11 @@ def summarize(ds: xr.Dataset, names) -> xr.Dataset:
             warnings.simplefilter("ignore", RuntimeWarning)
             sd = da.std("replicate", ddof=1, skipna=True).where(n > 1)
             mean = da.mean("replicate", skipna=True)
-        ds[f"{name}_mean"] = mean.assign_attrs(summary_attrs(name, "mean", units, ln))
-        ds[f"{name}_sd"] = sd.assign_attrs(summary_attrs(name, "sd", units, ln))
-        ds[f"{name}_sem"] = (sd / np.sqrt(n)).assign_attrs(summary_attrs(name, "sem", units, ln))
-        ds[f"{name}_n"] = n.assign_attrs(summary_attrs(name, "n", units, ln))
+        out[f"{name}_mean"] = mean.assign_attrs(summary_attrs(name, "mean", units, ln))
+        out[f"{name}_sd"] = sd.assign_attrs(summary_attrs(name, "sd", units, ln))
+        out[f"{name}_sem"] = (sd / np.sqrt(n)).assign_attrs(summary_attrs(name, "sem", units, ln))
+        out[f"{name}_n"] = n.assign_attrs(summary_attrs(name, "n", units, ln))
+    ds.update(out)
     return ds
 
 

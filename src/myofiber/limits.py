@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 # the parameter sets a run starts from: the paper's text and the authors'
 # program (docs/model/reference-set.md); the CLI's --set and the workflow's
 # recipes (its schema's enum, pinned by a test) take these names
@@ -89,6 +87,8 @@ def estimate_steps(ps, t_end_ms: float, n_spikes: int, period_ms: float = math.i
 def estimate_steps_of(ps, t_end_ms: float, spikes_ms, t_off_ms: float, rest: bool = True) -> float:
     """`estimate_steps` for explicit spike onsets (any train: a doublet, a
     protocol file's bursts); the onsets from t_off on start no fine window."""
+    import numpy as np  # here: the CLI imports this module before it needs numpy
+
     on = np.asarray(spikes_ms, float)
     on = on[(on >= 0.0) & (on < min(t_off_ms, t_end_ms))]
     steps = t_end_ms / ps["h_max"]

@@ -44,7 +44,13 @@ def _expanded_size(node, memo: dict, budget: int) -> int:
     return n
 
 
-class StrictLoader(yaml.SafeLoader):
+# libyaml's parser where PyYAML was built with it (the wheels are): the same
+# nodes and marks as the pure-Python parser, parsed some ten times faster,
+# which a job's start-up pays for its parameter and protocol files
+_SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class StrictLoader(_SafeLoader):
     """SafeLoader that refuses duplicate mapping keys and documents whose
     aliases expand beyond MAX_NODES nodes."""
 
@@ -76,7 +82,7 @@ def _construct_mapping(loader: StrictLoader, node: yaml.MappingNode, deep: bool 
                 "while constructing a mapping", node.start_mark,
                 f"found duplicate key {key!r} (first on line {seen[key] + 1})", key_node.start_mark)
         seen[key] = key_node.start_mark.line
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+    return _SafeLoader.construct_mapping(loader, node, deep=deep)
 
 
 StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)

@@ -15,6 +15,7 @@ nor matplotlib: each command imports what it needs when it runs, so
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
@@ -88,6 +89,27 @@ def main(argv: list[str] | None = None) -> int:
         # ValueError: the library's own checks of its inputs (e.g. a load
         # that leaves no analysis window); the message names the culprit
         return _error(cmd, f"{type(exc).__name__ + ': ' if isinstance(exc, ArithmeticError) else ''}{exc}")
+
+
+def run() -> None:
+    """The `myofiber` command: `main`, then an exit that skips the
+    interpreter's teardown of its modules, about 0.3 s of a simulation job
+    once Numba, SciPy and xarray are loaded (benchmarks/startup.py).  The
+    exit handlers still run and the streams are flushed first; with another
+    thread alive the ordinary exit is kept, which waits for it."""
+    import atexit
+    import threading
+
+    rc = main()
+    if threading.active_count() > 1 or not hasattr(atexit, "_run_exitfuncs"):
+        sys.exit(rc)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can reach it
+            pass
+    os._exit(rc)
 
 
 def _input_errors() -> tuple:

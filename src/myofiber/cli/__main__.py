@@ -1,7 +1,5 @@
 """`python -m myofiber.cli`: the `myofiber` command."""
 
-import sys
+from . import run
 
-from . import main
-
-sys.exit(main())
+run()
