@@ -1,11 +1,14 @@
-"""A normal (non-editable) install works outside the repository (issue 19):
-`pip install .` into a fresh venv, then `myofiber twitch` from another
-directory reads the parameter files shipped as package data.
+"""A normal (non-editable) install works outside the repository:
+`pip install .` into a fresh venv, then a run of `myofiber excitation` from
+another directory reads the parameter files shipped as package data and
+compiles its kernels where the installed package keeps them.
 
 The venv borrows the dependencies of the running environment through a
 .pth line (no download); its own site-packages comes first, so the
 `myofiber` it imports is the installed copy, not this checkout.  One such
-test only: the installed copy compiles the Numba kernels afresh (~1 min).
+test only: the installed copy compiles its Numba kernels afresh.  The
+excitation kernels alone (~40 s) take the same compile-and-cache path as
+the engine's (~100 s with them), so the run is an excitation run.
 """
 
 import json
@@ -35,7 +38,7 @@ def _source_copy(dst: Path) -> Path:
     return dst
 
 
-def test_pip_install_then_twitch_outside_the_checkout(tmp_path):
+def test_pip_install_then_a_run_outside_the_checkout(tmp_path):
     src = _source_copy(tmp_path / "src-copy")
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
@@ -59,11 +62,11 @@ def test_pip_install_then_twitch_outside_the_checkout(tmp_path):
     assert version == installed[0]
     assert Path(installed[1]).is_relative_to(venv), installed[1]
     assert (Path(installed[1]).parent / "py.typed").is_file()
-    r = subprocess.run([str(exe), "twitch", "--replicates", "2", "--out", "t.nc"],
+    r = subprocess.run([str(exe), "excitation", "--frequency", "100", "--duration-ms", "20", "--out", "t.nc"],
                        capture_output=True, text=True, env=env, cwd=work, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
     with xr.open_dataset(work / "t.nc") as ds:
-        assert ds.sizes["replicate"] == 2
+        assert ds.sizes["time"] > 10 and float(ds["Ca_MP"].max()) > float(ds["Ca_MP"][0])  # a spike released Ca
         assert Path(ds.attrs["myofiber_location"]).is_relative_to(venv)
         # the shipped parameter files resolve to the pinned paper set
         stored = (DATA / "resolved_paper.json").read_text().strip()
