@@ -19,7 +19,7 @@ import yaml
 
 from snakemake.utils import update_config
 
-from myofiber import attribution
+from myofiber import attribution, plan
 from test_workflow import _edit, _project_copy, _scheduled, _snakemake
 
 # The stand-in scheduler has no queue: poll each second, not every 10 s (the
@@ -33,7 +33,7 @@ def _merged(proj):
     cfg = {}
     for name in ("config.yaml", "quick.yaml", "ci.yaml"):
         update_config(cfg, yaml.safe_load((proj / "config" / name).read_text()))
-    return cfg
+    return plan.drop_null_sets(cfg)
 
 
 def test_profiles_differ_only_in_the_executor():

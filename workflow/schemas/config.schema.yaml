@@ -74,9 +74,10 @@ properties:
     description: >-
       figure sets, keyed by their base condition: every paper figure is built
       for each, into <output_root>/figures/<set>/, and the validation report
-      has one column per set
+      has one column per set.  A set given as null is left out: a config
+      merged over another (config/ci.yaml) drops one of its sets this way
     additionalProperties:
-      type: object
+      type: [object, "null"]
       additionalProperties: false
       required: [phosphate, ca_precipitation]
       properties:

@@ -40,12 +40,25 @@ def check_config_files(paths):
             fail(str(exc))
 
 
+def drop_null_sets(config):
+    """Leave out, in place, the figure sets given as null (a merged config
+    cannot delete a key, so it sets it to null); the rules and the report's
+    captions read the same dict."""
+    sets = config["figure_sets"]
+    for name in [k for k, v in sets.items() if v is None]:
+        del sets[name]
+    if not sets:
+        fail("figure_sets: every figure set is null; at least one is needed")
+    return config
+
+
 class Plan:
     """The plan of config `config` for the workflow in `basedir` (its
     config/ holds the parameter sets, overlays, targets and protocol files)."""
 
     def __init__(self, config, basedir, configfiles=()):
         check_config_files(configfiles)
+        drop_null_sets(config)
         self.config = config
         self.basedir = Path(basedir)
         self.studies = protocols.ProtocolStudies(config, self.basedir / "workflow" / "schemas" / "config.schema.yaml")
