@@ -227,6 +227,17 @@ def test_jobs_the_config_asks_for_pass_their_checks(default_plan):
         assert default_plan.checked(7, kind, "paper-text", f) == 7
 
 
+def test_a_null_figure_set_is_left_out():
+    cfg = _config(quick=True)
+    cfg["figure_sets"]["authors-code"] = None  # as a config merged over this one drops it
+    cfg["studies"]["audit"]["sets"] = ["paper-text"]
+    p = _plan(cfg)
+    assert list(p.config["figure_sets"]) == ["paper-text"]
+    assert not any("authors-code" in f for f in p.figures.figure_outputs())
+    cfg["figure_sets"]["paper-text"] = None
+    _fails(cfg, "figure_sets: every figure set is null")
+
+
 def test_protocol_files_are_checked_for_their_condition(default_plan, tmp_path):
     assert default_plan.protocol_replicates("doublet", "paper-text") == _config()["protocols"]["replicates"]
     with pytest.raises(plan.PlanError, match="no protocol file named 'nosuch'"):
@@ -339,7 +350,9 @@ def test_a_morris_points_parameters_are_its_resolved_recipe():
 
 
 # ---- parse time: the plan loads no kernel -------------------------------------------------------
-def test_building_the_plan_imports_no_engine_xarray_or_matplotlib():
+def test_building_the_plan_and_checking_its_jobs_imports_no_engine_xarray_or_matplotlib():
+    """What every DAG parse does (and every cluster job's): it loads no
+    compiled code, no xarray and no plotting."""
     code = ("import sys, yaml, myofiber; before = set(sys.modules)\n"
             "from snakemake.utils import validate\n"
             "from myofiber import plan\n"
@@ -347,6 +360,10 @@ def test_building_the_plan_imports_no_engine_xarray_or_matplotlib():
             f"validate(cfg, {SCHEMA!r})\n"
             f"p = plan.Plan(cfg, {str(ROOT)!r})\n"
             "p.figures.figure_outputs(); p.morris.point_files('paper-text', 'p0')\n"
+            "for kind, f in (('excitation', 40), ('isotonic', 40), ('isometric', 40), ('twitch', 0),"
+            " ('tetanus', 0), ('twitch_control', 0)):\n"
+            "    p.check_job(kind, 'paper-text', f)\n"
+            "p.protocol_replicates('doublet', 'paper-text')\n"
             "new = set(sys.modules) - before\n"
             "print(sorted(m for m in new if m.split('.')[0] in ('numba', 'xarray', 'matplotlib', 'netCDF4', 'SALib')"
             " or m in ('myofiber.engine', 'myofiber.excitation', 'myofiber.motors', 'myofiber.mechanics')))\n")

@@ -48,12 +48,13 @@ def _twitch_files(setname, n, seed, tmp, control=False):
     from myofiber.protocols import paper
 
     ps = P.resolve(setname)
-    ds = paper.series_ensemble("twitch", ps, replicates=n, base_seed=seed)
+    jobs = min(2, os.cpu_count() or 1)  # the replicates are independent: the same file from a pool
+    ds = paper.series_ensemble("twitch", ps, replicates=n, base_seed=seed, jobs=jobs)
     ds.attrs["condition"] = setname
     files = [str(io.write_netcdf(ds, Path(tmp) / f"{setname}_twitch.nc"))]
     if control:
         # no spike, same pre-stimulation and seeds (the built-in twitch_control)
-        c = paper.series_ensemble("twitch", ps, replicates=n, base_seed=seed, stimulate=False)
+        c = paper.series_ensemble("twitch", ps, replicates=n, base_seed=seed, stimulate=False, jobs=jobs)
         c.attrs["condition"] = setname
         files.append(str(io.write_netcdf(c, Path(tmp) / f"{setname}_twitch_control.nc")))
     return files

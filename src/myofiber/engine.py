@@ -110,16 +110,13 @@ from . import motors as mo
 from .motors import (ATT, CNTS, CONST, CYC, D, FRC, G_ATT, G_BIND, JS, KS, MADPPI, N_EVENTS,
                      N_GROUPS, N_MFLT, N_MINT, N_STATES, NODE, R0, R1, R2, SITE, SRX, SRXDPI,
                      STATE, THYD)
+from .layout import (N_RECF, N_RECI, RATP, RCA, RECORD_BYTES_MAX, RF, RFM, RNA, RNACT, RR, RX,  # noqa: F401
+                       Segment, check_record_memory, geometry, record_bytes, uniform_records)
 
 __all__ = ["PhaseResult", "Segment", "run_segments", "run_segments_retry", "uniform_records",
            "pack_segments", "check_record_memory", "record_bytes", "run_phase", "run_phase_retry",
            "make_seed", "bind_bound", "StalledRun"]
 
-# rows of the records: recf (float64) and reci (int64), one column per record time
-RX, RF, RR, RCA, RFM = range(5)
-N_RECF = 5
-RNA, RNACT, RATP = range(3)
-N_RECI = 3
 # rows of the per-cycle array: start, end (s from the phase start), swing (nm)
 C_T0, C_T1, C_SW = range(3)
 # scalar inputs of the kernel (ctl, float64): start time (ms), end of the AP
@@ -920,33 +917,6 @@ def motor_views(mint, mflt):
     return mint[STATE, :nm], mflt[D, :nm], mint[SITE, :nm], mint[CONST, :nm].astype(bool)
 
 
-@dataclass(frozen=True)
-class Segment:
-    """One control segment of a mechanical run (times in ms of the excitation clock).
-
-    Segments are contiguous: the first starts at the run's t0_ms, each
-    next one at the previous one's `t_end_ms`.  ts below is the segment's
-    start, t - ts in ms (hence the 1e-3 with rates per second).
-    Length mode: the loaded node at
-        x(t) = x_start + step_nm + velocity_nm_per_s (t - ts) 1e-3
-               + sine_amplitude_nm (sin(2 pi f (t - ts) 1e-3 + ph) - sin(ph)),
-    f = sine_frequency_hz, ph = sine_phase_deg in radians; x_start is the
-    loaded node's position at ts (where the previous segment left it: 0 for
-    a fresh start, motor_state0["x_load"] when chained).  So a segment is
-    continuous at its start unless it has a step.
-    Force mode: the load T(t) = load_pN (a step) if ramp_pN_per_s == 0,
-    else min(ramp_pN_per_s (t - ts) 1e-3, load_pN) (the paper's loading).
-    The fields of the other mode must stay 0."""
-
-    t_end_ms: float
-    mode: str  # "length" or "force"
-    step_nm: float = 0.0
-    velocity_nm_per_s: float = 0.0
-    sine_amplitude_nm: float = 0.0
-    sine_frequency_hz: float = 0.0
-    sine_phase_deg: float = 0.0
-    load_pN: float = 0.0
-    ramp_pN_per_s: float = 0.0
 
 
 _LENGTH_FIELDS = ("step_nm", "velocity_nm_per_s", "sine_amplitude_nm", "sine_frequency_hz", "sine_phase_deg")
@@ -954,42 +924,6 @@ _FORCE_FIELDS = ("load_pN", "ramp_pN_per_s")
 # a segment end this close to a record time (ms) is moved onto it: the
 # excitation step schedule treats closer times as equal (ex.next_step_end)
 SNAP_MS = 1e-9
-# the records (and their two time arrays) of one run may take at most this
-RECORD_BYTES_MAX = 2 * 1024 ** 3
-
-
-def record_bytes(n_records: int) -> int:
-    """Bytes of the records of a run with n_records record times (the float
-    and integer rows, the absolute times and the offsets)."""
-    return int(n_records) * (N_RECF + N_RECI + 2) * 8
-
-
-def check_record_memory(n_records: int) -> None:
-    """ValueError if the records of n_records times exceed RECORD_BYTES_MAX."""
-    need = record_bytes(n_records)
-    if need > RECORD_BYTES_MAX:
-        raise ValueError(f"the run's {n_records:,} record times need {need / 1024 ** 3:.1f} GiB of records, "
-                         f"more than the limit of {RECORD_BYTES_MAX / 1024 ** 3:g} GiB: use a coarser record "
-                         f"step or a shorter run")
-
-
-def uniform_records(t0_ms: float, duration_s: float, record_dt_s: float):
-    """Record times every record_dt_s over duration_s from t0_ms:
-    (absolute times in ms, offsets from t0 in s).  The same arithmetic as
-    the engine's former fixed grid, t0 + k (record_dt 1e3) and k record_dt,
-    so the offsets are bit-identical to np.arange(n) * record_dt."""
-    if not (np.isfinite(duration_s) and duration_s > 0):
-        raise ValueError(f"duration must be > 0 s, got {duration_s!r}")
-    if not (np.isfinite(record_dt_s) and record_dt_s > 0):
-        raise ValueError(f"record step must be > 0 s, got {record_dt_s!r}")
-    if not np.isfinite(t0_ms):
-        raise ValueError(f"start time must be finite, got {t0_ms!r}")
-    n_rec = int(round(duration_s / record_dt_s)) + 1
-    check_record_memory(n_rec)
-    k = np.arange(n_rec)
-    return t0_ms + k * (record_dt_s * 1e3), k * record_dt_s
-
-
 def pack_segments(segments, t0_ms: float, record_times_ms=None) -> np.ndarray:
     """Validate the segments and pack them into the kernel's schedule
     array (rows SEG_*, one column per segment).  A segment end within
@@ -1088,7 +1022,7 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
     elif np.shape(record_t_s) != rec_t.shape:
         raise ValueError(f"record_t_s must have the record times' shape {rec_t.shape}, got {np.shape(record_t_s)}")
     rec = ps.to_record()
-    n_thick, motor_node = mech.geometry(ps)
+    n_thick, motor_node = geometry(ps)
     n_sites = int(ps["N_sites"])
     if motor_node.shape[0] < 1:
         raise ValueError("need at least one motor")

@@ -22,6 +22,7 @@ from .jit import njit
 
 from . import lu_generated as lug
 from . import numerics as nu
+from .stimulus import spike_count, spike_train  # noqa: F401 (the excitation's train, here too)
 
 # ---- state layout --------------------------------------------------------
 N_RYR = 10  # C0..C4, O0..O4
@@ -625,22 +626,6 @@ def rest_state(ps, record=None) -> np.ndarray:
     y = initial_state(ps)
     rest_equilibrate(y, ps.to_record() if record is None else record)
     return y
-
-
-def spike_train(frequency_hz: float, t_on_ms: float, t_off_ms: float) -> np.ndarray:
-    """Spike onsets (ms) of a train at `frequency_hz` from t_on to t_off.
-    A frequency <= 0 means no stimulation."""
-    if not np.isfinite(frequency_hz):
-        raise ValueError(f"frequency must be finite, got {frequency_hz!r}")
-    n = spike_count(frequency_hz, t_on_ms, t_off_ms)
-    return t_on_ms + 1000.0 / frequency_hz * np.arange(n, dtype=float) if n else np.empty(0)
-
-
-def spike_count(frequency_hz: float, t_on_ms: float, t_off_ms: float) -> int:
-    """Number of onsets of `spike_train` (without building it)."""
-    if frequency_hz <= 0 or t_off_ms <= t_on_ms:
-        return 0
-    return int(math.floor((t_off_ms - t_on_ms) / (1000.0 / frequency_hz) - 1e-9)) + 1
 
 
 def derived_outputs(states: np.ndarray, ps) -> dict[str, np.ndarray]:

@@ -18,6 +18,8 @@ from numba.core import config
 __all__ = ["njit", "compile_notice"]
 
 KERNEL_IMPORT = b"from .jit import njit"  # how a kernel module takes its compiler
+# a module without kernels whose constants the kernels compile in (layout.py)
+KERNEL_LAYOUT = b"# kernel layout: the compiled kernels read the constants of this file"
 
 
 def _numba_cache_dir() -> str:
@@ -27,7 +29,7 @@ def _numba_cache_dir() -> str:
     a function it calls from another module does (e.g. the engine's kernel
     keeps a stale copy of an edited excitation step).  Keying the cache on
     the source of every module that compiles kernels (those that take
-    `njit` from here, and this one) makes compiled code always match the
+    `njit` from here, this one, and those marked with KERNEL_LAYOUT) makes compiled code always match the
     source, while an edit of the Python layers above them keeps the cache.
     Below NUMBA_CACHE_DIR if set, else the package's __pycache__ (or the
     user's cache directory when the package is not writable)."""
@@ -35,7 +37,7 @@ def _numba_cache_dir() -> str:
     h = hashlib.sha256()
     for f in sorted(pkg.glob("*.py")):
         src = f.read_bytes()
-        if f.name == "jit.py" or KERNEL_IMPORT in src:
+        if f.name == "jit.py" or KERNEL_IMPORT in src or KERNEL_LAYOUT in src:
             h.update(f.name.encode())
             h.update(src)
     base = os.environ.get("NUMBA_CACHE_DIR")

@@ -58,6 +58,8 @@ from collections import namedtuple
 import numpy as np
 from .jit import njit
 
+from .layout import geometry  # noqa: F401 (the filaments' motor nodes, here too)
+
 __all__ = [
     "MechWork", "make_mech_work", "geometry", "mech_build", "mech_solve_pre",
     "mech_swing_combine", "mech_combine",
@@ -89,18 +91,6 @@ VAL = 6      # mf[VAL, 0] = val
 N_MF = 7
 
 MechWork = namedtuple("MechWork", ["mi", "mf", "band"])
-
-
-def geometry(ps_or_rec):
-    """(n_thick_nodes, motor_node array) of a parameter set (docs/model/mechanics.md, docs/model/reference-set.md).
-
-    paper: node 0 fixed carries no motor, motors on nodes 1..Nm;
-    reference (`motor_on_anchor`): motors on nodes 0..Nm-1."""
-    nm = int(round(float(ps_or_rec["Nm"])))
-    moa = bool(round(float(ps_or_rec["motor_on_anchor"])))
-    off = 0 if moa else 1
-    motor_node = np.arange(nm, dtype=np.int64) + off
-    return nm + off, motor_node
 
 
 def make_mech_work(nm: int, n_sites: int, n_thick: int) -> MechWork:

@@ -115,8 +115,8 @@ def filament_overlap(x_load_nm: float, ps) -> float:
     thick filament, the thin filament translated rigidly by the loaded node's
     displacement (its stretch, load / (EA/L) ~ a few nm, is neglected).  Thin
     nodes at j la + x, j = 0..N_sites-1; motors on the thick nodes of
-    `mechanics.geometry` at m lm (docs/model/mechanics.md, docs/model/reference-set.md)."""
-    from .mechanics import geometry
+    `layout.geometry` at m lm (docs/model/mechanics.md, docs/model/reference-set.md)."""
+    from .layout import geometry
 
     _, motor_node = geometry(ps)
     y0, y1 = float(motor_node.min()) * ps["lm"], float(motor_node.max()) * ps["lm"]

@@ -135,18 +135,17 @@ def run_size(kind: str, ps, frequency_hz: float = 0.0, duration_ms: float | None
     bounds are limits.check_run_size): `excitation` (duration_ms, sample_ms,
     t_off_ms) from its train, every other kind from its built-in protocol
     file (`schedule.run_size`; compiling it checks the bounds too)."""
-    from .. import excitation as ex
-    from .. import limits
+    from .. import limits, stimulus
 
     if kind == "excitation":
         t_off = duration_ms if t_off_ms is None else t_off_ms
-        n = ex.spike_count(frequency_hz, 0.0, min(t_off, duration_ms))
+        n = stimulus.spike_count(frequency_hz, 0.0, min(t_off, duration_ms))
         return limits.estimate_steps(ps, duration_ms, n, 1000.0 / frequency_hz if n else math.inf), \
             duration_ms / sample_ms + 1
-    from . import paper, registry, schedule
+    from . import registry, schedule
 
     if registry.entry(kind) is None:
         raise ValueError(f"unknown protocol {kind!r}")
     variables = {"frequency_hz": frequency_hz} if kind in ("isotonic", "isometric", "length_step", "work_loop") \
         else {}
-    return schedule.run_size(paper.builtin(kind, ps, **variables), ps)
+    return schedule.run_size(schedule.compile_protocol(schedule.load(kind), ps, variables), ps)

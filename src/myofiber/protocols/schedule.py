@@ -6,7 +6,7 @@ stimulus.  `load` reads and checks a file against the shipped schema
 (`schemas/protocol.schema.yaml`) with the project's strict YAML loader;
 `compile` resolves its `$name` references (the file's variables, or
 parameters of the resolved set, converted to each key's unit) and turns the
-phases into what the engine reads: control segments (`engine.Segment`),
+phases into what the engine reads: control segments (`layout.Segment`),
 spike onsets, the train's end t_off and the record times, all on the
 excitation clock (ms from the start of the first phase).  Like Myokit's
 pacing system, the engine then asks the schedule only for the next
@@ -40,8 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import engine, limits
-from .. import excitation as ex
+from .. import layout, limits, stimulus
 from ..params import ParameterError
 from ..yamlio import YAMLInputError, loads_strict, read_regular
 
@@ -352,14 +351,14 @@ def _trains(spec, ps, res, phases_doc, starts, ends, labels):
     last_train_stop = -math.inf
     for anchor, stop, f, rep, te in runs:
         if rep is None:
-            parts.append(ex.spike_train(f, anchor, stop))
+            parts.append(stimulus.spike_train(f, anchor, stop))
             last_train_stop = max(last_train_stop, stop)
         else:
             m = 0
             while anchor + m * rep < te:
                 s0 = anchor + m * rep
                 s1 = min(stop + m * rep, te)
-                parts.append(ex.spike_train(f, s0, s1))
+                parts.append(stimulus.spike_train(f, s0, s1))
                 last_train_stop = max(last_train_stop, s1)
                 m += 1
     spikes = np.sort(np.concatenate(parts)) if parts else np.empty(0)
@@ -401,7 +400,7 @@ def _records(spec, mech, t0, record_dt_s):
 
 def _check_records(spec, n):
     try:
-        engine.check_record_memory(n)
+        layout.check_record_memory(n)
     except ValueError as exc:
         raise ProtocolError(f"protocol {spec.origin}: {exc}") from None
 
@@ -417,7 +416,7 @@ def _segment(spec, ph_doc, res, where, t_end, ps):
             ramp = res(c["ramp_pN_per_s"], "ramp_pN_per_s", w)
             if not ramp > 0:
                 raise _err(spec, w, f"ramp_pN_per_s must be > 0, got {ramp:g} (omit it for a force step)")
-        return engine.Segment(t_end_ms=t_end, mode="force", load_pN=load, ramp_pN_per_s=ramp), \
+        return layout.Segment(t_end_ms=t_end, mode="force", load_pN=load, ramp_pN_per_s=ramp), \
             {"mode": "force", "load_pN": load, "ramp_pN_per_s": ramp}
     kw = {"step_nm": res(c.get("step_nm", 0.0), "step_nm", w),
           "velocity_nm_per_s": res(c.get("velocity_nm_per_s", 0.0), "velocity_nm_per_s", w)}
@@ -440,7 +439,7 @@ def _segment(spec, ph_doc, res, where, t_end, ps):
                                           ("sine (2 pi f A)", "sine" in c)) if on)
         raise _err(spec, w, f"{keys}: the loaded end would move at {speed:.4g} nm/s, above {v_max:.4g} nm/s "
                             f"(one site spacing la = {ps['la']:g} nm per grid step h_max = {ps['h_max']:g} ms)")
-    return engine.Segment(t_end_ms=t_end, mode="length", **kw), dict(mode="length", **kw)
+    return layout.Segment(t_end_ms=t_end, mode="length", **kw), dict(mode="length", **kw)
 
 
 def excursion_bounds(ps) -> tuple[float, float]:
@@ -448,9 +447,7 @@ def excursion_bounds(ps) -> tuple[float, float]:
     binding sites no longer face any motor (docs/model/mechanics.md): the
     sites span (N_sites - 1) la from the rest position, the motors their
     nodes' positions on the thick filament."""
-    from .. import mechanics
-
-    _, nodes = mechanics.geometry(ps)
+    _, nodes = layout.geometry(ps)
     return float(nodes.min() * ps["lm"] - (ps["N_sites"] - 1) * ps["la"]), float(nodes.max() * ps["lm"])
 
 
@@ -547,6 +544,8 @@ def _check_steps(c: Compiled, ps) -> None:
 def prefix_state(c: Compiled, ps) -> np.ndarray:
     """The excitation state at t0_ms: rest (excitation.rest_state), then the
     excitation-only phases (deterministic: once per ensemble).  Read-only."""
+    from .. import excitation as ex  # here: compiling a protocol loads no compiled code
+
     rec = ps.to_record()
     y = ex.rest_state(ps, rec)
     if c.t0_ms > 0:
@@ -564,6 +563,8 @@ def run_replicate(c: Compiled, ps, seed, y0=None, **kw):
     t0_ms (default: prefix_state).  The early-slip retry of §7 applies to
     protocols with force control, where the set asks for it.  Returns
     (PhaseResult, retries)."""
+    from .. import engine
+
     y = prefix_state(c, ps) if y0 is None else y0
     if has_force_control(c):
         return engine.run_segments_retry(ps, y, c.t0_ms, c.segments, c.record_ms, c.spikes_ms, c.t_off_ms,
