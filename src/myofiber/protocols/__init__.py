@@ -148,4 +148,4 @@ def run_size(kind: str, ps, frequency_hz: float = 0.0, duration_ms: float | None
         raise ValueError(f"unknown protocol {kind!r}")
     variables = {"frequency_hz": frequency_hz} if kind in ("isotonic", "isometric", "length_step", "work_loop") \
         else {}
-    return schedule.run_size(schedule.compile_protocol(schedule.load(kind), ps, variables), ps)
+    return schedule.run_size(schedule.builtin(kind, ps, **variables), ps)

@@ -19,13 +19,9 @@ import xarray as xr
 from .. import ensemble as ens
 from .. import observables as obs
 from . import registry, schedule, simulate
+from .schedule import builtin
 
 __all__ = ["builtin", "excitation_trace", "isotonic_ensemble", "isometric_ensemble", "series_ensemble"]
-
-
-def builtin(name: str, ps, **variables) -> schedule.Compiled:
-    """A built-in protocol compiled for `ps` with the given variables."""
-    return schedule.compile_protocol(schedule.load(name), ps, variables)
 
 
 def _protocol_attrs(ds, c, base_seed, labels, **protocol):

@@ -45,7 +45,7 @@ from ..params import ParameterError
 from ..yamlio import YAMLInputError, loads_strict, read_regular
 
 __all__ = ["ProtocolError", "ProtocolSpec", "Compiled", "Phase", "load", "load_text", "compile_protocol",
-           "builtin_path", "BUILTIN_DIR", "unit_of_key", "run_size"]
+           "builtin", "builtin_path", "BUILTIN_DIR", "unit_of_key", "run_size"]
 
 UNIT_SUFFIXES = {"_pN_per_s": "pN/s", "_nm_per_s": "nm/s", "_ms": "ms", "_hz": "Hz", "_nm": "nm",
                  "_pN": "pN", "_deg": "degree"}
@@ -525,6 +525,11 @@ def compile_protocol(spec: ProtocolSpec, ps, variables: dict | None = None) -> C
                  t_off, origin)
     _check_steps(c, ps)
     return c
+
+
+def builtin(name: str, ps, **variables) -> Compiled:
+    """A built-in protocol compiled for `ps` with the given variables."""
+    return compile_protocol(load(name), ps, variables)
 
 
 def run_size(c: Compiled, ps) -> tuple[float, float]:
