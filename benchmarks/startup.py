@@ -72,7 +72,7 @@ paper.isotonic_ensemble = ensemble
 import atexit
 def report():  # at the exit handlers: after the command, before the interpreter's exit
     t["simulation"] = sum(sim)
-    print(json.dumps({"rc": 0, "exit_stamp": time.time(), **t}), flush=True)
+    print(json.dumps({"exit_stamp": time.time(), **t}), flush=True)  # the parent checks the exit code
 atexit.register(report)
 if hasattr(cli, "run"):  # the console script's own exit (commits from 2026-12-21 on)
     cli.run()

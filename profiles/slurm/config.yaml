@@ -17,7 +17,8 @@ printshellcmds: true
 # they need not depend on each other), so 8 jobs share one Snakemake
 # start-up on the node.  Its resources are the sum over the jobs it runs at
 # once (Snakemake's group resources; the jobs beyond its cores wait their
-# turn inside it); a parameter edit still reruns only the jobs that read it.  The fit (calibrate_fit) stays a job of its own.
+# turn inside it); a parameter edit still reruns only the jobs that read it.
+# The fit (calibrate_fit) stays a job of its own.
 groups:
   - excitation=sim
   - isotonic=sim
