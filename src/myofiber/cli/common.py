@@ -120,8 +120,11 @@ class _Progress:
         slipped = row.get("slipped")
         self.slipped += bool(slipped)
         tail = "" if slipped is None else f", slipped {'yes' if slipped else 'no'}"
-        print(f"{self.what}{load} replicate {r + 1}/{self.n} (seed {self.seed}/{r}): {seconds:.2f} s{tail}",
-              file=sys.stderr, flush=True)
+        # one write of the whole line: print writes the text and the newline
+        # apart, and a SIGTERM between them left the stop message on its line
+        sys.stderr.write(f"{self.what}{load} replicate {r + 1}/{self.n} (seed {self.seed}/{r}): "
+                         f"{seconds:.2f} s{tail}\n")
+        sys.stderr.flush()
 
     def summary(self, out):
         print(f"{self.what}: {self.total} run(s), {self.slipped} slipped, "
