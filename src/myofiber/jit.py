@@ -105,6 +105,46 @@ def _set_numba_cache() -> None:
 _set_numba_cache()
 
 
+BLAS_PROBE = "scipy.linalg.cython_blas"
+
+
+def _blas_probe_alone() -> None:
+    """Numba's first load of a cached kernel imports `numba.np.arraymath`,
+    which imports `scipy.linalg.cython_blas` only to learn that a BLAS exists
+    (`_check_blas`).  That import runs the whole `scipy.linalg` package
+    first: 0.12 s of each job's start-up, for kernels that call no BLAS.  So
+    the one extension module is loaded under its full name, arraymath is
+    imported (its probe finds the module in `sys.modules`), and the entry is
+    removed again: a later `import scipy.linalg` runs the package as usual,
+    and the extension's import returns this same module.  Best effort:
+    without the file, the probe makes its own import."""
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        return
+    import importlib.machinery
+    import importlib.util
+
+    try:
+        import scipy
+    except ImportError:
+        return
+    folder = Path(scipy.__file__).parent / "linalg"
+    path = next((folder / f"cython_blas{x}" for x in importlib.machinery.EXTENSION_SUFFIXES
+                 if (folder / f"cython_blas{x}").is_file()), None)
+    if path is None:
+        return
+    spec = importlib.util.spec_from_file_location(BLAS_PROBE, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[BLAS_PROBE] = module
+    try:
+        spec.loader.exec_module(module)
+        import numba.np.arraymath  # noqa: F401  (its BLAS probe runs now)
+    finally:
+        del sys.modules[BLAS_PROBE]
+
+
+_blas_probe_alone()
+
+
 def compile_notice() -> None:
     """Say once (per process tree, on stderr) that the engine is being
     compiled when its Numba cache for this source does not exist yet, so a

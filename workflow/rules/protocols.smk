@@ -16,7 +16,7 @@ rule protocol:
         out("benchmarks/protocols/{condition}/{pname}.tsv")
     conda:
         ENV
-    threads: 2
+    threads: 1
     resources:
         runtime=20,
         mem_mb=2000,
@@ -92,7 +92,7 @@ rule protocol_study:
         gridpoint=STUDIES.point_regex(),
     conda:
         ENV
-    threads: 2
+    threads: 1
     resources:
         runtime=20,
         mem_mb=2000,

@@ -2,6 +2,11 @@
 # frequency) for the force-velocity curves and the length clamps, one per (condition,
 # protocol) for the isometric series.  Each job is independent and minutes
 # long; per-load jobs would spend more time starting than simulating.
+# Every simulation job takes one core (--jobs 1: its replicates in turn, no
+# worker pool): the DAG has more ready jobs than cores, and a two-core job
+# left one core idle through its serial start-up and write.  The values do
+# not depend on it (per-replicate seeds); `--set-threads series=4` gives a
+# run of few large jobs its pool back.
 
 
 rule isotonic:
@@ -47,7 +52,7 @@ rule isometric:
         out("benchmarks/isometric/{condition}/f{freq}Hz.tsv")
     conda:
         ENV
-    threads: 2
+    threads: 1
     resources:
         runtime=20,
         mem_mb=1000,
@@ -76,7 +81,7 @@ rule series:
         out("benchmarks/series/{condition}/{protocol}.tsv")
     conda:
         ENV
-    threads: 2
+    threads: 1
     resources:
         runtime=30,
         mem_mb=2000,
