@@ -1065,3 +1065,23 @@ def test_api_errors_name_the_argument(call, needle):
     with pytest.raises(ValueError) as err:
         call(mf)
     assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+def test_numbas_blas_probe_skips_the_scipy_linalg_package_which_a_later_import_still_gets_whole():
+    # the probe is answered, scipy.linalg's package is not run for it, and a
+    # later import gets the package with the very same extension module
+    code = "\n".join([
+        "import sys",
+        "import myofiber.jit",
+        "import numba.np.arraymath as am",
+        "assert am._HAVE_BLAS",
+        "assert 'scipy.linalg' not in sys.modules and 'scipy.linalg.cython_blas' not in sys.modules",
+        "import numpy as np, scipy.linalg, scipy.linalg.cython_blas as cb",
+        "assert scipy.linalg.cython_blas is cb and scipy.linalg.lu_factor(np.eye(3) + 1)[0].shape == (3, 3)",
+        "from numba import njit",
+        "f = njit(lambda a: np.dot(a, a))",  # Numba's own BLAS call still links
+        "assert f(np.eye(2) * 2.0)[0, 0] == 4.0",
+    ])
+    out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, PYTHONPATH=SRC), capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
