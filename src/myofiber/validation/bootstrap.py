@@ -18,6 +18,13 @@ COVERAGE = 0.95
 
 
 def _nanmean(a, axis=-1):
+    """np.nanmean over `axis`, all-NaN giving NaN without a warning.  A float
+    array without NaN (nearly every draw) takes nanmean's own sum and division
+    directly, the same numbers without its copy, mask and warning filter: the
+    bootstrap calls this some 10^5 times per report."""
+    a = np.asarray(a)
+    if a.dtype == np.float64 and a.size and not np.isnan(a).any():
+        return np.add.reduce(a, axis=axis) / a.shape[axis]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN (all slipped) -> NaN
         return np.nanmean(a, axis=axis)
