@@ -474,3 +474,21 @@ def test_power_ratio_on_files_the_cli_writes(tmp_path):
     rows = {r["id"]: r for r in json.loads(js.read_text())["columns"]["paper"]["rows"]}
     row = rows["power_ratio_tb0.2"]
     assert row["status"] != "not run" and math.isfinite(row["value"]) and row["value"] > 0
+
+
+def test_the_bootstraps_nanmean_gives_numpys_numbers_bit_for_bit_and_nan_without_a_warning():
+    import warnings
+
+    from myofiber.validation.bootstrap import _nanmean
+
+    rng = np.random.default_rng(3)
+    for shape in [(7,), (3, 12), (2, 4, 33)]:
+        a = rng.normal(100.0, 30.0, shape)
+        b = a.copy()
+        b.flat[::5] = np.nan
+        for x in (a, b, a[..., rng.integers(0, shape[-1], shape[-1])]):
+            assert np.array_equal(_nanmean(x), np.nanmean(x, axis=-1), equal_nan=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(_nanmean(np.full(4, np.nan)))
+        assert _nanmean(np.arange(4)) == 1.5  # integers take numpy's own path
