@@ -1,6 +1,7 @@
 """CLI and NetCDF provenance (issue 2, point 4)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -104,6 +105,31 @@ def test_help_imports_no_plotting_data_or_engine_module(argv):
     r = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stderr.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="counts threads in /proc")
+@pytest.mark.parametrize("user", [None, "2"])
+def test_the_command_starts_no_blas_threads_unless_the_user_asks(user):
+    """`myofiber` (cli.run) sets OPENBLAS_NUM_THREADS=1 before NumPy loads,
+    so NumPy's OpenBLAS starts no spinning thread; a value the user set is
+    kept."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import os\nfrom myofiber import cli\n"
+            "def probe():\n    import numpy\n"
+            "    print(os.environ['OPENBLAS_NUM_THREADS'], len(os.listdir('/proc/self/task')))\n    return 0\n"
+            "cli.main = probe\ncli.run()")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if user:
+        env["OPENBLAS_NUM_THREADS"] = user
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode == 0, r.stderr
+    value, threads = r.stdout.split()
+    assert value == (user or "1")
+    if user is None:
+        assert threads == "1"  # the main thread alone
 
 
 def test_the_old_name_of_the_excitation_run_warns_and_gives_the_same_dataset():

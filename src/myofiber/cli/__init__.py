@@ -25,6 +25,8 @@ from .common import UsageError, _Formatter
 
 __all__ = ["main", "build_parser", "UsageError"]
 
+# the BLAS thread counts the command sets when the user has not (`run`)
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS",)
 # the families in the order of `myofiber --help`
 FAMILIES = (simulations, figures, reports, tools, fit)
 
@@ -100,6 +102,12 @@ def run() -> None:
     import atexit
     import threading
 
+    # no command calls a BLAS of any size, but each OpenBLAS that NumPy and
+    # SciPy load starts a thread per core that spins before it sleeps: about
+    # 0.13 s of CPU per process taken from the job beside it.  A value the
+    # user set is kept.
+    for var in BLAS_THREADS:
+        os.environ.setdefault(var, "1")
     rc = main()
     if threading.active_count() > 1 or not hasattr(atexit, "_run_exitfuncs"):
         sys.exit(rc)
