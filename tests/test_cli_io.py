@@ -140,3 +140,50 @@ def test_the_old_name_of_the_excitation_run_warns_and_gives_the_same_dataset():
         old = io.to_dataset(ps, 40.0, 5.0, 1.0)
     new = paper.excitation_trace(ps, 40.0, 5.0, 1.0)
     xr.testing.assert_identical(old, new)
+
+
+# ---- myofiber batch: several commands in one process -------------------------------------------
+def _exc(out, freq):
+    return ["excitation", "--frequency", str(freq), "--duration-ms", "20", "--sample-ms", "1", "--out", str(out)]
+
+
+def test_a_batch_writes_what_its_commands_write_alone(tmp_path):
+    alone = [tmp_path / "a20.nc", tmp_path / "a40.nc", tmp_path / "a_iso.nc"]
+    batch = [tmp_path / "b20.nc", tmp_path / "b40.nc", tmp_path / "b_iso.nc"]
+    iso = ["isotonic", "--frequency", "40", "--load-pN", "100", "--replicates", "1", "--seed", "3", "--out"]
+    for out, cmd in zip(alone, [_exc(alone[0], 20), _exc(alone[1], 40), iso + [str(alone[2])]]):
+        assert cli.main(cmd) == 0
+    assert cli.main(["batch", *_exc(batch[0], 20), "--then", *_exc(batch[1], 40), "--then",
+                     *iso, str(batch[2])]) == 0
+    for a, b in zip(alone, batch):
+        da, db = xr.open_dataset(a), xr.open_dataset(b)
+        assert da.equals(db), a.name
+        # each file's history names its own command, not the batch
+        assert db.attrs["history"].split(": ", 1)[-1].startswith("myofiber " + ("isotonic" if "iso" in b.name
+                                                                                else "excitation"))
+        assert "myofiber batch" not in db.attrs["history"] and "--then" not in db.attrs["history"]
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["batch"], "an empty command"),
+    (["batch", "excitation", "--out", "x.nc", "--then"], "an empty command"),
+    (["batch", "batch", "excitation", "--out", "x.nc"], "cannot hold another batch"),
+])
+def test_a_batch_without_commands_or_inside_a_batch_is_refused(capsys, argv, needle):
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+
+
+def test_a_batch_parses_every_command_before_it_runs_one_and_stops_at_the_first_failure(tmp_path, capsys):
+    first, second, third = tmp_path / "1.nc", tmp_path / "2.nc", tmp_path / "3.nc"
+    with pytest.raises(SystemExit) as exc:  # argparse's own error, about the second command
+        cli.main(["batch", *_exc(first, 20), "--then", *_exc(second, 40), "--sampel-ms", "2"])
+    assert exc.value.code == 2 and not first.exists()
+    assert "--sampel-ms" in capsys.readouterr().err
+    # the second fails when it runs (its own check of --sample-ms): the third does not run
+    bad = [*_exc(second, 40)[:-2], "--sample-ms", "0", "--out", str(second)]
+    rc = cli.main(["batch", *_exc(first, 20), "--then", *bad, "--then", *_exc(third, 40)])
+    err = capsys.readouterr().err
+    assert rc == 2 and first.exists() and not second.exists() and not third.exists()
+    assert "myofiber excitation: error:" in err and "command 2 of 3 (excitation) exited 2; the 1 after it" in err

@@ -349,6 +349,27 @@ def test_a_morris_points_parameters_are_its_resolved_recipe():
     assert changed & named, (changed, named)
 
 
+def test_a_morris_points_batch_runs_one_command_per_file_with_its_recipe_seed_and_condition():
+    import shlex
+
+    from myofiber.cli import build_parser
+    from myofiber.cli import batch_commands
+
+    cfg = _config(quick=True)
+    m, gset = _plan(cfg).morris, "paper-text"
+    point = next(q for q in m.points if m.recipe(q)[1]["overrides"])
+    seed, recipe = m.recipe(point)
+    cmds = batch_commands(shlex.split(m.point_commands(gset, point, "--workdir-git .")))
+    args = [build_parser().parse_args(c) for c in cmds]
+    assert [a.out for a in args] == m.point_files(gset, point)  # one run per file, in the files' order
+    assert [a.command for a in args] == ["isotonic"] * len(m.freqs) + ["isometric"] * len(m.clamp_freqs)
+    assert [a.frequency for a in args] == [float(f) for f in m.freqs + m.clamp_freqs]
+    assert all(a.param == recipe["overrides"] and a.seed == seed and a.jobs == 1 and a.workdir_git == "."
+               and a.condition == m.condition(gset, point) for a in args)
+    reps = cfg["studies"]["global_sensitivity"]["replicates"]
+    assert [a.replicates for a in args] == [reps["isotonic"]] * len(m.freqs) + [reps["isometric"]] * len(m.clamp_freqs)
+
+
 # ---- parse time: the plan loads no kernel -------------------------------------------------------
 def test_building_the_plan_and_checking_its_jobs_imports_no_engine_xarray_or_matplotlib():
     """What every DAG parse does (and every cluster job's): it loads no

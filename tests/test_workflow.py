@@ -325,7 +325,7 @@ def test_killed_job_leaves_no_complete_output_and_rerun_finishes(tmp_path):
     assert _scheduled(_snakemake(proj, "-n", target)[1]) == {}
 
 
-SIMULATING = re.compile(r"myofiber (isotonic|isometric|series|twitch|tetanus|simulate) ")
+SIMULATING = re.compile(r"myofiber (?:batch )?(isotonic|isometric|series|twitch|tetanus|simulate) ")
 
 
 def _simulating_jobs(text):

@@ -1,8 +1,9 @@
 # Global sensitivity of the central claim (docs/sensitivity.md):
 # a Morris screening (SALib) around each set of studies.global_sensitivity.
 # One job per sample point (its F-V curves at the study's frequencies and
-# the length clamps its outputs need, through `myofiber isotonic` and
-# `myofiber isometric`), then one gather job per set (`myofiber morris`).
+# the length clamps its outputs need: `myofiber isotonic` and `myofiber
+# isometric` runs in one `myofiber batch`), then one gather job per set
+# (`myofiber morris`).
 # Its plan (points, recipes, seeds, files): myofiber.plan.morris.
 
 
@@ -23,24 +24,9 @@ rule gsa_point:
         mem_mb=1000,
     params:
         parameters=lambda w: GSA.parameters(w.gset, w.point),
-        args=lambda w: GSA.args(w.gset, w.point),
-        loads=lambda w: GSA.loads(w.gset),
-        seed=lambda w: GSA.recipe(w.point)[0],
-        condition=lambda w: GSA.condition(w.gset, w.point),
-        dir=lambda w: GSA.file(w.gset, "points", w.point),
-        freqs=" ".join(GSA.freqs),
-        clamp_freqs=" ".join(GSA.clamp_freqs),
-        replicates=GSA.study["replicates"]["isotonic"],
-        clamp_replicates=GSA.study["replicates"]["isometric"],
-        provenance=PROVENANCE_ARGS,
+        commands=lambda w: GSA.point_commands(w.gset, w.point, PROVENANCE_ARGS),
     shell:
-        # --out first: each command then reads like the other rules' (tests parse it)
-        "for f in {params.freqs}; do myofiber isotonic --out {params.dir:q}/f${{f}}Hz.nc {params.args}"
-        " {params.provenance} --frequency $f --load-pN {params.loads} --replicates {params.replicates}"
-        " --seed {params.seed} --jobs {threads} --condition {params.condition:q} || exit 1; done 2> {log:q};"
-        " for f in {params.clamp_freqs}; do myofiber isometric --out {params.dir:q}/clamp_f${{f}}Hz.nc"
-        " {params.args} {params.provenance} --frequency $f --replicates {params.clamp_replicates}"
-        " --seed {params.seed} --jobs {threads} --condition {params.condition:q} || exit 1; done 2>> {log:q}"
+        "myofiber batch {params.commands} 2> {log:q}"
 
 
 rule gsa_morris:

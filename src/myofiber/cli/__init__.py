@@ -21,9 +21,9 @@ import time
 
 from .. import __version__
 from . import figures, fit, reports, simulations, tools
-from .common import UsageError, _Formatter
+from .common import UsageError, _Formatter, _sub
 
-__all__ = ["main", "build_parser", "UsageError"]
+__all__ = ["main", "build_parser", "batch_commands", "UsageError"]
 
 # the BLAS thread counts the command sets when the user has not (`run`)
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS",)
@@ -41,7 +41,57 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for family in FAMILIES:
         family.register(sub)
+    _register_batch(sub)
     return ap
+
+
+# ---- myofiber batch: several commands in one process (it runs the others, so it lives here)
+THEN = "--then"  # the separator of `myofiber batch`'s commands
+
+
+def batch_commands(tokens) -> list[list[str]]:
+    """The commands of `myofiber batch` (its arguments split at --then),
+    each parsed before any runs, so that a mistake in the last one stops the
+    batch before the first writes anything."""
+    commands, cur = [], []
+    for tok in list(tokens) + [THEN]:
+        if tok != THEN:
+            cur.append(tok)
+            continue
+        if not cur:
+            raise UsageError(f"batch: an empty command (nothing before or after a {THEN})")
+        if cur[0] == "batch":
+            raise UsageError("batch: a batch cannot hold another batch")
+        commands.append(cur)
+        cur = []
+    parser = build_parser()
+    for cmd in commands:
+        parser.parse_args(cmd)  # a bad one exits 2 with argparse's message, before anything runs
+    return commands
+
+
+def cmd_batch(args) -> int:
+    commands = batch_commands(args.commands)
+    for i, cmd in enumerate(commands):
+        rc = main(cmd)
+        if rc != 0:
+            if i + 1 < len(commands):
+                print(f"myofiber batch: command {i + 1} of {len(commands)} ({cmd[0]}) exited {rc}; "
+                      f"the {len(commands) - i - 1} after it did not run", file=sys.stderr)
+            return rc
+    return 0
+
+
+def _register_batch(sub) -> None:
+    sp = _sub(sub, "batch", "run several commands in one process, one after the other",
+              "Each command runs as it would alone and writes the same file (its own command line in its "
+              "history), but the interpreter, the libraries and the compiled kernels load once: a job of "
+              "several short runs saves a start-up per run. Commands are separated by --then; all are "
+              "parsed before the first runs; the batch stops at the first that fails, with its exit code.",
+              "myofiber batch isotonic --frequency 20 --out f20.nc --then isotonic --frequency 40 --out f40.nc")
+    sp.add_argument("commands", nargs=argparse.REMAINDER, metavar="COMMAND ...",
+                    help=f"a myofiber command and its arguments; {THEN} starts the next")
+    sp.set_defaults(func=cmd_batch)
 
 
 def _one_line(text) -> str:

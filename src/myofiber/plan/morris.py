@@ -5,6 +5,7 @@ without it."""
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 
 from .. import morris as gsa
@@ -86,6 +87,23 @@ class MorrisPlan:
         """A point's F-V files and clamps."""
         return [self.file(s, "points", point, f"f{f}Hz.nc") for f in self.freqs] + [
             self.file(s, "points", point, f"clamp_f{f}Hz.nc") for f in self.clamp_freqs]
+
+    def point_commands(self, gset, point, provenance=""):
+        """One point's runs as the arguments of `myofiber batch` (shell-quoted):
+        an F-V curve per frequency, then a length clamp per clamp frequency,
+        each with `--out` first (so it reads like the other rules' commands)
+        and the point's recipe, seed and condition.  One process runs them
+        all: the start-up is paid once per point, not once per run."""
+        shared = " ".join(x for x in (self.args(gset, point), provenance) if x)
+        seed, cond = self.recipe(point)[0], shlex.quote(self.condition(gset, point))
+        reps = self.study["replicates"]
+        runs = [f"isotonic --out {shlex.quote(self.file(gset, 'points', point, f'f{f}Hz.nc'))} {shared}"
+                f" --frequency {f} --load-pN {self.loads(gset)} --replicates {reps['isotonic']}"
+                f" --seed {seed} --jobs 1 --condition {cond}" for f in self.freqs]
+        runs += [f"isometric --out {shlex.quote(self.file(gset, 'points', point, f'clamp_f{f}Hz.nc'))} {shared}"
+                 f" --frequency {f} --replicates {reps['isometric']} --seed {seed} --jobs 1 --condition {cond}"
+                 for f in self.clamp_freqs]
+        return " --then ".join(runs)
 
     def figures(self, s, ext):
         """The gather's figures: one mu*-sigma plane per output, the robustness."""
