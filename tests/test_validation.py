@@ -486,7 +486,7 @@ def test_the_bootstraps_nanmean_gives_numpys_numbers_bit_for_bit_and_nan_without
         a = rng.normal(100.0, 30.0, shape)
         b = a.copy()
         b.flat[::5] = np.nan
-        for x in (a, b, a[..., rng.integers(0, shape[-1], shape[-1])]):
+        for x in (a, b, a[..., rng.integers(0, shape[-1], shape[-1])], a.T, a[..., ::2], b.T):
             assert np.array_equal(_nanmean(x), np.nanmean(x, axis=-1), equal_nan=True)
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -21,9 +21,11 @@ def _nanmean(a, axis=-1):
     """np.nanmean over `axis`, all-NaN giving NaN without a warning.  A float
     array without NaN (nearly every draw) takes nanmean's own sum and division
     directly, the same numbers without its copy, mask and warning filter: the
-    bootstrap calls this some 10^5 times per report."""
+    bootstrap calls this some 10^5 times per report.  (nanmean sums a copy
+    that keeps a contiguous array's layout; a strided one takes nanmean.)"""
     a = np.asarray(a)
-    if a.dtype == np.float64 and a.size and not np.isnan(a).any():
+    if (a.dtype == np.float64 and a.size and (a.flags.c_contiguous or a.flags.f_contiguous)
+            and not np.isnan(a).any()):
         return np.add.reduce(a, axis=axis) / a.shape[axis]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN (all slipped) -> NaN
