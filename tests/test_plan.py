@@ -501,3 +501,15 @@ def test_a_calibration_spec_naming_no_set_is_named(tmp_path):
     cfg = _config()
     cfg["calibrate"]["spec"] = str(spec)
     _fails(cfg, "calibrate.spec", "nosets.yaml", "`set`")
+
+
+def test_the_attributions_simulations_go_first_and_no_others():
+    from snakemake.iocontainers import Wildcards
+
+    p = _plan(_config())
+    conds = {f.split("/")[-2] for f in p.attribution_inputs}
+    assert conds and all(c.startswith("attr-") for c in conds)
+    for c in conds:
+        assert p.priority(Wildcards(fromdict={"condition": c, "freq": "40"})) == 1
+    for c in ("paper-text", "authors-code", "paper-text-ka_x0.8"):
+        assert p.priority(Wildcards(fromdict={"condition": c, "protocol": "twitch"})) == 0

@@ -31,6 +31,7 @@ rule attribution:
     benchmark:
         out("benchmarks/attribution/attribution.tsv")
     localrule: True
+    priority: 1
     conda:
         ENV
     params:

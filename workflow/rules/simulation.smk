@@ -22,6 +22,7 @@ rule isotonic:
     conda:
         ENV
     threads: 1
+    priority: PLAN.priority
     resources:
         runtime=30,
         mem_mb=1000,
@@ -53,6 +54,7 @@ rule isometric:
     conda:
         ENV
     threads: 1
+    priority: PLAN.priority
     resources:
         runtime=20,
         mem_mb=1000,
@@ -82,6 +84,7 @@ rule series:
     conda:
         ENV
     threads: 1
+    priority: PLAN.priority
     resources:
         runtime=30,
         mem_mb=2000,

@@ -85,6 +85,7 @@ class Plan:
         att = config["studies"]["attribution"]
         self.attribution_variants = json.dumps(inputs.attribution_names(att["factors"]), sort_keys=True)
         self.attribution_inputs = inputs.attribution_inputs(att, self.files)
+        self._attribution_conditions = frozenset(inputs.attribution_conditions(att["factors"]))
         self.attribution_factors = json.dumps(self.conditions.overlay_descriptions(att["factors"]), sort_keys=True)
         self.protocol_files = protocols.protocol_files(config)
         self.protocol_outputs = [self.files.out("protocols", s, f"{stem}.png")
@@ -105,6 +106,15 @@ class Plan:
             return []
         return self.figures.figure_outputs([self.calibrated]) + [
             self.files.out("validation", f"report_calibrated.{ext}") for ext in ("md", "json")]
+
+    def priority(self, wildcards) -> int:
+        """A simulation job's scheduling priority (Snakemake's `priority`): 1
+        for the attribution's, else 0.  The attribution is the longest single
+        job (about 2 min of a full run) and reads 66 simulations; run first,
+        they let it run beside the rest instead of alone at the end with one
+        core idle.  (`--prioritize attribution` in a profile would add the
+        attribution to every DAG, `global_sensitivity`'s too.)"""
+        return 1 if wildcards.get("condition") in self._attribution_conditions else 0
 
     @property
     def provenance_args(self):
