@@ -153,9 +153,9 @@ def run() -> None:
     import threading
 
     # no command calls a BLAS of any size, but each OpenBLAS that NumPy and
-    # SciPy load starts a thread per core that spins before it sleeps: about
-    # 0.13 s of CPU per process taken from the job beside it.  A value the
-    # user set is kept.
+    # SciPy load starts a thread for every further core, which spins before it
+    # sleeps: about 0.13 s of CPU per process, taken from the job beside it.
+    # A value the user set is kept.
     for var in BLAS_THREADS:
         os.environ.setdefault(var, "1")
     rc = main()
