@@ -352,15 +352,13 @@ def test_a_morris_points_parameters_are_its_resolved_recipe():
 def test_a_morris_points_batch_runs_one_command_per_file_with_its_recipe_seed_and_condition():
     import shlex
 
-    from myofiber.cli import build_parser
     from myofiber.cli import batch_commands
 
     cfg = _config(quick=True)
     m, gset = _plan(cfg).morris, "paper-text"
     point = next(q for q in m.points if m.recipe(q)[1]["overrides"])
     seed, recipe = m.recipe(point)
-    cmds = batch_commands(shlex.split(m.point_commands(gset, point, "--workdir-git .")))
-    args = [build_parser().parse_args(c) for c in cmds]
+    args = batch_commands(shlex.split(m.point_commands(gset, point, "--workdir-git .")))
     assert [a.out for a in args] == m.point_files(gset, point)  # one run per file, in the files' order
     assert [a.command for a in args] == ["isotonic"] * len(m.freqs) + ["isometric"] * len(m.clamp_freqs)
     assert [a.frequency for a in args] == [float(f) for f in m.freqs + m.clamp_freqs]

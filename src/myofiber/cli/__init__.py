@@ -49,10 +49,10 @@ def build_parser() -> argparse.ArgumentParser:
 THEN = "--then"  # the separator of `myofiber batch`'s commands
 
 
-def batch_commands(tokens) -> list[list[str]]:
+def batch_commands(tokens) -> list[argparse.Namespace]:
     """The commands of `myofiber batch` (its arguments split at --then),
-    each parsed before any runs, so that a mistake in the last one stops the
-    batch before the first writes anything."""
+    parsed by one parser before any runs, so that a mistake in the last one
+    stops the batch before the first writes anything."""
     commands, cur = [], []
     for tok in list(tokens) + [THEN]:
         if tok != THEN:
@@ -65,18 +65,16 @@ def batch_commands(tokens) -> list[list[str]]:
         commands.append(cur)
         cur = []
     parser = build_parser()
-    for cmd in commands:
-        parser.parse_args(cmd)  # a bad one exits 2 with argparse's message, before anything runs
-    return commands
+    return [_parse(parser, cmd) for cmd in commands]  # a bad one exits 2 with argparse's message
 
 
 def cmd_batch(args) -> int:
     commands = batch_commands(args.commands)
     for i, cmd in enumerate(commands):
-        rc = main(cmd)
+        rc = _dispatch(cmd)
         if rc != 0:
             if i + 1 < len(commands):
-                print(f"myofiber batch: command {i + 1} of {len(commands)} ({cmd[0]}) exited {rc}; "
+                print(f"myofiber batch: command {i + 1} of {len(commands)} ({cmd.command}) exited {rc}; "
                       f"the {len(commands) - i - 1} after it did not run", file=sys.stderr)
             return rc
     return 0
@@ -103,13 +101,21 @@ def _error(command, text) -> int:
     return 2
 
 
-def main(argv: list[str] | None = None) -> int:
-    from concurrent.futures import BrokenExecutor
-
-    argv = sys.argv[1:] if argv is None else list(argv)
-    parser = build_parser()
+def _parse(parser, argv) -> argparse.Namespace:
     args = parser.parse_args(argv)
     args.argv = ["myofiber", *argv]  # the real command line, for the files' history
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    return _dispatch(_parse(build_parser(), argv))
+
+
+def _dispatch(args) -> int:
+    """Run a parsed command: its exit code, bad input as exit 2 and one line."""
+    from concurrent.futures import BrokenExecutor
+
     cmd = args.command
     try:
         t0 = time.perf_counter()

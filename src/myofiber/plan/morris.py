@@ -96,13 +96,13 @@ class MorrisPlan:
         all: the start-up is paid once per point, not once per run."""
         shared = " ".join(x for x in (self.args(gset, point), provenance) if x)
         seed, cond = self.recipe(point)[0], shlex.quote(self.condition(gset, point))
-        reps = self.study["replicates"]
-        runs = [f"isotonic --out {shlex.quote(self.file(gset, 'points', point, f'f{f}Hz.nc'))} {shared}"
-                f" --frequency {f} --load-pN {self.loads(gset)} --replicates {reps['isotonic']}"
-                f" --seed {seed} --jobs 1 --condition {cond}" for f in self.freqs]
-        runs += [f"isometric --out {shlex.quote(self.file(gset, 'points', point, f'clamp_f{f}Hz.nc'))} {shared}"
-                 f" --frequency {f} --replicates {reps['isometric']} --seed {seed} --jobs 1 --condition {cond}"
-                 for f in self.clamp_freqs]
+        reps, files = self.study["replicates"], self.point_files(gset, point)
+        fv, clamps = files[:len(self.freqs)], files[len(self.freqs):]
+        runs = [f"isotonic --out {shlex.quote(out)} {shared} --frequency {f} --load-pN {self.loads(gset)}"
+                f" --replicates {reps['isotonic']} --seed {seed} --jobs 1 --condition {cond}"
+                for f, out in zip(self.freqs, fv)]
+        runs += [f"isometric --out {shlex.quote(out)} {shared} --frequency {f} --replicates {reps['isometric']}"
+                 f" --seed {seed} --jobs 1 --condition {cond}" for f, out in zip(self.clamp_freqs, clamps)]
         return " --then ".join(runs)
 
     def figures(self, s, ext):
