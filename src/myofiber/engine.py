@@ -92,7 +92,7 @@ Reference counting: every kernel that neither allocates nor returns an
 array (here, in `motors`, `mechanics` and the excitation step) is compiled
 with `_nrt=False`, so passing arrays to it costs no atomic reference
 counts; its arrays are owned by the caller for the whole call.  Only
-run_kernel, _apply and _grow (which allocate) keep the NRT.
+run_kernel and _grow (which allocate) keep the NRT.
 """
 
 from __future__ import annotations
@@ -355,6 +355,14 @@ def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
 
 
 @njit(cache=True, _nrt=False)
+def _exponential(rng):
+    """rng.standard_exponential(), the same draw: called from run_kernel (which
+    keeps the NRT) the method costs a reference count of the generator per
+    draw; this call costs none."""
+    return rng.standard_exponential()
+
+
+@njit(cache=True, _nrt=False)
 def _site_violations(mint, owner):
     """Consistency of the site occupancy (a site holds at most one motor):
     attached motors whose site is not owned by them, plus the mismatch
@@ -518,15 +526,19 @@ def _site_ok(mint, owner, i, j_old):
     return not mo.is_attached(mint[STATE, i]) and (j_old < 0 or owner[j_old] < 0)
 
 
-@njit(cache=True, inline="always")
-def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entries):
+@njit(cache=True, _nrt=False)
+def _apply(p, g, i, c, t, mint, mflt, owner, ev_count, st_entries):
     """Apply the selected event (group g, motor i, channel or site c) at t
-    (ms) through the §6 transitions of `motors`; closes an ATP cycle into
-    cyc.  Returns (binding or detachment, d moved, change of d, n_cyc, cyc)."""
+    (ms) through the §6 transitions of `motors`.  Returns (binding or
+    detachment, d moved, change of d, ATP cycle closed, its swing); the
+    caller records a closed cycle (the cycle array may have to grow, which
+    allocates: kept out of here, so the call costs no reference counts)."""
     s_old = mint[STATE, i]
     refactor = False
     moved = False
+    closed = False
     dd = 0.0
+    sw = 0.0
     if g == G_BIND:
         ev = mo.bind(mint, i, c, owner)
         refactor = True
@@ -535,17 +547,10 @@ def _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc, n_cyc, ev_count, st_entrie
     else:
         ev, moved, refactor, closed, sw = mo.attached_event(mint, mflt, i, c, owner, p)
         dd = mflt[D, i] - sw
-        if closed:
-            if n_cyc == cyc.shape[1]:
-                cyc = _grow(cyc)
-            cyc[C_T0, n_cyc] = (mflt[THYD, i] - t0) * 1e-3
-            cyc[C_T1, n_cyc] = (t - t0) * 1e-3
-            cyc[C_SW, n_cyc] = sw
-            n_cyc += 1
     ev_count[ev] += 1
     if mint[STATE, i] != s_old:
         st_entries[mint[STATE, i]] += 1
-    return refactor, moved, dd, n_cyc, cyc
+    return refactor, moved, dd, closed, sw
 
 
 @njit(cache=True, _nrt=False)
@@ -626,13 +631,15 @@ def _boundary(p, seg, s, t, force_prev, val_prev, x_cur, mint, mflt, mi, mf, ban
 
 
 @njit(cache=True, _nrt=False)
-def _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
-    """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya);
-    returns R_active(t), counting a failure of the bound R_hi."""
+def _ode_from(ya, ta, t, yb, p, spikes, t_off, J, w, v, ip, dia, straight, R_hi, idiag):
+    """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya) on
+    the step's workspace (J ... straight, as ex.ros2_stages takes them: the
+    arrays one by one, since a tuple of arrays passed from run_kernel costs
+    a reference count per array and call); returns R_active(t), counting a
+    failure of the bound R_hi."""
     for k in range(ya.shape[0]):  # yb := ya (a slice copy would need the NRT)
         yb[k] = ya[k]
-    J, w, v, ip, dia, straight = ws
-    # the latest full step on ws began at (ta, ya): reuse its start
+    # the latest full step on the workspace began at (ta, ya): reuse its start
     ex.ros2_stages(ta, yb, t - ta, p, spikes, t_off, J, w, v, ip, dia, straight, False)
     idiag[I_ODE_PART] += 1
     R = _r_active(yb, p, -1.0)
@@ -670,6 +677,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     beta, pref = mo.bind_constants(p)
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)  # constant over a run
     J, w, v, ip, dia, straight = ws  # unpacked once: the grid steps take the arrays
+    node_v, site_v, d_v = mint[NODE], mint[SITE], mflt[D]  # views made once, not per rebuild
     fixed = r_fixed >= 0.0
     n_seg = seg.shape[1]
     if lsi[L_STARTED] == 0:
@@ -723,7 +731,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                 fdiag[F_STALL_X] = x_cur
                 break
             if method == 0:
-                dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
+                dt = _exponential(rng) / a0 * 1e3 if a0 > 0.0 else np.inf
                 if not (t + dt < t_grid):
                     break
                 g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
@@ -737,7 +745,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             t += dt
             if g == G_BIND and not fixed:
                 # thinning of R_active(t) (§7): the ODE to t, accept with probability R(t) / R_hi
-                if not u * R_hi < _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag):
+                if not u * R_hi < _ode_from(ya, ta, t, yb, p, spikes, t_off, J, w, v, ip, dia, straight, R_hi, idiag):
                     g = -1
                     idiag[I_RREJ] += 1
             if g < 0:
@@ -745,8 +753,14 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                 continue
             idiag[I_EVENTS] += 1
             j_old = mint[SITE, i]
-            refactor, moved, dd, n_cyc, cyc = _apply(p, g, i, c, t, t0, mint, mflt, owner, cyc,
-                                                     n_cyc, ev_count, st_entries)
+            refactor, moved, dd, closed, sw = _apply(p, g, i, c, t, mint, mflt, owner, ev_count, st_entries)
+            if closed:
+                if n_cyc == cyc.shape[1]:
+                    cyc = _grow(cyc)
+                cyc[C_T0, n_cyc] = (mflt[THYD, i] - t0) * 1e-3
+                cyc[C_T1, n_cyc] = (t - t0) * 1e-3
+                cyc[C_SW, n_cyc] = sw
+                n_cyc += 1
             idiag[I_VIOL] += 0 if _site_ok(mint, owner, i, j_old) else 1
             if refactor:
                 n_att += 1 if g == G_BIND else -1
@@ -754,13 +768,13 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                     # A changes: the ODE at t (a binding has it in yb from its proposal),
                     # A synced, the rest of the step from t taken ahead
                     if g != G_BIND:
-                        _ode_from(ya, ta, t, yb, p, spikes, t_off, ws, R_hi, idiag)
+                        _ode_from(ya, ta, t, yb, p, spikes, t_off, J, w, v, ip, dia, straight, R_hi, idiag)
                     _sync_A(yb, p, n_att, idiag)
                     ya[:], y[:], ta = yb, yb, t
                     ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
                     idiag[I_ODE_AHEAD] += 1
                     R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
-                ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
+                ok = mech.mech_build(p, force_ctl, node_v, site_v, d_v, x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
                 fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
                 if not ok:
