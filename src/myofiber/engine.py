@@ -107,9 +107,10 @@ from .jit import compile_notice
 from . import excitation as ex
 from . import mechanics as mech
 from . import motors as mo
-from .motors import (ATT, CNTS, CONST, CYC, D, FRC, G_ATT, G_BIND, JS, KS, MADPPI, N_EVENTS,
-                     N_GROUPS, N_MFLT, N_MINT, N_STATES, NODE, R0, R1, R2, SITE, SRX, SRXDPI,
-                     STATE, THYD)
+from . import numerics as nu
+from .motors import (ATT, CNTS, CONST, CYC, D, EX0, EX1, EX2, FRC, G_ATT, G_BIND, JS, KS, MADPPI,
+                     N_EVENTS, N_GROUPS, N_MFLT, N_MINT, N_STATES, NODE, R0, R1, R2, SITE, SRX,
+                     SRXDPI, STATE, THYD)
 from .layout import (N_RECF, N_RECI, RATP, RCA, RECORD_BYTES_MAX, RF, RFM, RNA, RNACT, RR, RX,  # noqa: F401
                        Segment, check_record_memory, geometry, record_bytes, uniform_records)
 
@@ -140,10 +141,10 @@ CHUNK_WORK = 50_000
 STALL_DRAWS = 100_000
 # grid steps of the ODE between action potentials that reuse the Jacobian and
 # LU factor of the latest fresh grid step of the same h (`ex.ros2_grid`, ROS2
-# as a W-method); 0: every grid step fresh (the sample paths of 3603603).  Off
-# until a full validation run and a quiet-machine bench confirm the reuse of 8
-# steps measured in benchmarks/NOTES-engine.md (about +14% per CPU second).
-ODE_REUSE_STEPS = 0
+# as a W-method; bounded in benchmarks/check_ode_reuse.py); 0: every grid
+# step fresh (3603603's ODE).  8 costs about 12% less time per replicate
+# (benchmarks/NOTES-engine.md, with the full validation run that checks it).
+ODE_REUSE_STEPS = 8
 # rows of the packed schedule (`seg`, float64, one column per segment; see
 # `Segment` for the laws).  The phase is in radians here.
 (SEG_TEND, SEG_MODE, SEG_STEP, SEG_VEL, SEG_AMP, SEG_FREQ, SEG_PHASE, SEG_LOAD,
@@ -471,16 +472,30 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta, k_pi, k_reb):
     gfac = p.guard_factor if n_att < p.guard_n else 1.0
     # forces and channel rates of every attached motor (the mechanics'
     # attached list: O(n_attached)): F_thick, sum |f|, sum of their rates
+    # (their rates' exponentials in three SIMD passes between: the same
+    # bits as attached_rates_of, motor by motor, at a third of the time)
     F = 0.0
     sabs = 0.0
     att = 0.0
-    for a in range(mi[mech.CNT, 7]):
+    n = mi[mech.CNT, 7]
+    for a in range(n):
         i = mi[mech.AIDX, a]
         fi = mech.attached_force(p, i, mint[NODE, i], mint[SITE, i], mflt[D, i], mi, mf)
         mflt[FRC, i] = fi
         F += fi
         sabs += abs(fi)
-        mo.attached_rates_of(mint, mflt, i, gfac, p, k_pi, k_reb)
+        mflt[EX0, a], mflt[EX1, a], mflt[EX2, a] = mo.rate_exponents(mint[STATE, i], fi, p)
+    nu.exp_lanes(mflt[EX0], n)
+    nu.exp_lanes(mflt[EX1], n)
+    nu.exp_lanes(mflt[EX2], n)
+    for a in range(n):
+        i = mi[mech.AIDX, a]
+        r0, r1, r2 = mo.rates_of_exponentials(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p, k_pi, k_reb,
+                                              mflt[EX0, a], mflt[EX1, a], mflt[EX2, a])
+        mflt[R0, i] = r0
+        mflt[R1, i] = r1
+        mflt[R2, i] = r2
+        mflt[ATT, i] = r0 + r1 + r2
         att += mflt[ATT, i]
     x_load = mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)  # the loaded node
     return gfac, F, att, bind_bound(p, beta, sabs), x_load
@@ -918,6 +933,7 @@ def _alloc_motors(rec, motor_node, n_sites):
     nm = motor_node.shape[0]
     nbuf = int(2 * float(rec["bind_cutoff_U"])) + 4
     width = max(nm, nbuf, 2 * N_STATES + 1)
+    width = -(-width // nu.LANES) * nu.LANES  # the rate exponents' rows in whole SIMD vectors
     mint = np.zeros((N_MINT, width), np.int64)
     mint[NODE, :nm] = motor_node
     mint[SITE, :] = -1

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from . import numerics as nu
 from .jit import njit
 
 # ---- motor states (docs/model/myosin-cycle.md, Fig. 1c) -------------------------------------
@@ -71,18 +72,20 @@ NODE, STATE, SITE, CONST, CYC, JS, CNTS, LPOS, LN = range(9)
 SL = 9
 N_MINT = SL + 2 * N_STATES
 # rows of mflt (float64): swing memory, hydrolysis time (ms), force, total
-# attached rate, channel rates, scratch site rates of the engine
-D, THYD, FRC, ATT, R0, R1, R2, KS = range(8)
-N_MFLT = 8
-
-# exp() argument cap: a floating-point guard (double overflows above ~709),
-# not a model parameter; forces that large never occur in a valid run.
-_EXP_CAP = 700.0
+# attached rate, channel rates, scratch site rates of the engine, and the
+# engine's scratch of the attached motors' rate exponents (EX0..EX2, by place
+# in the attached list: `rate_exponents`)
+D, THYD, FRC, ATT, R0, R1, R2, KS, EX0, EX1, EX2 = range(11)
+N_MFLT = 11
 
 
 @njit(cache=True, _nrt=False)
 def _exp(x):
-    return math.exp(x if x < _EXP_CAP else _EXP_CAP)
+    """exp with its argument capped at numerics.EXP_CAP: a floating-point
+    guard (a double overflows above ~709), not a model parameter; forces that
+    large never occur in a valid run.  numerics.exp_capped, so that a rate
+    evaluated alone has the bits of the same rate evaluated in SIMD lanes."""
+    return nu.exp_capped(x)
 
 
 @njit(cache=True, _nrt=False)
@@ -203,15 +206,46 @@ def attached_rates_k(s, f, d, gr, p, k_pi, k_reb):
     """attached_rates with the force-independent Pi release and rebinding
     rates given (k_pi = pi_release_rate(p), k_reb = pi_rebind_rate(p)),
     for a loop over many motors."""
+    if not is_attached(s):
+        return 0.0, 0.0, 0.0
+    x_sw, x_catch, x_slip = rate_exponents(s, f, p)
+    e_sw = _exp(x_sw) if (s != AMADP and f < p.fa and d < p.Ls) else 0.0
+    return rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, e_sw, _exp(x_catch), _exp(x_slip))
+
+
+@njit(cache=True, _nrt=False)
+def rate_exponents(s, f, p):
+    """The exponents of attached state s's force-dependent rates at force f:
+    (swing, catch, slip) = ((fa - f)/fa, -f/f_catch, f/f_slip) with the
+    catch and slip scales of the state's rupture law (k_break1 in AM*ADP.Pi,
+    k_break2 after it).  Their exponentials, given to rates_of_exponentials,
+    make the rates; the engine takes them for every attached motor at once
+    (numerics.exp_lanes), attached_rates_k for one."""
+    if s == AMDPI:
+        return (p.fa - f) / p.fa, -f / p.b1_catch_f, f / (p.b1_slip_lo_f if f <= p.b1_f_switch else p.b1_slip_hi_f)
+    return (p.fa - f) / p.fa, -f / p.b2_catch_f, f / p.b2_slip_f
+
+
+@njit(cache=True, _nrt=False)
+def rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, e_sw, e_catch, e_slip):
+    """Channel rates (r0, r1, r2) of attached state s from the exponentials
+    of its rate_exponents: swing_rate, k_break1 and k_break2 in the same
+    arithmetic (the swing's exponential is not read where the swing is off)."""
+    sw = p.ks0 * e_sw if (f < p.fa and d < p.Ls) else 0.0
     if s == AMDPI:
         r1 = 0.0
         if not (d >= p.Ls and p.full_stroke_pi_rupture_only > 0.5):
             r1 = k_pi  # reference: rupture only at full stroke
-        return swing_rate(f, d, p), r1, _unguard(k_break1(f, p), gr)
+        if f <= p.b1_f_switch:
+            kb = p.b1_catch_a * e_catch + p.b1_slip_lo_a * e_slip
+        else:
+            kb = p.b1_hi_c + p.b1_catch_a * e_catch + p.b1_slip_hi_a * e_slip
+        return sw, r1, _unguard(kb, gr)
+    kb = p.b2_catch_a * e_catch + p.b2_slip_a * e_slip
     if s == AMDP:
-        return swing_rate(f, d, p), k_reb, _unguard(k_break2(f, p), gr)
+        return sw, k_reb, _unguard(kb, gr)
     if s == AMADP:
-        return p.kADP, _unguard(k_break2(f, p), gr), 0.0
+        return p.kADP, _unguard(kb, gr), 0.0
     return 0.0, 0.0, 0.0
 
 

@@ -1,5 +1,5 @@
-"""Numerics (layer 1): the sparse LU with a static plan and the stages of
-the ROS2 Rosenbrock method.  No physiology here: the excitation module
+"""Numerics (layer 1): the sparse LU with a static plan, the stages of
+the ROS2 Rosenbrock method, and an exponential that vectorises.  No physiology here: the excitation module
 (docs/model/excitation.md) supplies the sparsity pattern, the right-hand sides and the
 Jacobian; these kernels know only arrays.
 
@@ -18,13 +18,84 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
 from .jit import njit
 
-__all__ = ["GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
+__all__ = ["EXP_CAP", "EXP_FLOOR", "exp_capped", "exp_lanes", "LANES", "GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
            "straight_line_source",
            "ros2_stage1", "ros2_predict", "ros2_stage2", "ros2_update"]
 
 GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
+
+
+# ---- an exponential in SIMD lanes ---------------------------------------------
+# The motors' rate refresh evaluates two or three exponentials for each
+# attached motor after every swing: about a million per 0.5 s replicate, a
+# sixth of the engine's time in libm's exp (one call each; LLVM cannot
+# vectorise a call).  exp_capped is the same function written out in
+# arithmetic that LLVM vectorises over a loop (exp_lanes):
+#   exp(x) = 2^k exp(r),  k = round(x / ln 2),  r = x - k ln 2 (Cody-Waite,
+#   ln 2 split in two so that k ln2_hi is exact),  |r| <= ln(2) / 2,
+# exp(r) by its Taylor polynomial of degree 13 (truncation < 4e-18 relative),
+# evaluated by Estrin's scheme, and 2^k built from its bits.  Within 2 ulp of
+# math.exp (tests/test_numerics.py); no fast-math flags, so every lane gives
+# the bits of the scalar call.  k = round(x / ln 2) comes from adding
+# 1.5 * 2^52, which leaves k in the low bits of the sum.
+EXP_CAP = 700.0      # arguments above (and NaN) give exp(EXP_CAP), as math.exp(min(x, cap))
+EXP_FLOOR = -708.0   # below: 0 (math.exp is subnormal there, < 3.3e-308)
+LANES = 8            # exp_lanes' work is padded to a multiple of this (AVX-512: 8 doubles)
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_SHIFT = 6755399441055744.0  # 1.5 * 2**52
+
+
+@intrinsic
+def _f64_from_bits(typingctx, n):
+    """The float64 whose IEEE bits are the int64 n."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], context.get_value_type(types.float64))
+    return types.float64(types.int64), codegen
+
+
+@intrinsic
+def _bits_of_f64(typingctx, x):
+    """The IEEE bits of the float64 x, as an int64."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], context.get_value_type(types.int64))
+    return types.int64(types.float64), codegen
+
+
+@njit(cache=True, inline="always")
+def exp_capped(x):
+    """exp(min(x, EXP_CAP)) within 2 ulp; 0 for x < EXP_FLOOR; NaN gives
+    exp(EXP_CAP), as min(NaN, cap) does in a comparison x < cap."""
+    xc = x if x < EXP_CAP else EXP_CAP
+    xc = xc if xc > EXP_FLOOR else EXP_FLOOR
+    kd = xc * _LOG2E + _SHIFT
+    ki = _bits_of_f64(kd)
+    kd -= _SHIFT
+    r = (xc - kd * _LN2_HI) - kd * _LN2_LO
+    r2 = r * r
+    r4 = r2 * r2
+    q0 = (1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))
+    q1 = ((1.0 / 24.0) + r * (1.0 / 120.0)) + r2 * ((1.0 / 720.0) + r * (1.0 / 5040.0))
+    q2 = ((1.0 / 40320.0) + r * (1.0 / 362880.0)) + r2 * ((1.0 / 3628800.0) + r * (1.0 / 39916800.0))
+    q3 = (1.0 / 479001600.0) + r * (1.0 / 6227020800.0)
+    e = ((q0 + r4 * q1) + (r4 * r4) * (q2 + r4 * q3)) * _f64_from_bits((ki + 1023) << 52)
+    return 0.0 if x < EXP_FLOOR else e
+
+
+@njit(cache=True, _nrt=False)
+def exp_lanes(x, n):
+    """x[:n] := exp_capped(x[:n]) in place, over n rounded up to a multiple
+    of LANES (the caller's array is that long; the extra lanes hold scratch),
+    so the loop runs in whole SIMD vectors."""
+    m = (n + LANES - 1) // LANES * LANES
+    for a in range(m):
+        x[a] = exp_capped(x[a])
 
 
 # ---- sparse LU with a static plan -------------------------------------------
