@@ -49,3 +49,34 @@ def test_lanes_give_the_bits_of_the_scalar_call():
         want = [nu.exp_capped(v) for v in x[:n]]
         nu.exp_lanes(x, n)
         assert list(x[:n]) == want
+
+
+def _ros2_linear(A, y0, h):
+    """One ROS2 step of y' = A y (f_t = 0) with the exact Jacobian: (y1, k1, k2)."""
+    W = np.eye(len(y0)) - nu.GAMMA_ROS2 * h * A
+    k1 = np.linalg.solve(W, A @ y0)
+    k2 = np.linalg.solve(W, A @ (y0 + h * k1) - 2.0 * k1)
+    return y0 + h * (1.5 * k1 + 0.5 * k2), k1, k2
+
+
+def test_dense_output_is_second_order_and_ends_on_the_step():
+    from scipy.linalg import expm
+
+    # a closed three-compartment exchange (columns sum to zero: the total is conserved)
+    A = np.array([[-3.0, 1.0, 0.5], [2.0, -1.5, 0.5], [1.0, 0.5, -1.0]])
+    y0 = np.array([1.0, 0.2, 0.3])
+    errs = []
+    for h in (0.02, 0.01, 0.005):
+        y1, k1, k2 = _ros2_linear(A, y0, h)
+        yb = np.empty(3)
+        nu.ros2_dense(yb, y0, h, h, k1, k2)
+        assert np.allclose(yb, y1, rtol=1e-14, atol=1e-15)  # at s = h: the step's own end
+        e = 0.0
+        for th in (0.3, 0.7):
+            nu.ros2_dense(yb, y0, h, th * h, k1, k2)
+            assert abs(yb.sum() - y0.sum()) < 1e-14  # the linear conservation law
+            e = max(e, np.abs(yb - expm(A * th * h) @ y0).max())
+        errs.append(e)
+    # local error O(h^3): each halving of h divides it by about 8
+    for a, b in zip(errs, errs[1:]):
+        assert 6.0 < a / b < 10.0, errs

@@ -26,8 +26,9 @@ step; it is sampled by thinning (§7, allowed variant).  Each grid step of
 the ODE is taken ahead from its start, and R_hi, a bound of R_active over
 the step, comes from its two ends (`_r_bound`; checked at run time,
 failures counted as `r_bound_violations`).  Proposals come at the rate with
-R_hi; one that passes the site test takes the partial ROS2 step from the
-step's start to t and is accepted with probability R_active(t) / R_hi.  A
+R_hi; one that passes the site test takes the state at t from the step's
+dense output (its continuous extension, second order as the step) and is
+accepted with probability R_active(t) / R_hi.  A
 binding or detachment at t (A and D2 then follow the attached count, §4)
 makes t the new start and takes the rest of the step ahead again.  So the
 ODE advances by whole grid steps, the step schedule is never changed, and
@@ -646,16 +647,11 @@ def _boundary(p, seg, s, t, force_prev, val_prev, x_cur, mint, mflt, mi, mf, ban
 
 
 @njit(cache=True, _nrt=False)
-def _ode_from(ya, ta, t, yb, p, spikes, t_off, J, w, v, ip, dia, straight, R_hi, idiag):
-    """yb := the ODE state at t, one (partial) ROS2 step from (ta, ya) on
-    the step's workspace (J ... straight, as ex.ros2_stages takes them: the
-    arrays one by one, since a tuple of arrays passed from run_kernel costs
-    a reference count per array and call); returns R_active(t), counting a
-    failure of the bound R_hi."""
-    for k in range(ya.shape[0]):  # yb := ya (a slice copy would need the NRT)
-        yb[k] = ya[k]
-    # the latest full step on the workspace began at (ta, ya): reuse its start
-    ex.ros2_stages(ta, yb, t - ta, p, spikes, t_off, J, w, v, ip, dia, straight, False)
+def _ode_at(ya, ta, tb, t, yb, p, v, R_hi, idiag):
+    """yb := the ODE state at t within the step from (ta, ya) to tb taken
+    ahead, by the step's dense output (its stages are on v); returns
+    R_active(t), counting a failure of the bound R_hi."""
+    ex.dense_state(ya, tb - ta, t - ta, yb, v)
     idiag[I_ODE_PART] += 1
     R = _r_active(yb, p, -1.0)
     idiag[I_RVIOL] += 1 if R > R_hi else 0
@@ -674,8 +670,8 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     time and the loaded node's final displacement.  ODE: each excitation step is taken
     ahead from its start (ta, ya), so y holds the state at the grid point
     and R_hi (`_r_bound`) bounds R_active over the step.  A binding proposal
-    that passed the site thinning takes the partial step from (ta, ya) to t
-    for R_active(t) (§7 thinning); a binding or detachment at t (A changes,
+    that passed the site thinning takes R_active(t) from the dense output of
+    the step from (ta, ya) (§7 thinning); a binding or detachment at t (A changes,
     §4) moves the start to t, A synced, and takes the rest of the step ahead.
 
     Chunks: the call returns at the first grid point after ctl[K_CHUNK]
@@ -760,7 +756,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             t += dt
             if g == G_BIND and not fixed:
                 # thinning of R_active(t) (§7): the ODE to t, accept with probability R(t) / R_hi
-                if not u * R_hi < _ode_from(ya, ta, t, yb, p, spikes, t_off, J, w, v, ip, dia, straight, R_hi, idiag):
+                if not u * R_hi < _ode_at(ya, ta, t_grid, t, yb, p, v, R_hi, idiag):
                     g = -1
                     idiag[I_RREJ] += 1
             if g < 0:
@@ -783,7 +779,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                     # A changes: the ODE at t (a binding has it in yb from its proposal),
                     # A synced, the rest of the step from t taken ahead
                     if g != G_BIND:
-                        _ode_from(ya, ta, t, yb, p, spikes, t_off, J, w, v, ip, dia, straight, R_hi, idiag)
+                        _ode_at(ya, ta, t_grid, t, yb, p, v, R_hi, idiag)
                     _sync_A(yb, p, n_att, idiag)
                     ya[:], y[:], ta = yb, yb, t
                     ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)

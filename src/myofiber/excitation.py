@@ -526,6 +526,14 @@ def ros2_grid(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, wg, wst, n_
     return False
 
 
+@njit(cache=True, _nrt=False)
+def dense_state(y0, h, s, yb, v):
+    """yb := the state s after the start y0 of the latest step (of h) taken
+    on the workspace vectors v, by the step's dense output (numerics.ros2_dense):
+    the engine's state within a step it has taken ahead, with no ODE work."""
+    nu.ros2_dense(yb, y0, h, s, v[V_K1], v[V_K2])
+
+
 # ---- step schedule ---------------------------------------------------------
 @njit(cache=True)
 def potential_trace(times, p, spikes, t_off):

@@ -25,7 +25,7 @@ from .jit import njit
 
 __all__ = ["EXP_CAP", "EXP_FLOOR", "exp_capped", "exp_lanes", "LANES", "GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
            "straight_line_source",
-           "ros2_stage1", "ros2_predict", "ros2_stage2", "ros2_update"]
+           "ros2_stage1", "ros2_predict", "ros2_stage2", "ros2_update", "ros2_dense"]
 
 GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 
@@ -301,6 +301,26 @@ def ros2_update(y, h, k1, k2):
     """y += h (3/2 k1 + 1/2 k2)."""
     for i in range(y.shape[0]):
         y[i] += h * (1.5 * k1[i] + 0.5 * k2[i])
+
+
+# The step's continuous extension: y(t + s) ~ y + s (b1 k1 + b2 k2), 0 <= s <= h,
+# with th = s / h, b2 = (th/2 - g) / (1 - 2 g), b1 = 1 + b2.  Expanding the
+# stages (k1 = f + g h (J f + f_t) + O(h^2), k2 = -f + (1 - 3g) h (J f + f_t)
+# + O(h^2)) gives y + s f + s^2/2 (J f + f_t) + O(h^3) for every th: second
+# order, the order of the step itself, and at th = 1 the step's b = (3/2, 1/2).
+# A linear combination of the stages, so it keeps the linear conservation laws
+# as the step does.
+_B2_DEN = 1.0 - 2.0 * GAMMA_ROS2
+
+
+@njit(cache=True, inline="always")
+def ros2_dense(yb, y, h, s, k1, k2):
+    """yb := the step's dense output at t + s (0 <= s <= h) from its start y
+    and its stages k1, k2 (the step from t to t + h)."""
+    b2 = (0.5 * s / h - GAMMA_ROS2) / _B2_DEN
+    b1 = 1.0 + b2
+    for i in range(y.shape[0]):
+        yb[i] = y[i] + s * (b1 * k1[i] + b2 * k2[i])
 
 
 # ---- straight-line code for one plan -----------------------------------------
