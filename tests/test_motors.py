@@ -265,10 +265,11 @@ def test_single_motor_stationary_statistics(set_name, extra):
 
 @pytest.mark.parametrize("set_name", ["paper", "reference"])
 def test_rates_in_lanes_equal_rates_one_by_one(set_name):
-    """The engine's refresh takes the attached motors' rate exponents for all
-    of them at once (numerics.exp_lanes) and builds the rates from their
-    exponentials; a single motor's update calls attached_rates_k.  Both must
-    give the same bits, on both sides of every branch of the laws."""
+    """The engine's refresh takes the attached motors' rate exponentials for
+    all of them at once (motors.rate_exponentials_lanes, in SIMD lanes) and
+    builds the rates from them; a single motor's update calls
+    attached_rates_k.  Both must give the same bits, on both sides of every
+    branch of the laws."""
     from myofiber import numerics as nu
 
     p = resolve(set_name).to_record()
@@ -278,11 +279,11 @@ def test_rates_in_lanes_equal_rates_one_by_one(set_name):
     cases = [(s, f, d, gr) for s in (mo.AMDPI, mo.AMDP, mo.AMADP) for f in forces
              for d in (0.0, 0.5 * p["Ls"], p["Ls"]) for gr in (1.0, 2.5)]
     n = len(cases)
-    x = np.full((3, -(-n // nu.LANES) * nu.LANES), np.nan)
+    x = np.full((3, -(-n // nu.LANES) * nu.LANES), np.nan)  # the padding lanes are scratch
     for a, (s, f, d, gr) in enumerate(cases):
-        x[0, a], x[1, a], x[2, a] = mo.rate_exponents(s, f, p)
-    for r in range(3):
-        nu.exp_lanes(x[r], n)
+        x[0, a] = f
+        x[1, a], x[2, a] = mo.rate_scales(s, f, p)
+    mo.rate_exponentials_lanes(x[0], x[1], x[2], n, p["fa"])
     for a, (s, f, d, gr) in enumerate(cases):
         lanes = mo.rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, x[0, a], x[1, a], x[2, a])
         assert lanes == mo.attached_rates_k(s, f, d, gr, p, k_pi, k_reb), (s, f, d, gr)

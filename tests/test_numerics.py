@@ -1,5 +1,5 @@
-"""The vectorising exponential of `numerics` against libm's, and its lanes
-against its scalar call (the motors' rates take either path)."""
+"""The vectorising exponential of `numerics` against libm's (its lanes
+against one call: tests/test_motors.py), and the ROS2 step's dense output."""
 
 import math
 
@@ -17,17 +17,12 @@ def _libm_capped(x):
 
 def test_exp_within_two_ulp_of_libm():
     rng = np.random.default_rng(7)
-    xs = np.concatenate([rng.uniform(nu.EXP_FLOOR, nu.EXP_CAP, 200_000), rng.uniform(-40.0, 40.0, 200_000),
+    xs = np.concatenate([rng.uniform(nu.EXP_FLOOR, nu.EXP_CAP, 100_000), rng.uniform(-40.0, 40.0, 100_000),
                          rng.normal(0.0, 1e-3, 10_000), [0.0, -0.0, 1.0, -1.0, math.log(2.0), nu.EXP_FLOOR,
                                                           nu.EXP_CAP, 5e-324, -5e-324]])
-    got = np.array([nu.exp_capped(x) for x in xs[:20_000]])
-    want = np.array([_libm_capped(x) for x in xs[:20_000]])
-    assert np.all(np.abs(got - want) <= 2 * ULP * want)
-    lanes = xs.copy()
-    nu.exp_lanes(lanes, xs.size - xs.size % nu.LANES)  # whole vectors only: the array is that long
-    n = xs.size - xs.size % nu.LANES
-    want = np.array([_libm_capped(x) for x in xs[:n]])
-    rel = np.abs(lanes[:n] - want) / want
+    got = np.array([nu.exp_capped(x) for x in xs])
+    want = np.array([_libm_capped(x) for x in xs])
+    rel = np.abs(got - want) / want
     assert rel.max() <= 2 * ULP, rel.max() / ULP
 
 
@@ -39,16 +34,6 @@ def test_exp_edges_follow_the_capped_libm_call():
     assert nu.exp_capped(-float("inf")) == 0.0
     assert nu.exp_capped(-709.0) == 0.0  # libm: 1.2e-308 (subnormal range below the floor)
     assert nu.exp_capped(0.0) == 1.0
-
-
-def test_lanes_give_the_bits_of_the_scalar_call():
-    rng = np.random.default_rng(3)
-    for n in (1, 7, 8, 9, 21, 64):
-        x = rng.uniform(-60.0, 60.0, -(-n // nu.LANES) * nu.LANES)
-        x[n:] = np.nan  # the padding lanes are scratch, whatever they hold
-        want = [nu.exp_capped(v) for v in x[:n]]
-        nu.exp_lanes(x, n)
-        assert list(x[:n]) == want
 
 
 def _ros2_linear(A, y0, h):

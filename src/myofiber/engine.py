@@ -473,8 +473,9 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta, k_pi, k_reb):
     gfac = p.guard_factor if n_att < p.guard_n else 1.0
     # forces and channel rates of every attached motor (the mechanics'
     # attached list: O(n_attached)): F_thick, sum |f|, sum of their rates
-    # (their rates' exponentials in three SIMD passes between: the same
-    # bits as attached_rates_of, motor by motor, at a third of the time)
+    # (their rates' exponentials and the divisions before them in one SIMD
+    # pass between: the same bits as attached_rates_of, motor by motor, at a
+    # third of the time)
     F = 0.0
     sabs = 0.0
     att = 0.0
@@ -485,10 +486,9 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta, k_pi, k_reb):
         mflt[FRC, i] = fi
         F += fi
         sabs += abs(fi)
-        mflt[EX0, a], mflt[EX1, a], mflt[EX2, a] = mo.rate_exponents(mint[STATE, i], fi, p)
-    nu.exp_lanes(mflt[EX0], n)
-    nu.exp_lanes(mflt[EX1], n)
-    nu.exp_lanes(mflt[EX2], n)
+        mflt[EX0, a] = fi
+        mflt[EX1, a], mflt[EX2, a] = mo.rate_scales(mint[STATE, i], fi, p)
+    mo.rate_exponentials_lanes(mflt[EX0], mflt[EX1], mflt[EX2], n, p.fa)
     for a in range(n):
         i = mi[mech.AIDX, a]
         r0, r1, r2 = mo.rates_of_exponentials(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p, k_pi, k_reb,

@@ -73,8 +73,8 @@ SL = 9
 N_MINT = SL + 2 * N_STATES
 # rows of mflt (float64): swing memory, hydrolysis time (ms), force, total
 # attached rate, channel rates, scratch site rates of the engine, and the
-# engine's scratch of the attached motors' rate exponents (EX0..EX2, by place
-# in the attached list: `rate_exponents`)
+# engine's scratch of the attached motors' rate exponentials (EX0..EX2, by
+# place in the attached list: `rate_exponentials_lanes`)
 D, THYD, FRC, ATT, R0, R1, R2, KS, EX0, EX1, EX2 = range(11)
 N_MFLT = 11
 
@@ -201,35 +201,57 @@ def _unguard(k, gr):
     return k if gr == 1.0 else k / gr
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, error_model="numpy")
 def attached_rates_k(s, f, d, gr, p, k_pi, k_reb):
     """attached_rates with the force-independent Pi release and rebinding
     rates given (k_pi = pi_release_rate(p), k_reb = pi_rebind_rate(p)),
     for a loop over many motors."""
     if not is_attached(s):
         return 0.0, 0.0, 0.0
-    x_sw, x_catch, x_slip = rate_exponents(s, f, p)
-    e_sw = _exp(x_sw) if (s != AMADP and f < p.fa and d < p.Ls) else 0.0
-    return rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, e_sw, _exp(x_catch), _exp(x_slip))
+    c, sl = rate_scales(s, f, p)
+    e_sw, e_catch, e_slip = rate_exponentials(f, p.fa, c, sl)
+    return rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, e_sw, e_catch, e_slip)
 
 
 @njit(cache=True, _nrt=False)
-def rate_exponents(s, f, p):
-    """The exponents of attached state s's force-dependent rates at force f:
-    (swing, catch, slip) = ((fa - f)/fa, -f/f_catch, f/f_slip) with the
-    catch and slip scales of the state's rupture law (k_break1 in AM*ADP.Pi,
-    k_break2 after it).  Their exponentials, given to rates_of_exponentials,
-    make the rates; the engine takes them for every attached motor at once
-    (numerics.exp_lanes), attached_rates_k for one."""
+def rate_scales(s, f, p):
+    """The catch and slip force scales (pN) of attached state s's rupture law
+    at force f: k_break1's in AM*ADP.Pi (the slip scale by the side of
+    b1_f_switch), k_break2's after it."""
     if s == AMDPI:
-        return (p.fa - f) / p.fa, -f / p.b1_catch_f, f / (p.b1_slip_lo_f if f <= p.b1_f_switch else p.b1_slip_hi_f)
-    return (p.fa - f) / p.fa, -f / p.b2_catch_f, f / p.b2_slip_f
+        return p.b1_catch_f, (p.b1_slip_lo_f if f <= p.b1_f_switch else p.b1_slip_hi_f)
+    return p.b2_catch_f, p.b2_slip_f
+
+
+@njit(cache=True, inline="always")
+def rate_exponentials(f, fa, c, sl):
+    """(exp((fa - f)/fa), exp(-f/c), exp(f/sl)): the exponentials of the swing
+    law and of a rupture law with the scales (c, sl) of rate_scales; given to
+    rates_of_exponentials they make an attached motor's rates."""
+    return _exp((fa - f) / fa), _exp(-f / c), _exp(f / sl)
+
+
+@njit(cache=True, _nrt=False, error_model="numpy")
+def rate_exponentials_lanes(fr, cr, sr, n, fa):
+    """rate_exponentials of many motors at once: on entry fr, cr, sr hold
+    each motor's (f, c, sl), on return its three exponentials.  The loop runs
+    over n rounded up to numerics.LANES (the arrays are that long; the extra
+    lanes are scratch), in whole SIMD vectors: the same arithmetic as one
+    call, so the same bits.  IEEE division (error_model "numpy": no test for a
+    zero divisor, which would keep the loop scalar; the scales are > 0, and a
+    padding lane may hold anything)."""
+    m = (n + nu.LANES - 1) // nu.LANES * nu.LANES
+    for a in range(m):
+        e_sw, e_catch, e_slip = rate_exponentials(fr[a], fa, cr[a], sr[a])
+        fr[a] = e_sw
+        cr[a] = e_catch
+        sr[a] = e_slip
 
 
 @njit(cache=True, _nrt=False)
 def rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, e_sw, e_catch, e_slip):
-    """Channel rates (r0, r1, r2) of attached state s from the exponentials
-    of its rate_exponents: swing_rate, k_break1 and k_break2 in the same
+    """Channel rates (r0, r1, r2) of attached state s from its
+    rate_exponentials: swing_rate, k_break1 and k_break2 in the same
     arithmetic (the swing's exponential is not read where the swing is off)."""
     sw = p.ks0 * e_sw if (f < p.fa and d < p.Ls) else 0.0
     if s == AMDPI:

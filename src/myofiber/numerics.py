@@ -23,7 +23,7 @@ from numba.extending import intrinsic
 
 from .jit import njit
 
-__all__ = ["EXP_CAP", "EXP_FLOOR", "exp_capped", "exp_lanes", "LANES", "GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
+__all__ = ["EXP_CAP", "EXP_FLOOR", "exp_capped", "LANES", "GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
            "straight_line_source",
            "ros2_stage1", "ros2_predict", "ros2_stage2", "ros2_update", "ros2_dense"]
 
@@ -35,7 +35,7 @@ GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 # attached motor after every swing: about a million per 0.5 s replicate, a
 # sixth of the engine's time in libm's exp (one call each; LLVM cannot
 # vectorise a call).  exp_capped is the same function written out in
-# arithmetic that LLVM vectorises over a loop (exp_lanes):
+# arithmetic that LLVM vectorises over a loop (motors.rate_exponentials_lanes):
 #   exp(x) = 2^k exp(r),  k = round(x / ln 2),  r = x - k ln 2 (Cody-Waite,
 #   ln 2 split in two so that k ln2_hi is exact),  |r| <= ln(2) / 2,
 # exp(r) by its Taylor polynomial of degree 13 (truncation < 4e-18 relative),
@@ -45,7 +45,7 @@ GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 # 1.5 * 2^52, which leaves k in the low bits of the sum.
 EXP_CAP = 700.0      # arguments above (and NaN) give exp(EXP_CAP), as math.exp(min(x, cap))
 EXP_FLOOR = -708.0   # below: 0 (math.exp is subnormal there, < 3.3e-308)
-LANES = 8            # exp_lanes' work is padded to a multiple of this (AVX-512: 8 doubles)
+LANES = 8            # a loop over lanes is padded to a multiple of this (AVX-512: 8 doubles)
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
@@ -86,16 +86,6 @@ def exp_capped(x):
     q3 = (1.0 / 479001600.0) + r * (1.0 / 6227020800.0)
     e = ((q0 + r4 * q1) + (r4 * r4) * (q2 + r4 * q3)) * _f64_from_bits((ki + 1023) << 52)
     return 0.0 if x < EXP_FLOOR else e
-
-
-@njit(cache=True, _nrt=False)
-def exp_lanes(x, n):
-    """x[:n] := exp_capped(x[:n]) in place, over n rounded up to a multiple
-    of LANES (the caller's array is that long; the extra lanes hold scratch),
-    so the loop runs in whole SIMD vectors."""
-    m = (n + LANES - 1) // LANES * LANES
-    for a in range(m):
-        x[a] = exp_capped(x[a])
 
 
 # ---- sparse LU with a static plan -------------------------------------------
