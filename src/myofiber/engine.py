@@ -93,7 +93,8 @@ Reference counting: every kernel that neither allocates nor returns an
 array (here, in `motors`, `mechanics` and the excitation step) is compiled
 with `_nrt=False`, so passing arrays to it costs no atomic reference
 counts; its arrays are owned by the caller for the whole call.  Only
-run_kernel and _grow (which allocate) keep the NRT.
+The kernel itself is one of them: the caller grows the cycle array between
+two of its calls (chunks).
 """
 
 from __future__ import annotations
@@ -444,13 +445,6 @@ def _seg_varies(seg, s, val):
     return seg[SEG_VEL, s] != 0.0 or (seg[SEG_AMP, s] != 0.0 and seg[SEG_FREQ, s] != 0.0)
 
 
-@njit(cache=True)
-def _grow(a):
-    b = np.empty((a.shape[0], 2 * a.shape[1] + 16))
-    b[:, : a.shape[1]] = a
-    return b
-
-
 @njit(cache=True, _nrt=False)
 def _accumulate(mint, st_time, dts, F, n_att, gfac, fdiag):
     """Time integrals over an interval of constant state; returns the
@@ -647,6 +641,13 @@ def _boundary(p, seg, s, t, force_prev, val_prev, x_cur, mint, mflt, mi, mf, ban
 
 
 @njit(cache=True, _nrt=False)
+def _copy(dst, src):
+    """dst := src (run_kernel has no NRT, which a slice assignment needs)."""
+    for k in range(src.shape[0]):
+        dst[k] = src[k]
+
+
+@njit(cache=True, _nrt=False)
 def _ode_at(ya, ta, tb, t, yb, p, v, R_hi, idiag):
     """yb := the ODE state at t within the step from (ta, ya) to tb taken
     ahead, by the step's dense output (its stages are on v); returns
@@ -659,15 +660,16 @@ def _ode_at(ya, ta, tb, t, yb, p, v, R_hi, idiag):
 
 
 # ---- the event loop ------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi, mf, band,
                recf, reci, cyc, ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
                lsi, lsf, wg, wst):
     """Run the schedule `seg` (rows SEG_*, one column per segment) from
     excitation time ctl[K_T0] (ms) with records at the times rec_t (ms,
     rec_t[0] = ctl[K_T0], rec_t[-1] = the last segment's end).  Fills the
-    records in place; returns the per-cycle array (grown if needed), the end
-    time and the loaded node's final displacement.  ODE: each excitation step is taken
+    records and the per-cycle array cyc in place (the caller keeps room in it
+    for the next step's cycles); returns the end time and the loaded node's
+    final displacement.  ODE: each excitation step is taken
     ahead from its start (ta, ya), so y holds the state at the grid point
     and R_hi (`_r_bound`) bounds R_active over the step.  A binding proposal
     that passed the site thinning takes R_active(t) from the dense output of
@@ -702,7 +704,8 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
         x_ref = x_cur  # slip reference: the position where the current run of force control began
         _group_rates(p, F, gfac, R, pref * bnd, each)
         t = t0
-        ya[:], yb[:] = y, y  # start of the current step (or its rest) and scratch
+        _copy(ya, y)  # start of the current step (or its rest)
+        _copy(yb, y)  # and scratch
         n_cyc = 0
         fm_acc = 0.0
         t_slip = 0.0 if force_ctl and (n_att == 0 or not ok) else np.nan  # NaN: not slipped
@@ -724,7 +727,8 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
         R_hi = R
         if not fixed:
             # the whole step ahead: its end bounds R_active over it
-            ya[:], ta = y, t
+            _copy(ya, y)
+            ta = t
             if ex.ros2_grid(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, wg, wst,
                             n_reuse):
                 idiag[I_ODE_REUSE] += 1
@@ -765,9 +769,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             idiag[I_EVENTS] += 1
             j_old = mint[SITE, i]
             refactor, moved, dd, closed, sw = _apply(p, g, i, c, t, mint, mflt, owner, ev_count, st_entries)
-            if closed:
-                if n_cyc == cyc.shape[1]:
-                    cyc = _grow(cyc)
+            if closed:  # room for it: see the chunk's end below
                 cyc[C_T0, n_cyc] = (mflt[THYD, i] - t0) * 1e-3
                 cyc[C_T1, n_cyc] = (t - t0) * 1e-3
                 cyc[C_SW, n_cyc] = sw
@@ -781,7 +783,9 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                     if g != G_BIND:
                         _ode_at(ya, ta, t_grid, t, yb, p, v, R_hi, idiag)
                     _sync_A(yb, p, n_att, idiag)
-                    ya[:], y[:], ta = yb, yb, t
+                    _copy(ya, yb)
+                    _copy(y, yb)
+                    ta = t
                     ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
                     idiag[I_ODE_AHEAD] += 1
                     R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
@@ -853,14 +857,17 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
             k += 1
             _record(recf, reci, k, x_cur, F, R, y, p, mint, n_att, ev_count[mo.EV_HYD], fm_acc)
             fm_acc = 0.0
-        if k < recf.shape[1] - 1 and idiag[I_EVENTS] + idiag[I_NULL] + idiag[I_GRID] >= work_end:
-            # the chunk's work is done: hand the loop state back, resume here next call
+        if k < recf.shape[1] - 1 and (idiag[I_EVENTS] + idiag[I_NULL] + idiag[I_GRID] >= work_end
+                                      or cyc.shape[1] - n_cyc < stall_max + 2):
+            # the chunk's work is done, or the cycle array could fill within the
+            # next step (at most stall_max draws, a cycle each): hand the loop
+            # state back, resume here next call (the caller grows the array)
             lsi[L_K], lsi[L_S], lsi[L_NATT], lsi[L_NCYC] = k, s, n_att, n_cyc
             lsi[L_FORCE], lsi[L_VARIES] = 1 if force_ctl else 0, 1 if varies else 0
             lsf[L_T], lsf[L_TS], lsf[L_XSTART], lsf[L_VAL], lsf[L_R] = t, ts, x_start, val, R
             lsf[L_GFAC], lsf[L_F], lsf[L_ATT], lsf[L_BND] = gfac, F, att, bnd
             lsf[L_XCUR], lsf[L_XREF], lsf[L_FMACC], lsf[L_TSLIP] = x_cur, x_ref, fm_acc, t_slip
-            return cyc, t, x_cur
+            return t, x_cur
     slipped = not math.isnan(t_slip)
     if slipped:
         _blank_after_slip(recf, reci, k)
@@ -870,7 +877,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     idiag[I_HYD] = ev_count[mo.EV_HYD]
     fdiag[F_TSLIP] = t_slip
     lsi[L_DONE] = 1
-    return cyc, t, x_cur
+    return t, x_cur
 
 
 # ---- Python API ----------------------------------------------------------------
@@ -897,6 +904,15 @@ class PhaseResult:
     y_exc_end: np.ndarray
     motor_state_end: dict
     cycle_t_start: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+
+def _grown(cyc, n, stall):
+    """The cycle array with room for `stall` (the draws allowed in one
+    excitation step) more cycles at least, its first n columns kept: the
+    kernel returns when less is left, since a step may close a cycle per draw."""
+    out = np.zeros((cyc.shape[0], 2 * cyc.shape[1] + stall + 64))
+    out[:, :n] = cyc[:, :n]
+    return out
 
 
 def make_seed(seed) -> np.random.SeedSequence:
@@ -1103,7 +1119,9 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
     lsi, lsf = np.zeros(N_LSI, np.int64), np.zeros(N_LSF)
     wg, wst = np.zeros_like(ws[1]), np.array([-1.0, 0.0, 0.0])  # the reusable factor, its (h, V, age)
     while not lsi[L_DONE]:
-        cyc, t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, seg, rec_t, 0 if method == "direct" else 1,
+        if cyc.shape[1] - lsi[L_NCYC] < ctl[K_STALL] + 2:  # the kernel itself never allocates
+            cyc = _grown(cyc, int(lsi[L_NCYC]), int(ctl[K_STALL]))
+        t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, seg, rec_t, 0 if method == "direct" else 1,
                                        mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
                                        ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
                                        lsi, lsf, wg, wst)
