@@ -786,7 +786,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                     _copy(ya, yb)
                     _copy(y, yb)
                     ta = t
-                    ex.ros2_stages(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight, True)
+                    ex.ros2_restart(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight)
                     idiag[I_ODE_AHEAD] += 1
                     R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
                 ok = mech.mech_build(p, force_ctl, node_v, site_v, d_v, x_cur, mi, mf, band)

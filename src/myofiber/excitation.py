@@ -456,9 +456,9 @@ def _stage_end(t, h, p, spikes, t_off, V, kD, kmD, ytmp, f1):
 @njit(cache=True, _nrt=False)
 def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
     """One ROS2 step from (t, y) to t + h in place on y, on the unpacked
-    workspace.  fresh=False: the step starts at the same (t, y) as the
-    latest step on this workspace, whose f(t, y), time derivative and
-    Jacobian are reused (bit-identical; the engine's partial steps)."""
+    workspace.  fresh=False: f(t, y), its time derivative (v) and the
+    Jacobian (J) on the workspace are used as they are (from a step from the
+    same start, that step again bit for bit; or set by ros2_restart)."""
     f0, k1, ytmp, f1, k2, ft, scratch = v[V_F0], v[V_K1], v[V_YTMP], v[V_F1], v[V_K2], v[V_FT], v[V_SCRATCH]
     if fresh:
         V, kD, kmD = _step_start(t, y, p, spikes, t_off, v)
@@ -492,6 +492,19 @@ def ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, fresh):
     else:
         nu.ros2_stage2(k2, f1, k1, ft, gh, w, ip, scratch)
     nu.ros2_update(y, h, k1, k2)
+
+
+@njit(cache=True, _nrt=False)
+def ros2_restart(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight):
+    """A step from a new start (t, y) that keeps the Jacobian J of the latest
+    fresh step on the workspace: f(t, y) and f_t fresh, W = I - g h J
+    factorised for this h.  ROS2 is a W-method (second order for any W, see
+    ros2_grid), so only the error constant changes; every linear
+    conservation law holds for any state's Jacobian, so it is kept.  The
+    engine's step taken again after a binding or detachment, whose start
+    differs from the step's by one regulatory unit."""
+    _step_start(t, y, p, spikes, t_off, v)
+    ros2_stages(t, y, h, p, spikes, t_off, J, w, v, ip, dia, straight, False)
 
 
 @njit(cache=True, _nrt=False)
