@@ -224,8 +224,8 @@ def test_generated_lu_module_is_current():
 
 
 def test_restep_is_a_step_from_the_same_start(paper):
-    """ros2_stages(fresh=False), the engine's partial steps, reuses the start of the
-    latest step and gives ros2_step's result bit for bit, inside an AP and
+    """ros2_stages(fresh=False) reuses the start of the latest step on its
+    workspace and gives ros2_step's result bit for bit, inside an AP and
     between APs."""
     rec = paper.to_record()
     sp = E.spike_train(100.0, 0.0, 1e3)
@@ -241,3 +241,41 @@ def test_restep_is_a_step_from_the_same_start(paper):
             E.ros2_step(t0, b, h, rec, sp, 1e3, E.make_workspace(rec))
             assert np.array_equal(a, b)
         assert not np.array_equal(ahead, y0)
+
+
+def test_restart_keeps_the_jacobian_and_the_conservation_laws(paper):
+    """ros2_restart, the engine's step taken again after a binding or
+    detachment: from the start whose Jacobian is on the workspace it is
+    ros2_step bit for bit; from another start (a regulatory unit moved from
+    D2 to A, 0.05 ms = five AP steps after the Jacobian's, inside an AP) it
+    keeps every conserved total to round-off and stays within a few times
+    the step's own error (a fresh step against two half steps) of a fresh
+    step."""
+    rec = paper.to_record()
+    sp = E.spike_train(100.0, 0.0, 1e3)
+    y0 = E.rest_state(paper)
+    E.advance(y0, 0.0, 20.2, rec, sp, 1e3, E.make_workspace(rec))  # inside the 3rd AP
+    h = rec["h_ap"]
+    ws = E.make_workspace(rec)
+    a = y0.copy()
+    E.ros2_step(20.2, a, h, rec, sp, 1e3, ws)  # leaves its Jacobian on ws
+    c = y0.copy()
+    E.ros2_restart(20.2, c, h, rec, sp, 1e3, *ws)
+    assert np.array_equal(a, c)
+    y1 = y0.copy()
+    E.advance(y1, 20.2, 20.25, rec, sp, 1e3, E.make_workspace(rec))
+    du = 0.5 * min(y1[E.D2], rec["Tn_tot"] / rec["N_sites"])
+    y1[E.D2] -= du
+    y1[E.A] += du
+    before = E.conserved_totals(y1, paper)
+    r, f, g = y1.copy(), y1.copy(), y1.copy()
+    E.ros2_restart(20.25, r, h, rec, sp, 1e3, *ws)
+    E.ros2_step(20.25, f, h, rec, sp, 1e3, E.make_workspace(rec))
+    E.ros2_step(20.25, g, h / 2, rec, sp, 1e3, E.make_workspace(rec))
+    E.ros2_step(20.25 + h / 2, g, h / 2, rec, sp, 1e3, E.make_workspace(rec))
+    after = E.conserved_totals(r, paper)
+    for k, v in before.items():
+        assert after[k] == pytest.approx(v, rel=1e-12, abs=1e-14), k
+    scale = np.maximum(np.abs(f), 1e-12)
+    own = np.max(np.abs(f - g) / scale)
+    assert 0.0 < own and np.max(np.abs(r - f) / scale) < 10.0 * own
