@@ -92,8 +92,8 @@ Clock: the kernel runs on the excitation clock (ms); motor rates are s^-1.
 Reference counting: every kernel that neither allocates nor returns an
 array (here, in `motors`, `mechanics` and the excitation step) is compiled
 with `_nrt=False`, so passing arrays to it costs no atomic reference
-counts; its arrays are owned by the caller for the whole call.  Only
-The kernel itself is one of them: the caller grows the cycle array between
+counts; its arrays are owned by the caller for the whole call.  The event
+loop (run_kernel) is one of them: the caller grows the cycle array between
 two of its calls (chunks).
 """
 
@@ -358,14 +358,6 @@ def _select_frm(rng, p, mint, mflt, owner, mi, mf, beta, pref, each):
 
 
 @njit(cache=True, _nrt=False)
-def _exponential(rng):
-    """rng.standard_exponential(), the same draw: called from run_kernel (which
-    keeps the NRT) the method costs a reference count of the generator per
-    draw; this call costs none."""
-    return rng.standard_exponential()
-
-
-@njit(cache=True, _nrt=False)
 def _site_violations(mint, owner):
     """Consistency of the site occupancy (a site holds at most one motor):
     attached motors whose site is not owned by them, plus the mismatch
@@ -541,8 +533,7 @@ def _apply(p, g, i, c, t, mint, mflt, owner, ev_count, st_entries):
     """Apply the selected event (group g, motor i, channel or site c) at t
     (ms) through the §6 transitions of `motors`.  Returns (binding or
     detachment, d moved, change of d, ATP cycle closed, its swing); the
-    caller records a closed cycle (the cycle array may have to grow, which
-    allocates: kept out of here, so the call costs no reference counts)."""
+    caller records a closed cycle in its cycle array."""
     s_old = mint[STATE, i]
     refactor = False
     moved = False
@@ -690,7 +681,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     beta, pref = mo.bind_constants(p)
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)  # constant over a run
     J, w, v, ip, dia, straight = ws  # unpacked once: the grid steps take the arrays
-    node_v, site_v, d_v = mint[NODE], mint[SITE], mflt[D]  # views made once, not per rebuild
+    node_v, site_v, d_v = mint[NODE], mint[SITE], mflt[D]  # the rebuild's views, made once
     fixed = r_fixed >= 0.0
     n_seg = seg.shape[1]
     if lsi[L_STARTED] == 0:
@@ -746,7 +737,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                 fdiag[F_STALL_X] = x_cur
                 break
             if method == 0:
-                dt = _exponential(rng) / a0 * 1e3 if a0 > 0.0 else np.inf
+                dt = rng.standard_exponential() / a0 * 1e3 if a0 > 0.0 else np.inf
                 if not (t + dt < t_grid):
                     break
                 g, i, c, u = _select_direct(rng.random() * a0, p, mint, mflt, owner, mi, mf,
@@ -1122,9 +1113,9 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
         if cyc.shape[1] - lsi[L_NCYC] < ctl[K_STALL] + 2:  # the kernel itself never allocates
             cyc = _grown(cyc, int(lsi[L_NCYC]), int(ctl[K_STALL]))
         t_end, x_end = run_kernel(rec, rng, y, spikes, ctl, seg, rec_t, 0 if method == "direct" else 1,
-                                       mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
-                                       ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
-                                       lsi, lsf, wg, wst)
+                                  mint, mflt, owner, mw.mi, mw.mf, mw.band, recf, reci, cyc,
+                                  ev_count, st_time, st_entries, idiag, fdiag, ws, grp, each, ya, yb,
+                                  lsi, lsf, wg, wst)
         if lsi[L_STALL]:
             raise StalledRun(_stall_message(lsi[L_STALL], fdiag, t0_ms, seg))
     n_cyc = int(idiag[I_NCYC])

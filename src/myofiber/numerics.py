@@ -1,5 +1,6 @@
 """Numerics (layer 1): the sparse LU with a static plan, the stages of
-the ROS2 Rosenbrock method, and an exponential that vectorises.  No physiology here: the excitation module
+the ROS2 Rosenbrock method and its dense output, and an exponential that
+vectorises.  No physiology here: the excitation module
 (docs/model/excitation.md) supplies the sparsity pattern, the right-hand sides and the
 Jacobian; these kernels know only arrays.
 
@@ -23,7 +24,8 @@ from numba.extending import intrinsic
 
 from .jit import njit
 
-__all__ = ["EXP_CAP", "EXP_FLOOR", "exp_capped", "LANES", "GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
+__all__ = ["EXP_CAP", "EXP_FLOOR", "exp_capped", "LANES",
+           "GAMMA_ROS2", "sparse_plan", "sparse_factor", "sparse_solve", "ros2_factor", "plan_hash",
            "straight_line_source",
            "ros2_stage1", "ros2_predict", "ros2_stage2", "ros2_update", "ros2_dense"]
 
@@ -32,8 +34,8 @@ GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 
 # ---- an exponential in SIMD lanes ---------------------------------------------
 # The motors' rate refresh evaluates two or three exponentials for each
-# attached motor after every swing: about a million per 0.5 s replicate, a
-# sixth of the engine's time in libm's exp (one call each; LLVM cannot
+# attached motor after every swing: about a million per 0.5 s replicate,
+# 14% of the engine's time in libm's exp (one call each; LLVM cannot
 # vectorise a call).  exp_capped is the same function written out in
 # arithmetic that LLVM vectorises over a loop (motors.rate_exponentials_lanes):
 #   exp(x) = 2^k exp(r),  k = round(x / ln 2),  r = x - k ln 2 (Cody-Waite,
