@@ -163,8 +163,6 @@ N_IDIAG = 17
 R_SLACK = 1e-3
 F_TSLIP, F_GUARD_TIME, F_MAXBW, F_STALL_T, F_STALL_A0, F_STALL_F, F_STALL_X = range(7)
 N_FDIAG = 7
-# initial capacity (columns) of the per-cycle array at most; it grows as needed
-CYCLES_INITIAL_MAX = 1 << 20
 
 
 # ---- helpers -----------------------------------------------------------------
@@ -477,12 +475,8 @@ def _refresh(p, mint, mflt, mi, mf, n_att, beta, k_pi, k_reb):
     mo.rate_exponentials_lanes(mflt[EX0], mflt[EX1], mflt[EX2], n, p.fa)
     for a in range(n):
         i = mi[mech.AIDX, a]
-        r0, r1, r2 = mo.rates_of_exponentials(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p, k_pi, k_reb,
-                                              mflt[EX0, a], mflt[EX1, a], mflt[EX2, a])
-        mflt[R0, i] = r0
-        mflt[R1, i] = r1
-        mflt[R2, i] = r2
-        mflt[ATT, i] = r0 + r1 + r2
+        mo.set_rates(mflt, i, mo.rates_of_exponentials(mint[STATE, i], mflt[FRC, i], mflt[D, i], gfac, p, k_pi,
+                                                       k_reb, mflt[EX0, a], mflt[EX1, a], mflt[EX2, a]))
         att += mflt[ATT, i]
     x_load = mech.disp_thin(mi[mech.CNT, 5] - 1, mi, mf)  # the loaded node
     return gfac, F, att, bind_bound(p, beta, sabs), x_load
@@ -681,7 +675,6 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
     beta, pref = mo.bind_constants(p)
     k_pi, k_reb = mo.pi_release_rate(p), mo.pi_rebind_rate(p)  # constant over a run
     J, w, v, ip, dia, straight = ws  # unpacked once: the grid steps take the arrays
-    node_v, site_v, d_v = mint[NODE], mint[SITE], mflt[D]  # the rebuild's views, made once
     fixed = r_fixed >= 0.0
     n_seg = seg.shape[1]
     if lsi[L_STARTED] == 0:
@@ -780,7 +773,7 @@ def run_kernel(p, rng, y, spikes, ctl, seg, rec_t, method, mint, mflt, owner, mi
                     ex.ros2_restart(ta, y, t_grid - ta, p, spikes, t_off, J, w, v, ip, dia, straight)
                     idiag[I_ODE_AHEAD] += 1
                     R_hi = _r_bound(_r_active(ya, p, r_fixed), _r_active(y, p, r_fixed))
-                ok = mech.mech_build(p, force_ctl, node_v, site_v, d_v, x_cur, mi, mf, band)
+                ok = mech.mech_build(p, force_ctl, mint[NODE], mint[SITE], mflt[D], x_cur, mi, mf, band)
                 idiag[I_REFACT] += 1
                 fdiag[F_MAXBW] = max(fdiag[F_MAXBW], mi[mech.CNT, 1])
                 if not ok:
@@ -1089,9 +1082,7 @@ def run_segments(ps, y_exc0, t0_ms, segments, record_times_ms, spikes_ms, t_off_
     n_rec = rec_t.size
     recf = np.zeros((N_RECF, n_rec))
     reci = np.zeros((N_RECI, n_rec), np.int64)
-    duration_s = (rec_t[-1] - t0_ms) * 1e-3
-    # a first guess of the number of ATP cycles (the array grows as needed)
-    cyc = np.zeros((3, min(int(nm * duration_s * 100), CYCLES_INITIAL_MAX) + 64))
+    cyc = np.zeros((3, 0))  # the ATP cycles: sized before each call of the kernel (_grown)
     ev_count = np.zeros(N_EVENTS, np.int64)
     st_time = np.zeros(N_STATES)
     st_entries = np.zeros(N_STATES, np.int64)

@@ -139,9 +139,8 @@ def pi_rebind_rate(p):
 @njit(cache=True, _nrt=False)
 def swing_rate(f, d, p):
     """ks0 exp((fa - f)/fa) if f < fa and d < Ls, else 0."""
-    if f < p.fa and d < p.Ls:
-        return p.ks0 * _exp((p.fa - f) / p.fa)
-    return 0.0
+    c, sl = rate_scales(AMDP, f, p)
+    return swing_of(f, d, p, rate_exponentials(f, p.fa, c, sl)[0])
 
 
 @njit(cache=True, _nrt=False)
@@ -157,15 +156,21 @@ def swing_new_d(f, d, p):
 @njit(cache=True, _nrt=False)
 def k_break1(f, p):
     """Catch-slip rupture of AM*ADP.Pi (docs/model/myosin-cycle.md)."""
-    if f <= p.b1_f_switch:
-        return p.b1_catch_a * _exp(-f / p.b1_catch_f) + p.b1_slip_lo_a * _exp(f / p.b1_slip_lo_f)
-    return p.b1_hi_c + p.b1_catch_a * _exp(-f / p.b1_catch_f) + p.b1_slip_hi_a * _exp(f / p.b1_slip_hi_f)
+    return _rupture(AMDPI, f, p)
 
 
 @njit(cache=True, _nrt=False)
 def k_break2(f, p):
     """Catch-slip rupture of AM*ADP and AM.ADP (docs/model/myosin-cycle.md)."""
-    return p.b2_catch_a * _exp(-f / p.b2_catch_f) + p.b2_slip_a * _exp(f / p.b2_slip_f)
+    return _rupture(AMDP, f, p)
+
+
+@njit(cache=True, _nrt=False)
+def _rupture(s, f, p):
+    """The rupture law of attached state s at force f (k_break1, k_break2)."""
+    c, sl = rate_scales(s, f, p)
+    _, e_catch, e_slip = rate_exponentials(f, p.fa, c, sl)
+    return rupture_of(s, f, p, e_catch, e_slip)
 
 
 @njit(cache=True, _nrt=False)
@@ -248,22 +253,37 @@ def rate_exponentials_lanes(fr, cr, sr, n, fa):
         sr[a] = e_slip
 
 
+@njit(cache=True, inline="always")
+def swing_of(f, d, p, e_sw):
+    """The swing law from its exponential e_sw = exp((fa - f)/fa): ks0 e_sw
+    while f < fa and d < Ls, else 0."""
+    return p.ks0 * e_sw if (f < p.fa and d < p.Ls) else 0.0
+
+
+@njit(cache=True, inline="always")
+def rupture_of(s, f, p, e_catch, e_slip):
+    """The catch-slip rupture law of attached state s from its two
+    exponentials (rate_exponentials with the scales of rate_scales):
+    k_break1 in AM*ADP.Pi (two branches at b1_f_switch), k_break2 after it."""
+    if s == AMDPI:
+        if f <= p.b1_f_switch:
+            return p.b1_catch_a * e_catch + p.b1_slip_lo_a * e_slip
+        return p.b1_hi_c + p.b1_catch_a * e_catch + p.b1_slip_hi_a * e_slip
+    return p.b2_catch_a * e_catch + p.b2_slip_a * e_slip
+
+
 @njit(cache=True, _nrt=False)
 def rates_of_exponentials(s, f, d, gr, p, k_pi, k_reb, e_sw, e_catch, e_slip):
     """Channel rates (r0, r1, r2) of attached state s from its
     rate_exponentials: swing_rate, k_break1 and k_break2 in the same
     arithmetic (the swing's exponential is not read where the swing is off)."""
-    sw = p.ks0 * e_sw if (f < p.fa and d < p.Ls) else 0.0
+    sw = swing_of(f, d, p, e_sw)
+    kb = rupture_of(s, f, p, e_catch, e_slip)
     if s == AMDPI:
         r1 = 0.0
         if not (d >= p.Ls and p.full_stroke_pi_rupture_only > 0.5):
             r1 = k_pi  # reference: rupture only at full stroke
-        if f <= p.b1_f_switch:
-            kb = p.b1_catch_a * e_catch + p.b1_slip_lo_a * e_slip
-        else:
-            kb = p.b1_hi_c + p.b1_catch_a * e_catch + p.b1_slip_hi_a * e_slip
         return sw, r1, _unguard(kb, gr)
-    kb = p.b2_catch_a * e_catch + p.b2_slip_a * e_slip
     if s == AMDP:
         return sw, k_reb, _unguard(kb, gr)
     if s == AMADP:
@@ -492,7 +512,13 @@ def attached_rates_of(mint, mflt, i, gr, p, k_pi, k_reb):
     """Channel rates of attached motor i from its stored force into mflt
     (k_pi, k_reb: pi_release_rate(p), pi_rebind_rate(p), as in
     attached_rates_k)."""
-    r0, r1, r2 = attached_rates_k(mint[STATE, i], mflt[FRC, i], mflt[D, i], gr, p, k_pi, k_reb)
+    set_rates(mflt, i, attached_rates_k(mint[STATE, i], mflt[FRC, i], mflt[D, i], gr, p, k_pi, k_reb))
+
+
+@njit(cache=True, inline="always")
+def set_rates(mflt, i, rates):
+    """Store motor i's channel rates (r0, r1, r2) and their sum."""
+    r0, r1, r2 = rates
     mflt[R0, i] = r0
     mflt[R1, i] = r1
     mflt[R2, i] = r2
