@@ -366,6 +366,8 @@ def test_a_morris_points_batch_runs_one_command_per_file_with_its_recipe_seed_an
                and a.condition == m.condition(gset, point) for a in args)
     reps = cfg["studies"]["global_sensitivity"]["replicates"]
     assert [a.replicates for a in args] == [reps["isotonic"]] * len(m.freqs) + [reps["isometric"]] * len(m.clamp_freqs)
+    # the rule's threads reach every run (`--set-threads gsa_point=N`)
+    assert all(a.jobs == 3 for a in batch_commands(shlex.split(m.point_commands(gset, point, "", 3))))
 
 
 # ---- parse time: the plan loads no kernel -------------------------------------------------------

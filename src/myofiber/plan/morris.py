@@ -88,21 +88,22 @@ class MorrisPlan:
         return [self.file(s, "points", point, f"f{f}Hz.nc") for f in self.freqs] + [
             self.file(s, "points", point, f"clamp_f{f}Hz.nc") for f in self.clamp_freqs]
 
-    def point_commands(self, gset, point, provenance=""):
+    def point_commands(self, gset, point, provenance="", jobs=1):
         """One point's runs as the arguments of `myofiber batch` (shell-quoted):
         an F-V curve per frequency, then a length clamp per clamp frequency,
         each with `--out` first (so it reads like the other rules' commands)
-        and the point's recipe, seed and condition.  One process runs them
-        all: the start-up is paid once per point, not once per run."""
+        and the point's recipe, seed, condition and worker count (the rule's
+        threads).  One process runs them all: the start-up is paid once per
+        point, not once per run."""
         shared = " ".join(x for x in (self.args(gset, point), provenance) if x)
         seed, cond = self.recipe(point)[0], shlex.quote(self.condition(gset, point))
         reps, files = self.study["replicates"], self.point_files(gset, point)
         fv, clamps = files[:len(self.freqs)], files[len(self.freqs):]
         runs = [f"isotonic --out {shlex.quote(out)} {shared} --frequency {f} --load-pN {self.loads(gset)}"
-                f" --replicates {reps['isotonic']} --seed {seed} --jobs 1 --condition {cond}"
+                f" --replicates {reps['isotonic']} --seed {seed} --jobs {jobs} --condition {cond}"
                 for f, out in zip(self.freqs, fv)]
         runs += [f"isometric --out {shlex.quote(out)} {shared} --frequency {f} --replicates {reps['isometric']}"
-                 f" --seed {seed} --jobs 1 --condition {cond}" for f, out in zip(self.clamp_freqs, clamps)]
+                 f" --seed {seed} --jobs {jobs} --condition {cond}" for f, out in zip(self.clamp_freqs, clamps)]
         return " --then ".join(runs)
 
     def figures(self, s, ext):
