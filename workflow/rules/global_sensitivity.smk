@@ -24,7 +24,9 @@ rule gsa_point:
         mem_mb=1000,
     params:
         parameters=lambda w: GSA.parameters(w.gset, w.point),
-        commands=lambda w, threads: GSA.point_commands(w.gset, w.point, PROVENANCE_ARGS, threads),
+        commands=lambda w, threads: GSA.point_commands(
+            w.gset, w.point, PROVENANCE_ARGS, threads
+        ),
     shell:
         "myofiber batch {params.commands} 2> {log:q}"
 
