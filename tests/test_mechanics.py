@@ -52,6 +52,51 @@ def _forces(ps, node, site, d, u, w):
 
 
 @pytest.mark.parametrize("set_name", SETS)
+def test_build_reusing_the_factor_gives_a_fresh_builds_bits(set_name):
+    """A chain of builds on one work array (the engine's way: one motor binds
+    or detaches, a swing, the sliding moves, the control changes) keeps the
+    factor rows before the first changed row of K; each build's factor and
+    solutions must equal, bit for bit, those of a build on a fresh array."""
+    ps = resolve(set_name)
+    rec = ps.to_record()
+    rng = np.random.default_rng(5)
+    node, site, d = _pattern(ps, rng, 20)
+    nm, ns = node.shape[0], int(ps["N_sites"])
+    mw = mech.make_mech_work(nm, ns, int(node[-1]) + 1)
+    kept, rows, wider = 0, 0, 0
+    for step in range(300):
+        i = int(rng.integers(nm))
+        if site[i] >= 0 and rng.random() < 0.5:
+            site[i] = -1
+        elif site[i] < 0:
+            j = int(round(node[i] * ps["lm"] / ps["la"])) + int(rng.integers(-4, 5))
+            if 0 <= j < ns and j not in set(site.tolist()):
+                site[i], d[i] = j, rng.uniform(0.0, ps["Ls"])
+        else:
+            d[i] = rng.uniform(0.0, ps["Ls"])
+        force_ctl = step % 50 < 40
+        shift = 3.0 * np.sin(step / 7.0)
+        if force_ctl and not (site >= 0).any():
+            continue
+        ok = mech.mech_build(rec, force_ctl, node, site, d, shift, *mw)
+        ok0, _, _, mw0, _ = _solve(ps, force_ctl, node, site, d, 0.0, shift=shift)
+        assert ok == ok0 and ok
+        n, sw, sw0 = mech.n_dof(mw), mech.storage_width(mw), mech.storage_width(mw0)
+        assert n == mech.n_dof(mw0) and mech.bandwidth(mw) == mech.bandwidth(mw0)
+        for r in range(n):  # the factor's rows, in each array's own layout
+            a = mw.band[r * (sw + 1):r * (sw + 1) + sw + 1][sw - min(r, sw0):]
+            b = mw0.band[r * (sw0 + 1):r * (sw0 + 1) + sw0 + 1][sw0 - min(r, sw0):]
+            assert np.array_equal(a, b), (step, r)
+        for row in (mech.ZBC, mech.ZPRE):
+            assert np.array_equal(mw.mf[row, :n], mw0.mf[row, :n])
+        kept += mw.mi[mech.CNT, mech.KEPT]
+        rows += n
+        wider += sw > sw0
+    # the chain did keep rows, and its layout did widen past a fresh build's
+    assert kept > 0.2 * rows and wider > 0
+
+
+@pytest.mark.parametrize("set_name", SETS)
 @pytest.mark.parametrize("force_ctl", [True, False])
 def test_banded_equals_dense(set_name, force_ctl):
     ps = resolve(set_name)
@@ -165,7 +210,8 @@ def test_envelope_factor_equals_banded_bit_for_bit(set_name, force_ctl):
         node, site, d = _pattern(ps, rng, int(rng.integers(1, nm + 1)), near=trial % 4 != 0)
         ok, u, w, mw, rec = _solve(ps, force_ctl, node, site, d, 50.0, shift=rng.uniform(-100, 100))
         assert ok
-        n, bw = mech.n_dof(mw), mech.bandwidth(mw)
+        n, bw = mech.n_dof(mw), mech.storage_width(mw)
+        assert bw == mech.bandwidth(mw)  # a first build lays rows out at the bandwidth
         wd = bw + 1
         L = np.zeros((n, n))
         for i in range(n):
@@ -178,7 +224,7 @@ def test_envelope_factor_equals_banded_bit_for_bit(set_name, force_ctl):
             for j in range(max(0, i - bw), i + 1):
                 band[i * wd + j - i + bw] = A[i, j]
         b_env, b_ref = band.copy(), band.copy()
-        assert mech.env_cholesky(b_env, n, bw, mw.mi)
+        assert mech.env_cholesky(b_env, n, bw, mw.mi, 0)
         assert mech.band_cholesky(b_ref, n, bw)
         assert np.array_equal(b_env, b_ref)
         for lead in (0, n // 2, n - 1):

@@ -37,7 +37,8 @@ of the held loaded node under length control (val = x_hold).  A swing only
 needs a new F_pre solve (of a two-entry right-hand side, with the
 recombination in the same pass: `mech_swing_combine`), a load
 change only a recombination; the factor is rebuilt only when the set of
-attached motors changes.
+attached motors changes, and then only from the first row of K that changed
+(the rows before keep their factor: the same bits as a full factorisation).
 
 Storage: the reduced system lives in two flat 2-D arrays (`mi` int64,
 `mf` float64; rows named below) plus the band.  Numba kernels take these
@@ -76,10 +77,17 @@ DTN = 4      # DOF of each active thin node (-1: fixed)
 DTH = 5      # DOF of each active thick node (-1: fixed)
 POS_TN = 6   # per motor: index into ATN of its site (-1: detached)
 POS_TH = 7   # per motor: index into ATH of its node
-CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick, n_attached]
+CNT = 8      # [n_dof, bandwidth, n_ath, n_atn, ok, n_sites, n_thick, n_attached,
+             #  then the slots SW .. KEPT below]
 AIDX = 9     # the attached motors' indices, increasing (n_attached of them)
 ATM = 10     # scratch: the motor on each attached site of ATN (the loaded node: -1)
-N_MI = 11
+SIG = 11     # per DOF: what its row of K depends on (mech_build), the last build's
+N_MI = 12
+# slots of mi[CNT] kept from one build to the next (the factor's reuse, mech_build)
+SW = 8       # the band's storage half-width: >= the bandwidth, never shrinks
+KOK = 9      # 1: the band holds the factor of the last build (its Cholesky succeeded)
+KND = 10     # that build's number of DOFs
+KEPT = 11    # the factor rows the last build kept (a diagnostic)
 # rows of mf (float64)
 Z = 0        # z_pre + val z_bc
 ZPRE = 1
@@ -96,7 +104,7 @@ MechWork = namedtuple("MechWork", ["mi", "mf", "band"])
 def make_mech_work(nm: int, n_sites: int, n_thick: int) -> MechWork:
     """Preallocate the reduced-system storage (worst case: every motor attached)."""
     n_dof_max = 2 * nm + 2
-    width = max(n_sites, n_thick, n_dof_max, 8)
+    width = max(n_sites, n_thick, n_dof_max, 12)
     mi = np.zeros((N_MI, width), np.int64)
     mi[CNT, 5] = n_sites
     mi[CNT, 6] = n_thick
@@ -109,6 +117,11 @@ def n_dof(mw) -> int:
 
 def bandwidth(mw) -> int:
     return int(mw.mi[CNT, 1])
+
+
+def storage_width(mw) -> int:
+    """The half-width of the band's row layout (>= bandwidth)."""
+    return int(mw.mi[CNT, SW])
 
 
 # ---- banded Cholesky --------------------------------------------------------
@@ -168,10 +181,12 @@ def band_solve(band, n, bw, b, x):
 # band_cholesky / band_solve in the same order, minus the products with
 # entries that are exactly zero, so the results are the same bit for bit.
 @njit(cache=True, _nrt=False)
-def env_cholesky(band, n, bw, mi):
-    """band_cholesky restricted to the rows' envelopes (mi[FST])."""
+def env_cholesky(band, n, bw, mi, r0):
+    """band_cholesky restricted to the rows' envelopes (mi[FST]), from row
+    r0 on: rows before it must already hold their factor (row i of L
+    depends only on rows 0..i of A)."""
     w = bw + 1
-    for i in range(n):
+    for i in range(r0, n):
         fi = mi[FST, i]
         ri = i * w + bw - i
         for j in range(fi, i + 1):
@@ -330,6 +345,44 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
                     mi[FST, db] = da
             elif db < mi[FST, da]:
                 mi[FST, da] = db
+    # Row i of the factor depends only on rows 0..i of K, so the rows before
+    # the first row of K that differs from the last build's keep their
+    # factor: the same bits as a factorisation from row 0, for about half
+    # its cost at a binding or a detachment (K changes from that motor's
+    # neighbours on).  When the DOFs before it are the same nodes, a row of
+    # K is the same if its node, the next active node along its filament
+    # (the element's length) and its motor's other end are the same: the
+    # row's signature, kept per DOF in mi[SIG].  (So one work array serves
+    # one parameter record and one motor layout, as in the engine's runs.)
+    # The new signatures go to mi[LST] first, as scratch.
+    nc = mi[CNT, 6] + ns + 1  # node codes: thick m -> m, thin j -> n_thick + j; nc - 1: none
+    for a in range(nth):
+        k = mi[DTH, a]
+        if k >= 0:
+            nxt = mi[ATH, a + 1] if a + 1 < nth else nc - 1
+            mi[LST, k] = (mi[ATH, a] * nc + nxt) * nc + nc - 1
+    for b in range(ntn):
+        k = mi[DTN, b]
+        if k >= 0:
+            nxt = mi[CNT, 6] + mi[ATN, b + 1] if b + 1 < ntn else nc - 1
+            other = motor_node[mi[ATM, b]] if mi[ATM, b] >= 0 else nc - 1
+            mi[LST, k] = ((mi[CNT, 6] + mi[ATN, b]) * nc + nxt) * nc + other
+    for a in range(n_att):
+        i = mi[AIDX, a]
+        k = mi[DTH, mi[POS_TH, i]]
+        if k >= 0:
+            mi[LST, k] += mi[CNT, 6] + site[i] - (nc - 1)
+    sw = mi[CNT, SW]  # the rows' layout in the band, kept while it is wide enough
+    r0 = 0
+    if bw > sw:
+        sw = bw
+        mi[CNT, SW] = sw
+    elif mi[CNT, KOK] == 1:
+        lim = nd if nd < mi[CNT, KND] else mi[CNT, KND]
+        while r0 < lim and mi[LST, r0] == mi[SIG, r0]:
+            r0 += 1
+    for k in range(r0, nd):
+        mi[SIG, k] = mi[LST, k]
     # each column's envelope in L: the last row whose envelope reaches it,
     # LST[j] = max(j, max{k : FST[k] <= j}) (a running maximum)
     for k in range(nd):
@@ -343,14 +396,15 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         if mi[LST, k] > top:
             top = mi[LST, k]
         mi[LST, k] = top
-    wd = bw + 1
-    for k in range(nd * wd):
+    wd = sw + 1
+    for k in range(r0 * wd, nd * wd):
         band[k] = 0.0
     for k in range(nd):
         mf[RHS, k] = 0.0
-    # assemble K and F_bc (band[_bi(..)] += v: A[a, b] += v, lower triangle)
-    if anchored and mi[DTH, 0] >= 0:
-        band[_bi(wd, bw, mi[DTH, 0], mi[DTH, 0])] += p.k_anchor
+    # assemble K's rows from r0 on, and F_bc (band[_bi(..)] += v: A[a, b] += v,
+    # lower triangle: row max(a, b))
+    if anchored and mi[DTH, 0] >= r0:
+        band[_bi(wd, sw, mi[DTH, 0], mi[DTH, 0])] += p.k_anchor
     # chain elements between nodes a (DOF da) and b (DOF db), extension
     # x_b - x_a; a fixed node (DOF -1) is at 0 in F_pre, and the held loaded
     # node (length control) has the unit displacement vb of F_bc
@@ -365,13 +419,15 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
             kk = p.k_thin / (mi[ATN, k] - mi[ATN, k - 1])
             vb = 1.0 if (k == ntn - 1 and not force_ctl) else 0.0
         if da >= 0:
-            band[_bi(wd, bw, da, da)] += kk
+            if da >= r0:
+                band[_bi(wd, sw, da, da)] += kk
             if db >= 0:
-                band[_bi(wd, bw, da, db)] += -kk
+                if da >= r0 or db >= r0:
+                    band[_bi(wd, sw, da, db)] += -kk
             else:
                 mf[RHS, da] += kk * vb
-        if db >= 0:
-            band[_bi(wd, bw, db, db)] += kk
+        if db >= r0:
+            band[_bi(wd, sw, db, db)] += kk
     for a in range(n_att):
         i = mi[AIDX, a]
         # thin end A = site, thick end B = motor node, extension xA - xB + c
@@ -379,11 +435,13 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         ib = mi[DTH, mi[POS_TH, i]]
         va = 1.0 if (mi[POS_TN, i] == ntn - 1 and not force_ctl) else 0.0
         if ia >= 0:
-            band[_bi(wd, bw, ia, ia)] += p.q
-            if ib >= 0:
-                band[_bi(wd, bw, ia, ib)] += -p.q
+            if ia >= r0:
+                band[_bi(wd, sw, ia, ia)] += p.q
+            if ib >= 0 and (ia >= r0 or ib >= r0):
+                band[_bi(wd, sw, ia, ib)] += -p.q
         if ib >= 0:
-            band[_bi(wd, bw, ib, ib)] += p.q
+            if ib >= r0:
+                band[_bi(wd, sw, ib, ib)] += p.q
             if ia < 0:
                 mf[RHS, ib] += p.q * va
     if force_ctl:
@@ -392,16 +450,19 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     mi[CNT, 1] = bw
     mi[CNT, 2] = nth
     mi[CNT, 3] = ntn
-    ok = env_cholesky(band, nd, bw, mi)
+    ok = env_cholesky(band, nd, sw, mi, r0)
     if force_ctl and n_att == 0:
         ok = False
+    mi[CNT, KOK] = 1 if ok else 0
+    mi[CNT, KND] = nd
+    mi[CNT, KEPT] = r0
     mi[CNT, 4] = 1 if ok else 0
     if not ok:
         return False
     _pre_rhs(p, motor_node, site, d, mi, mf, ZPRE)
     for k in range(nd):  # z_bc and z_pre in one pair of passes, in place
         mf[ZBC, k] = mf[RHS, k]
-    env_solve2(band, nd, bw, mi, mf[ZBC], mf[ZPRE])
+    env_solve2(band, nd, sw, mi, mf[ZBC], mf[ZPRE])
     return True
 
 
@@ -437,7 +498,7 @@ def mech_solve_pre(p, motor_node, site, d, mi, mf, band):
     """Right-hand side of the motors' pre-strains and its solve (a swing
     only changes this; the factor is reused)."""
     _pre_rhs(p, motor_node, site, d, mi, mf, ZPRE)
-    env_solve(band, mi[CNT, 0], mi[CNT, 1], mi, mf[ZPRE])
+    env_solve(band, mi[CNT, 0], mi[CNT, SW], mi, mf[ZPRE])
 
 
 @njit(cache=True, _nrt=False)
@@ -448,7 +509,7 @@ def mech_swing_combine(p, i, dd, val, mi, mf, band):
     the same pass (env_solve's operations, each z entry combined as soon as
     its back substitution is done)."""
     nd = mi[CNT, 0]
-    bw = mi[CNT, 1]
+    bw = mi[CNT, SW]  # the storage half-width
     w = bw + 1
     ia = mi[DTN, mi[POS_TN, i]]
     ib = mi[DTH, mi[POS_TH, i]]
