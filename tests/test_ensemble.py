@@ -56,6 +56,7 @@ def test_isotonic_netcdf_roundtrip_with_units_and_provenance(tmp_path):
     (["isotonic", "--frequency", "40", "--load-pN", "-20"], "--load-pN"),
     (["isotonic", "--frequency", "0", "--load-pN", "50"], "--frequency"),
     (["isometric", "--frequency", "-1"], "--frequency"),
+    (["excitation", "--frequency", "-40", "--duration-ms", "10"], "--frequency"),
     (["twitch", "--replicates", "0"], "--replicates"),
     (["tetanus", "--replicates", "-3"], "--replicates"),
 ])

@@ -47,11 +47,14 @@ def positive(value, name: str) -> float:
 
 
 def frequency(f, ps, name: str = "--frequency", allow_zero: bool = False) -> float:
-    """A stimulation frequency: > 0 (or <= 0 for no stimulation where the run
-    allows it), and resolved by the fine step h_ap (limits.check_frequency)."""
+    """A stimulation frequency: > 0 (or 0 for no stimulation where the run
+    allows it), and resolved by the fine step h_ap (limits.check_frequency).
+    A negative frequency is no stimulation the model knows: refused."""
     f = number(f, name)
-    if allow_zero and f <= 0:
+    if allow_zero and f == 0:
         return f
+    if allow_zero and f < 0:
+        raise ValueError(f"{name} must be >= 0 Hz (0: no stimulation), got {f!r}")
     if not f > 0:
         raise ValueError(f"{name} must be > 0 Hz for this protocol (it needs stimulation), got {f!r}")
     try:

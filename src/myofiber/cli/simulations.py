@@ -139,7 +139,7 @@ def register(sub) -> None:
               "myofiber excitation --frequency 40 --duration-ms 500 --out e40.nc")
     _add_params(sp)
     sp.add_argument("--frequency", type=_finite, required=True,
-                    help="stimulation frequency, Hz (<= 0: none; at most 1000/(100 h_ap[ms]) Hz)")
+                    help="stimulation frequency, Hz (0: none; at most 1000/(100 h_ap[ms]) Hz)")
     sp.add_argument("--duration-ms", type=_finite, required=True, help="length of the run, ms")
     sp.add_argument("--sample-ms", type=_finite, default=0.1, help="record interval, ms (<= the duration)")
     sp.add_argument("--t-off-ms", type=_finite, default=None,

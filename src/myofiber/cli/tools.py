@@ -34,8 +34,6 @@ def cmd_export_sbml(args) -> int:
     from .. import io
 
     ps = _params(args)
-    if args.frequency < 0:
-        raise UsageError(f"--frequency must be >= 0 Hz (0: rest), got {args.frequency!r}")
     checks.frequency(args.frequency, ps, allow_zero=True)
     if args.t_off_ms is not None and not args.t_off_ms > 0:
         raise UsageError(f"--t-off-ms must be > 0, got {args.t_off_ms!r}")
