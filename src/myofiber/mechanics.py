@@ -265,10 +265,14 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     motor attached: no equilibrium, docs/model/mechanics.md)."""
     nm = motor_node.shape[0]
     ns = mi[CNT, 5]
+    n_thick = mi[CNT, 6]
+    nc = n_thick + ns + 1  # node codes (the signatures below): thick m -> m, thin j -> n_thick + j; nc - 1: none
     anchored = np.isfinite(p.k_anchor)
-    # active thick nodes: node 0 always (fixed or grounded), then motor nodes
+    # active thick nodes: node 0 always (fixed or grounded), then motor nodes;
+    # mi[LST] holds the code of each one's motor's site (scratch, until LST's own use)
     nth = 1
     mi[ATH, 0] = 0
+    mi[LST, 0] = nc - 1
     n_att = 0
     for i in range(nm):
         mi[POS_TH, i] = -1
@@ -278,9 +282,11 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
             m = motor_node[i]
             if m == 0:
                 mi[POS_TH, i] = 0
+                mi[LST, 0] = n_thick + site[i]
             else:
                 mi[ATH, nth] = m
                 mi[POS_TH, i] = nth
+                mi[LST, nth] = n_thick + site[i]
                 nth += 1
             # insertion sort of the (few) attached sites into ATN, their motors along (ATM)
             s = site[i]
@@ -300,7 +306,19 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         ntn += 1
     for k in range(n_att):
         mi[POS_TN, mi[ATM, k]] = k
-    # DOF numbering: merge of the two position-sorted lists
+    # DOF numbering: merge of the two position-sorted lists.
+    # Row i of the factor depends only on rows 0..i of K, so the rows before
+    # the first row of K that differs from the last build's keep their
+    # factor: the same bits as a factorisation from row 0, for about half
+    # its cost at a binding or a detachment (K changes from that motor's
+    # neighbours on).  When the DOFs before it are the same nodes, a row of
+    # K is the same if its node, the next active node along its filament
+    # (the element's length) and its motor's other end are the same: the
+    # row's signature, kept per DOF in mi[SIG]; r0 is the first DOF whose
+    # signature changed.  (So one work array serves one parameter record
+    # and one motor layout, as in the engine's runs.)
+    nd_old = mi[CNT, KND]
+    r0 = -1
     a = 0
     b = 0
     nd = 0
@@ -309,17 +327,28 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         if take_th:
             if a == 0 and not anchored:
                 mi[DTH, a] = -1
-            else:
-                mi[DTH, a] = nd
-                nd += 1
+                a += 1
+                continue
+            mi[DTH, a] = nd
+            nxt = mi[ATH, a + 1] if a + 1 < nth else nc - 1
+            sg = (mi[ATH, a] * nc + nxt) * nc + mi[LST, a]
             a += 1
         else:
             if b == ntn - 1 and not force_ctl:
                 mi[DTN, b] = -1
-            else:
-                mi[DTN, b] = nd
-                nd += 1
+                b += 1
+                continue
+            mi[DTN, b] = nd
+            nxt = n_thick + mi[ATN, b + 1] if b + 1 < ntn else nc - 1
+            other = motor_node[mi[ATM, b]] if mi[ATM, b] >= 0 else nc - 1
+            sg = ((n_thick + mi[ATN, b]) * nc + nxt) * nc + other
             b += 1
+        if r0 < 0 and (nd >= nd_old or sg != mi[SIG, nd]):
+            r0 = nd
+        mi[SIG, nd] = sg
+        nd += 1
+    if r0 < 0:  # every row the same (the last build had as many or more)
+        r0 = nd
     # bandwidth over every spring of the reduced system (chain elements of
     # the thick, then the thin filament, then the motors), and each row's
     # envelope (first column of a non-zero entry).  Written out, without
@@ -345,44 +374,13 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
                     mi[FST, db] = da
             elif db < mi[FST, da]:
                 mi[FST, da] = db
-    # Row i of the factor depends only on rows 0..i of K, so the rows before
-    # the first row of K that differs from the last build's keep their
-    # factor: the same bits as a factorisation from row 0, for about half
-    # its cost at a binding or a detachment (K changes from that motor's
-    # neighbours on).  When the DOFs before it are the same nodes, a row of
-    # K is the same if its node, the next active node along its filament
-    # (the element's length) and its motor's other end are the same: the
-    # row's signature, kept per DOF in mi[SIG].  (So one work array serves
-    # one parameter record and one motor layout, as in the engine's runs.)
-    # The new signatures go to mi[LST] first, as scratch.
-    nc = mi[CNT, 6] + ns + 1  # node codes: thick m -> m, thin j -> n_thick + j; nc - 1: none
-    for a in range(nth):
-        k = mi[DTH, a]
-        if k >= 0:
-            nxt = mi[ATH, a + 1] if a + 1 < nth else nc - 1
-            mi[LST, k] = (mi[ATH, a] * nc + nxt) * nc + nc - 1
-    for b in range(ntn):
-        k = mi[DTN, b]
-        if k >= 0:
-            nxt = mi[CNT, 6] + mi[ATN, b + 1] if b + 1 < ntn else nc - 1
-            other = motor_node[mi[ATM, b]] if mi[ATM, b] >= 0 else nc - 1
-            mi[LST, k] = ((mi[CNT, 6] + mi[ATN, b]) * nc + nxt) * nc + other
-    for a in range(n_att):
-        i = mi[AIDX, a]
-        k = mi[DTH, mi[POS_TH, i]]
-        if k >= 0:
-            mi[LST, k] += mi[CNT, 6] + site[i] - (nc - 1)
     sw = mi[CNT, SW]  # the rows' layout in the band, kept while it is wide enough
-    r0 = 0
     if bw > sw:
         sw = bw
         mi[CNT, SW] = sw
-    elif mi[CNT, KOK] == 1:
-        lim = nd if nd < mi[CNT, KND] else mi[CNT, KND]
-        while r0 < lim and mi[LST, r0] == mi[SIG, r0]:
-            r0 += 1
-    for k in range(r0, nd):
-        mi[SIG, k] = mi[LST, k]
+        r0 = 0
+    elif mi[CNT, KOK] != 1:
+        r0 = 0
     # each column's envelope in L: the last row whose envelope reaches it,
     # LST[j] = max(j, max{k : FST[k] <= j}) (a running maximum)
     for k in range(nd):
