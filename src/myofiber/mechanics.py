@@ -409,11 +409,15 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     for e in range(n2):
         if e < n1:
             da, db = mi[DTH, e], mi[DTH, e + 1]
-            kk = p.k_thick / (mi[ATH, e + 1] - mi[ATH, e])
-            vb = 0.0
         else:
             k = e - n1 + 1
             da, db = mi[DTN, k - 1], mi[DTN, k]
+        if db >= 0 and da < r0 and db < r0:
+            continue  # both its rows kept (a held end, db < 0, has its F_bc term below)
+        if e < n1:
+            kk = p.k_thick / (mi[ATH, e + 1] - mi[ATH, e])
+            vb = 0.0
+        else:
             kk = p.k_thin / (mi[ATN, k] - mi[ATN, k - 1])
             vb = 1.0 if (k == ntn - 1 and not force_ctl) else 0.0
         if da >= 0:
@@ -431,6 +435,8 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         # thin end A = site, thick end B = motor node, extension xA - xB + c
         ia = mi[DTN, mi[POS_TN, i]]
         ib = mi[DTH, mi[POS_TH, i]]
+        if ia >= 0 and ia < r0 and ib < r0:
+            continue  # both its rows kept (a held thin end, ia < 0, has its F_bc term below)
         va = 1.0 if (mi[POS_TN, i] == ntn - 1 and not force_ctl) else 0.0
         if ia >= 0:
             if ia >= r0:
