@@ -1,0 +1,71 @@
+"""benchmarks/compare_reports.py: the acceptance checks of a changed engine
+on two validation reports (z of the values, ratio of the sems) and two
+attributions, on small hand-made documents whose answers are known."""
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import compare_reports as cr  # noqa: E402
+
+
+def _report(col, rows):
+    return {"columns": {col: {"rows": [dict(id=i, value=v, sem=s, status=st) for i, v, s, st in rows]}}}
+
+
+OLD = _report("baseline", [("a", 10.0, 1.0, "pass"), ("b", 5.0, 0.5, "miss"), ("c", None, None, "miss"),
+                           ("d", 1.0, 0.1, "pass")])
+
+
+def test_z_and_sem_ratio_per_row_with_the_columns_paired():
+    new = _report("paper-text", [("a", 14.0, 1.0, "pass"), ("b", 5.0, 0.7, "pass"), ("c", 3.0, 0.1, "miss"),
+                                 ("e", 1.0, 1.0, "pass")])
+    rows, changes = cr.report_rows(OLD, new, {"paper-text": "baseline"})
+    by = {r["id"]: r for r in rows}
+    # c has no value on the old side and e no old row: both left out
+    assert set(by) == {"a", "b"}
+    assert by["a"]["z"] == pytest.approx(4.0 / math.sqrt(2.0))
+    assert by["b"]["ratio"] == pytest.approx(1.4)
+    assert changes == [("paper-text", "b", "miss", "pass")]
+    v = cr.report_verdict(rows)
+    # a moved by 2.83 combined sem, within 3; b's sem is 40% wider
+    assert v["beyond"] == 0 and v["values_ok"]
+    assert v["wide"] == 1 and v["wider"] == 1 and not v["sems_ok"]
+
+
+def test_the_criteria_count_rows_beyond_their_limits():
+    rows = [dict(z=z, ratio=r) for z, r in [(3.5, 1.0), (0.1, 1.2), (0.1, 1.2), (0.1, 0.8)]]
+    v = cr.report_verdict(rows)
+    assert v["beyond"] == 1 and v["values_ok"]  # one row beyond 3 sem is allowed
+    assert v["wide"] == 2 and v["wider"] == 0 and v["sems_ok"]
+    assert v["narrow"] == 1 and v["median_ratio"] == pytest.approx(1.1)
+    v = cr.report_verdict(rows + [dict(z=-3.1, ratio=1.0)])
+    assert v["beyond"] == 2 and not v["values_ok"]
+
+
+def test_attribution_entries_matched_by_target_and_variant():
+    def doc(shift):
+        return {"rows": [{"target": "t", "paper": {"value": 1.0, "sem": 0.1},
+                          "reference": {"value": 2.0 + shift, "sem": 0.1},
+                          "one_in": {"f": {"value": 1.5, "sem": 0.1}}, "one_out": {"f": {"value": None, "sem": None}}}]}
+    zs = cr.attribution_z(doc(0.0), doc(0.3))
+    assert [k for _, k, _, _ in zs] == [("t", "reference"), ("t", "paper"), ("t", "one_in", "f")]
+    assert zs[0][0] == pytest.approx(0.3 / math.hypot(0.1, 0.1))
+
+
+def test_cli_exit_codes(tmp_path, capsys):
+    old, new = tmp_path / "old.json", tmp_path / "new.json"
+    old.write_text(json.dumps(OLD))
+    new.write_text(json.dumps(_report("paper-text", [("a", 10.5, 1.0, "pass"), ("b", 5.1, 0.5, "miss")])))
+    assert cr.main(["report", str(old), str(new), "--pair", "paper-text=baseline"]) == 0
+    assert "PASS" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as e:  # a column the old report lacks: one line naming it
+        cr.main(["report", str(old), str(new), "--pair", "paper-text=reference"])
+    assert "'reference'" in str(e.value.code)
+    with pytest.raises(SystemExit) as e:
+        cr.main(["report", str(old), str(new), "--pair", "paper-text"])
+    assert e.value.code == 2
