@@ -83,11 +83,10 @@ AIDX = 9     # the attached motors' indices, increasing (n_attached of them)
 ATM = 10     # scratch: the motor on each attached site of ATN (the loaded node: -1)
 SIG = 11     # per DOF: what its row of K depends on (mech_build), the last build's
 N_MI = 12
-# slots of mi[CNT] kept from one build to the next (the factor's reuse, mech_build)
+# slots of mi[CNT] kept from one build to the next (the factor's reuse,
+# mech_build; it also reads the last build's n_dof and ok, slots 0 and 4)
 SW = 8       # the band's storage half-width: >= the bandwidth, never shrinks
-KOK = 9      # 1: the band holds the factor of the last build (its Cholesky succeeded)
-KND = 10     # that build's number of DOFs
-KEPT = 11    # the factor rows the last build kept (a diagnostic)
+KEPT = 9     # the factor rows the last build kept (a diagnostic)
 # rows of mf (float64)
 Z = 0        # z_pre + val z_bc
 ZPRE = 1
@@ -104,7 +103,7 @@ MechWork = namedtuple("MechWork", ["mi", "mf", "band"])
 def make_mech_work(nm: int, n_sites: int, n_thick: int) -> MechWork:
     """Preallocate the reduced-system storage (worst case: every motor attached)."""
     n_dof_max = 2 * nm + 2
-    width = max(n_sites, n_thick, n_dof_max, 12)
+    width = max(n_sites, n_thick, n_dof_max, KEPT + 1)
     mi = np.zeros((N_MI, width), np.int64)
     mi[CNT, 5] = n_sites
     mi[CNT, 6] = n_thick
@@ -317,7 +316,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     # row's signature, kept per DOF in mi[SIG]; r0 is the first DOF whose
     # signature changed.  (So one work array serves one parameter record
     # and one motor layout, as in the engine's runs.)
-    nd_old = mi[CNT, KND]
+    nd_old = mi[CNT, 0]  # the last build's
     r0 = -1
     a = 0
     b = 0
@@ -379,7 +378,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         sw = bw
         mi[CNT, SW] = sw
         r0 = 0
-    elif mi[CNT, KOK] != 1:
+    elif mi[CNT, 4] != 1:  # the last build has no factor
         r0 = 0
     # each column's envelope in L: the last row whose envelope reaches it,
     # LST[j] = max(j, max{k : FST[k] <= j}) (a running maximum)
@@ -423,9 +422,8 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         if da >= 0:
             if da >= r0:
                 band[_bi(wd, sw, da, da)] += kk
-            if db >= 0:
-                if da >= r0 or db >= r0:
-                    band[_bi(wd, sw, da, db)] += -kk
+            if db >= 0:  # its row, max(da, db), is >= r0 (else skipped above)
+                band[_bi(wd, sw, da, db)] += -kk
             else:
                 mf[RHS, da] += kk * vb
         if db >= r0:
@@ -441,7 +439,7 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
         if ia >= 0:
             if ia >= r0:
                 band[_bi(wd, sw, ia, ia)] += p.q
-            if ib >= 0 and (ia >= r0 or ib >= r0):
+            if ib >= 0:  # its row, max(ia, ib), is >= r0 (else skipped above)
                 band[_bi(wd, sw, ia, ib)] += -p.q
         if ib >= 0:
             if ib >= r0:
@@ -457,8 +455,6 @@ def mech_build(p, force_ctl, motor_node, site, d, shift, mi, mf, band):
     ok = env_cholesky(band, nd, sw, mi, r0)
     if force_ctl and n_att == 0:
         ok = False
-    mi[CNT, KOK] = 1 if ok else 0
-    mi[CNT, KND] = nd
     mi[CNT, KEPT] = r0
     mi[CNT, 4] = 1 if ok else 0
     if not ok:
