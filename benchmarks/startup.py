@@ -15,7 +15,7 @@ order the CLI meets them, timed by wrapping the functions the CLI calls:
     progress line reports it);
   - the rest: loading the compiled kernels from Numba's cache (and
     importing Numba), compiling the protocol;
-* write: building the dataset and writing the NetCDF file (xarray, netCDF4);
+* write: writing the NetCDF file (netCDF4; xarray too before 2026-12-24);
 * the interpreter's exit: from the exit handlers to the process's end;
 * the process's whole wall time, measured from outside.
 
@@ -57,7 +57,9 @@ timed(simulations, "_write_ensemble", "write")
 s = time.perf_counter()
 import myofiber.protocols.paper as paper  # the command imports it: the engine and its Python layer
 t["engine_import"] = time.perf_counter() - s
-_ens = paper.isotonic_ensemble
+# what the command calls: the Record builder (from 2026-12-24 on), else the Dataset one
+_name = "isotonic_record" if hasattr(paper, "isotonic_record") else "isotonic_ensemble"
+_ens = getattr(paper, _name)
 def ensemble(*a, progress=None, **k):
     def prog(i, row, seconds):
         sim.append(seconds)
@@ -68,7 +70,7 @@ def ensemble(*a, progress=None, **k):
         return _ens(*a, progress=prog, **k)
     finally:
         t["ensemble"] = time.perf_counter() - s
-paper.isotonic_ensemble = ensemble
+setattr(paper, _name, ensemble)
 import atexit
 def report():  # at the exit handlers: after the command, before the interpreter's exit
     t["simulation"] = sum(sim)

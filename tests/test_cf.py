@@ -226,3 +226,71 @@ def test_every_mean_says_what_it_averages(files, kind):
     for name, v in ds.variables.items():
         if name.endswith("_mean"):
             assert "ancillary_variables" in v.attrs or "cell_methods" in v.attrs, f"{kind}: {name}"
+
+
+# ---- the Record writer (netCDF4 alone) against xarray's ----------------------------
+def _nc_layout(path):
+    """Everything a NetCDF file holds, in order, bar the write times."""
+    with netCDF4.Dataset(path) as d:
+        d.set_auto_maskandscale(False)
+        out = [("dims", [(k, len(v)) for k, v in d.dimensions.items()]),
+               ("globals", [(k, d.getncattr(k)) for k in d.ncattrs() if k not in ("history", "date_created")])]
+        for name, v in d.variables.items():
+            v.set_auto_chartostring(False)
+            out.append((name, str(v.dtype), v.dimensions, v.filters(), v.chunking(),
+                        [(k, v.getncattr(k)) for k in v.ncattrs()], v[...].tobytes()))
+    return out
+
+
+def _same(a, b):
+    if isinstance(a, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and np.isnan(a):
+        return isinstance(b, float) and np.isnan(b)
+    return type(a) is type(b) and bool(np.all(a == b))
+
+
+@pytest.fixture(scope="module")
+def records():
+    from myofiber import params
+    from myofiber.protocols import paper
+
+    ps = params.resolve("paper", overrides={"activation_duration": 0.1, "loading_duration": 0.2, "t_pre": 0.06,
+                                            "twitch_after": 0.05, "isometric_duration": 0.1,
+                                            "isometric_average": 0.05})
+    iso = paper.isotonic_record(ps, 40.0, [30.0, 150.0], 2, base_seed=3)
+    # a slipped replicate, as the engine leaves it: NaN observables, the count's fill value on disk
+    for name in ("velocity", "n_cycles", "efficiency"):
+        iso[name].data[1, 0] = np.nan
+    iso.attrs.update(condition="base", created="2026-12-24T00:00:00+00:00")
+    out = {"isotonic": iso, "isometric": paper.isometric_record(ps, 40.0, 2, base_seed=3),
+           "twitch": paper.series_record("twitch", ps, 2, base_seed=3)}
+    out["twitch"].attrs["condition"] = "ré"  # a scalar string coordinate of two bytes for one character
+    return out
+
+
+@pytest.mark.parametrize("kind", ["isotonic", "isometric", "twitch"])
+def test_a_record_writes_the_file_xarray_writes(records, kind, tmp_path):
+    from myofiber import io
+
+    rec = records[kind]
+    io.write_netcdf(rec, tmp_path / "record.nc", command=["myofiber", kind])
+    io.write_netcdf(rec.to_dataset(), tmp_path / "xarray.nc", command=["myofiber", kind])
+    a, b = _nc_layout(tmp_path / "record.nc"), _nc_layout(tmp_path / "xarray.nc")
+    assert [x[0] for x in a] == [x[0] for x in b]  # the same variables, in the same order
+    for x, y in zip(a, b):
+        assert _same(x, y), x[0]
+    # and read back, the same Dataset, the fill values decoded to NaN
+    ds = xr.open_dataset(tmp_path / "record.nc").load()
+    assert ds.identical(xr.open_dataset(tmp_path / "xarray.nc").load())
+    if kind == "isotonic":
+        assert np.isnan(ds["n_cycles"].values[1, 0]) and ds["n_cycles"].encoding["dtype"] == np.int32
+        assert str(ds["condition"].values) == "base"
+
+
+def test_a_record_refuses_a_dimension_of_two_sizes():
+    from myofiber.record import Record
+
+    rec = Record({"a": (("x",), np.zeros(3))})
+    with pytest.raises(ValueError, match="dimension 'x' has size 3 and 2"):
+        rec["b"] = (("x",), np.zeros(2))

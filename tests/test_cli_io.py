@@ -107,6 +107,30 @@ def test_help_imports_no_plotting_data_or_engine_module(argv):
     assert r.stderr.strip().splitlines()[-1] == "[]"
 
 
+@pytest.mark.parametrize("argv", [["isotonic", "--frequency", "40", "--load-pN", "100"], ["isometric", "--frequency", "40"],
+                                  ["twitch"]])
+def test_a_simulation_job_runs_without_xarray_pandas_or_jsonschema(argv, tmp_path):
+    """The paper's simulation commands build a Record and write it with
+    netCDF4: their start-up pays for none of xarray, pandas (0.3 s),
+    jsonschema (the shipped protocols are checked here, not in each job)
+    or matplotlib, and the file they write reads back."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "o.nc"
+    code = ("import sys\nfrom myofiber import cli\nrc = cli.main(sys.argv[1:])\n"
+            "print(rc, sorted(m for m in ('xarray', 'pandas', 'jsonschema', 'matplotlib') if m in sys.modules), "
+            "file=sys.stderr)")
+    short = ["--param", "activation_duration=0.1", "--param", "loading_duration=0.2", "--param", "t_pre=0.06",
+             "--param", "twitch_after=0.05", "--param", "isometric_duration=0.1", "--param", "isometric_average=0.05"]
+    r = subprocess.run([sys.executable, "-c", code, *argv, "--replicates", "2", *short, "--out", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip().splitlines()[-1] == "0 []"
+    ds = xr.open_dataset(out).load()
+    assert ds.sizes["replicate"] == 2 and json.loads(ds.attrs["protocol"])["kind"] == argv[0]
+
+
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="counts threads in /proc")
 @pytest.mark.parametrize("user", [None, "2"])
 def test_the_command_starts_no_blas_threads_unless_the_user_asks(user):

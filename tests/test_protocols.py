@@ -59,6 +59,18 @@ def test_every_builtin_compiles_for_both_sets():
             assert np.all(np.diff(c.record_ms) > 0)
 
 
+def test_every_builtin_file_meets_the_schema():
+    # a job reads the shipped files without the schema check (schedule._builtin)
+    from myofiber.yamlio import loads_strict
+
+    for e in registry.REGISTRY:
+        text = schedule.builtin_path(e.name).read_text()
+        assert schedule.schema_error(loads_strict(text, e.name), e.name) is None, e.name
+    bad = loads_strict(schedule.builtin_path("twitch").read_text(), "twitch")
+    bad["phases"][0]["bogus"] = 1
+    assert "bogus" in schedule.schema_error(bad, "twitch")
+
+
 def test_builtin_schedules_match_the_direct_protocols(ps):
     """The isotonic file's train is the activation's, its t_off the loading
     end; the tetanus's spikes are the direct function's shifted by t_pre."""

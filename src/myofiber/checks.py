@@ -147,17 +147,26 @@ def finite_results(ds, names, what: str) -> None:
     is NaN by design)."""
     import numpy as np
 
-    slipped = ds["slipped"] if "slipped" in ds else None
+    def arrays(name):  # dims and values, of a Dataset's or a Record's variable
+        v = ds[name]
+        return tuple(v.dims), np.asarray(v.values if hasattr(v, "values") else v.data)
+
+    def coord(dim):
+        return arrays(dim)[1] if dim in ds.coords and tuple(ds.coords[dim].dims) == (dim,) else None
+
+    slipped = arrays("slipped") if "slipped" in ds else None
     for name in names:
         if name not in ds:
             continue
-        v = ds[name]
-        bad = ~np.isfinite(v)
-        if slipped is not None and set(slipped.dims) <= set(v.dims):
-            bad = bad & (slipped == 0)
-        bad = bad.transpose(*v.dims).values
+        dims, values = arrays(name)
+        bad = ~np.isfinite(values)
+        if slipped is not None and set(slipped[0]) <= set(dims):
+            # the slip flag in the variable's order of dimensions, broadcast over the others
+            sd, sv = slipped
+            flag = np.transpose(sv, [sd.index(d) for d in dims if d in sd])
+            bad = bad & (flag.reshape([n if d in sd else 1 for d, n in zip(dims, values.shape)]) == 0)
         if bad.any():
             idx = np.argwhere(bad)[0]
-            where = ", ".join(f"{d} {v[d].values[i] if d in v.coords else i}" for d, i in zip(v.dims, idx))
+            where = ", ".join(f"{d} {coord(d)[i] if coord(d) is not None else i}" for d, i in zip(dims, idx))
             raise ValueError(f"{what}: {name} is not finite at {where} without a slip "
                              f"({int(bad.sum())} value(s)); nothing written")

@@ -19,9 +19,9 @@ from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 
 import numpy as np
-import xarray as xr
 
 from . import observables as obs
+from .record import Record, Var
 from .jit import compile_notice
 
 
@@ -184,31 +184,47 @@ def summary_attrs(name: str, stat: str, units: str, long_name: str | None = None
     raise ValueError(f"unknown summary statistic {stat!r}")
 
 
-def summarize(ds: xr.Dataset, names) -> xr.Dataset:
-    """Add mean/sd/sem/n over `replicate` (slipped runs are NaN: excluded)."""
+def summary_arrays(values, axis: int) -> dict:
+    """mean, sd, sem and n over `axis` (the replicates) of `values`; NaN
+    entries (slipped runs) are left out, and sd and sem are NaN where n <= 1."""
+    values = np.asarray(values)
+    n = np.sum(~np.isnan(values), axis=axis).astype(np.int32)
+    with warnings.catch_warnings():
+        # n <= 1 (one replicate, or all slipped): NaN on purpose, masked below
+        warnings.simplefilter("ignore", RuntimeWarning)
+        sd = np.where(n > 1, np.nanstd(values, axis=axis, ddof=1), np.nan)
+        mean = np.nanmean(values, axis=axis)
+    return {"mean": mean, "sd": sd, "sem": sd / np.sqrt(n), "n": n}
+
+
+def _summaries(name, dims, values, attrs) -> dict:
+    """{name_stat: (dims, values, attrs)} of one per-replicate variable."""
+    units = attrs.get("units", "1")
+    ln = attrs.get("long_name", name)
+    axis = dims.index("replicate")
+    rest = tuple(d for d in dims if d != "replicate")
+    # the summaries get their own attributes only, not the source's (e.g. a
+    # per-replicate time mean's cell_methods)
+    return {f"{name}_{stat}": (rest, v, summary_attrs(name, stat, units, ln))
+            for stat, v in summary_arrays(values, axis).items()}
+
+
+def summarize(ds, names):
+    """Add mean/sd/sem/n over `replicate` (slipped runs are NaN: excluded)
+    to a Dataset or a Record, in place; returns it."""
     out = {}  # added in one update: one merge instead of four a variable
     for name in names:
-        units = ds[name].attrs.get("units", "1")
-        ln = ds[name].attrs.get("long_name", name)
-        # the summaries get their own attributes only (arithmetic keeps the
-        # source's, e.g. a per-replicate time mean's cell_methods)
-        da = ds[name].copy(deep=False)
-        da.attrs = {}
-        n = da.notnull().sum("replicate").astype(np.int32)
-        with warnings.catch_warnings():
-            # n <= 1 (one replicate, or all slipped): NaN on purpose, masked by where()
-            warnings.simplefilter("ignore", RuntimeWarning)
-            sd = da.std("replicate", ddof=1, skipna=True).where(n > 1)
-            mean = da.mean("replicate", skipna=True)
-        out[f"{name}_mean"] = mean.assign_attrs(summary_attrs(name, "mean", units, ln))
-        out[f"{name}_sd"] = sd.assign_attrs(summary_attrs(name, "sd", units, ln))
-        out[f"{name}_sem"] = (sd / np.sqrt(n)).assign_attrs(summary_attrs(name, "sem", units, ln))
-        out[f"{name}_n"] = n.assign_attrs(summary_attrs(name, "n", units, ln))
-    ds.update(out)
+        v = ds[name]
+        out |= _summaries(name, tuple(v.dims), np.asarray(v.data if isinstance(v, Var) else v.values), v.attrs)
+    if isinstance(ds, Record):
+        for k, spec in out.items():
+            ds[k] = spec
+    else:
+        ds.update(out)
     return ds
 
 
-def verify_summaries(ds: xr.Dataset, names, where: str = "input") -> None:
+def verify_summaries(ds, names, where: str = "input") -> None:
     """The stored summaries of `names` (those present of mean, sd, sem, n)
     are those of the per-replicate data (docs/reliability.md): a file whose summaries
     disagree with its data is refused, not passed on.  ValueError naming
@@ -239,7 +255,11 @@ def _var(dims, values, name, **attrs):
 
 def _frequency_coord(ds, frequency_hz):
     # a scalar coordinate: per-frequency files combine with expand_dims / combine_by_coords
-    return ds.assign_coords(frequency=((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"}))
+    coord = ((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"})
+    if isinstance(ds, Record):
+        ds.set_coord("frequency", coord)
+        return ds
+    return ds.assign_coords(frequency=coord)
 
 
 def _replicate_coord(n):
@@ -258,9 +278,11 @@ def _check_replicates(n):
         raise ValueError(f"replicates must be a positive integer, got {n!r}")
 
 
-def concat_loads(datasets) -> xr.Dataset:
+def concat_loads(datasets):
     """One force-velocity dataset of a (condition, frequency) from isotonic
     files of single loads (the pipeline runs one job per load)."""
+    import xarray as xr
+
     datasets = sorted(datasets, key=lambda d: float(d["load"].values[0]))
     first = datasets[0]
     for d in datasets[1:]:

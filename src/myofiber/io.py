@@ -19,9 +19,10 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-import xarray as xr
+import numpy as np
 
 from . import __version__
+from .record import Record
 
 SOFTWARE = ("numpy", "scipy", "numba", "xarray", "netCDF4", "matplotlib", "snakemake")
 
@@ -367,18 +368,22 @@ def cf_globals(ds: xr.Dataset, command: list[str] | None = None) -> dict[str, st
             "history": f"{now}: {shlex.join(str(a) for a in argv)}"}
 
 
-def _cf_ready(ds: xr.Dataset, command=None) -> xr.Dataset:
+def _cf_ready(ds, command=None):
     """A shallow copy with the condition as a scalar coordinate and the CF
-    global attributes (the caller's dataset is left as it is)."""
-    out = ds.copy(deep=False)
+    global attributes (the caller's dataset or Record is left as it is)."""
+    out = ds.copy() if isinstance(ds, Record) else ds.copy(deep=False)
     cond = out.attrs.get("condition")
     if cond and "condition" not in out.variables:
-        out = out.assign_coords(condition=((), str(cond), {"long_name": "pipeline condition (parameter set) name"}))
+        coord = ((), str(cond), {"long_name": "pipeline condition (parameter set) name"})
+        if isinstance(out, Record):
+            out.set_coord("condition", coord)
+        else:
+            out = out.assign_coords(condition=coord)
     out.attrs.update(cf_globals(out, command))
     return out
 
 
-def _encoding(ds: xr.Dataset) -> dict:
+def _encoding(ds) -> dict:
     """zlib level 4 on every numeric variable (coordinates included); strings
     as CF character arrays (netCDF4 1.7.5 crashes reading a scalar
     variable-length string while another handle of the file is open)."""
@@ -393,16 +398,77 @@ def _encoding(ds: xr.Dataset) -> dict:
     return enc
 
 
-def write_netcdf(ds: xr.Dataset, path: str | Path, command: list[str] | None = None) -> Path:
-    """Atomic write: temp file in the same directory, then rename.  Adds the
-    CF global attributes (`cf_globals`) and compresses the variables."""
+def _cf_encoded(rec: Record, encoding: dict) -> dict:
+    """{name: (dims, data, attrs, fill value, compressed)} of a Record as
+    xarray's CF encoder gives them to netCDF4 (so that a Record's file and
+    its Dataset's file are the same): a float variable gets a NaN
+    _FillValue; a requested integer dtype takes the fill value where the
+    data are NaN; a string becomes a UTF-8 character array along a
+    `string<N>` dimension; each data variable lists the non-dimension
+    coordinates whose dimensions it has in `coordinates`."""
+    aux = [k for k in rec.coord_names if rec[k].dims != (k,)]
+    out = {}
+    for name, v in rec.variables.items():
+        enc = encoding.get(name, {})
+        dims, data, attrs, fill = v.dims, v.data, dict(v.attrs), None
+        if data.dtype.kind in "USO":
+            raw = np.char.encode(data.astype(str), "utf-8")
+            n = max(1, raw.dtype.itemsize)
+            data = raw.astype(f"S{n}").reshape(raw.shape + (1,)).view("S1")
+            dims = dims + (f"string{n}",)
+            attrs["_Encoding"] = "utf-8"
+        else:
+            dtype = np.dtype(enc.get("dtype", data.dtype))
+            fill = enc.get("_FillValue", np.nan if dtype.kind == "f" else None)
+            if dtype != data.dtype:
+                if data.dtype.kind == "f" and fill is not None:
+                    data = np.where(np.isnan(data), fill, data)
+                data = (np.round(data) if dtype.kind in "iu" else data).astype(dtype)
+        if name not in rec.coord_names:
+            mine = sorted(c for c in aux if set(rec[c].dims) <= set(v.dims))
+            if mine:
+                attrs["coordinates"] = " ".join(mine)
+        out[name] = (dims, data, attrs, fill, bool(enc.get("zlib")))
+    lone = [c for c in aux if not any(c in a.get("coordinates", "").split() for _, _, a, _, _ in out.values())]
+    if lone:
+        raise ValueError(f"coordinate(s) {', '.join(lone)} belong to no data variable")
+    return out
+
+
+def _write_record(rec: Record, path: Path, encoding: dict) -> None:
+    """A Record's NetCDF-4 file, written with netCDF4 itself (no xarray)."""
+    import netCDF4
+
+    variables = _cf_encoded(rec, encoding)
+    with netCDF4.Dataset(path, mode="w", format="NETCDF4", clobber=True) as nc:
+        for dims, data, *_ in variables.values():
+            for d, n in zip(dims, data.shape):
+                if d not in nc.dimensions:
+                    nc.createDimension(d, n)
+        for name, (dims, data, attrs, fill, zlib) in variables.items():
+            var = nc.createVariable(name, data.dtype, dims, compression="zlib" if zlib else None,
+                                    complevel=COMPRESSION["complevel"], shuffle=True, fill_value=fill)
+            var.setncatts(attrs)
+            var.set_auto_maskandscale(False)
+            var.set_auto_chartostring(False)
+            var[...] = data
+        nc.setncatts(rec.attrs)
+
+
+def write_netcdf(ds, path: str | Path, command: list[str] | None = None) -> Path:
+    """Atomic write of a Dataset or a Record: temp file in the same
+    directory, then rename.  Adds the CF global attributes (`cf_globals`)
+    and compresses the variables."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temp_path(path)
     try:
         ds = _cf_ready(ds, command)
         try:
-            ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+            if isinstance(ds, Record):
+                _write_record(ds, tmp, _encoding(ds))
+            else:
+                ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
             os.replace(tmp, path)
         except (OSError, RuntimeError) as exc:
             raise _write_error(path, exc) from None
@@ -413,6 +479,8 @@ def write_netcdf(ds: xr.Dataset, path: str | Path, command: list[str] | None = N
 
 
 def read_netcdf(path: str | Path) -> xr.Dataset:
+    import xarray as xr
+
     with xr.open_dataset(path, engine="netcdf4") as ds:
         return ds.load()
 

@@ -64,8 +64,8 @@ def cmd_isotonic(args) -> int:
     checks.loads(args.load_pN)
     _ensemble_checks(args, ps, args.replicates * len(args.load_pN))
     prog = _progress(args, f"isotonic {args.frequency:g} Hz", list(args.load_pN))
-    ds = paper.isotonic_ensemble(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
-                                    progress=prog)
+    ds = paper.isotonic_record(ps, args.frequency, args.load_pN, args.replicates, args.seed, args.jobs,
+                                  progress=prog)
     checks.finite_results(ds, ["velocity"], "isotonic")
     return _write_ensemble(ds, ps, args, prog)
 
@@ -77,7 +77,7 @@ def cmd_isometric(args) -> int:
     checks.frequency(args.frequency, ps)
     _ensemble_checks(args, ps, args.replicates)
     prog = _progress(args, f"isometric {args.frequency:g} Hz")
-    ds = paper.isometric_ensemble(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
+    ds = paper.isometric_record(ps, args.frequency, args.replicates, args.seed, args.jobs, progress=prog)
     checks.finite_results(ds, ["isometric_force", "force"], "isometric")
     return _write_ensemble(ds, ps, args, prog)
 
@@ -91,8 +91,8 @@ def cmd_series(args) -> int:
     control = name.endswith("_control") or getattr(args, "no_stimulus", False)
     kind = name.removesuffix("_control")
     prog = _progress(args, name)
-    ds = paper.series_ensemble(kind, ps, args.replicates, args.seed, args.jobs, stimulate=not control,
-                                  progress=prog)
+    ds = paper.series_record(kind, ps, args.replicates, args.seed, args.jobs, stimulate=not control,
+                                progress=prog)
     checks.finite_results(ds, ["force"], name)
     return _write_ensemble(ds, ps, args, prog)
 

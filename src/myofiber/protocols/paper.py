@@ -14,14 +14,15 @@ import math
 from functools import partial
 
 import numpy as np
-import xarray as xr
 
 from .. import ensemble as ens
 from .. import observables as obs
+from ..record import Record
 from . import registry, schedule, simulate
 from .schedule import builtin
 
-__all__ = ["builtin", "excitation_trace", "isotonic_ensemble", "isometric_ensemble", "series_ensemble"]
+__all__ = ["builtin", "excitation_trace", "isotonic_ensemble", "isometric_ensemble", "series_ensemble",
+           "isotonic_record", "isometric_record", "series_record"]
 
 
 def _protocol_attrs(ds, c, base_seed, labels, **protocol):
@@ -42,9 +43,15 @@ def _isotonic_one(item, ps, y0):
 
 
 def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed: int = 0,
-                      jobs: int = 1, progress=None) -> xr.Dataset:
+                      jobs: int = 1, progress=None):
     """Force-velocity ensemble at one frequency: every load x replicate (the
-    activation phase, deterministic, is computed once)."""
+    activation phase, deterministic, is computed once), as an xarray Dataset."""
+    return isotonic_record(ps, frequency_hz, loads, replicates, base_seed, jobs, progress).to_dataset()
+
+
+def isotonic_record(ps, frequency_hz: float, loads, replicates: int, base_seed: int = 0,
+                    jobs: int = 1, progress=None) -> Record:
+    """`isotonic_ensemble` as a Record (what the `isotonic` command writes)."""
     ens._check_replicates(replicates)
     loads = [float(x) for x in loads]
     if not loads:
@@ -76,12 +83,12 @@ def isotonic_ensemble(ps, frequency_hz: float, loads, replicates: int, base_seed
     slipped = np.array([r["slipped"] for r in rows], np.int8).reshape(len(loads), replicates)
     data["slipped"] = (("load", "replicate"), slipped, {"units": "1", "long_name": "run slipped (1) or not"})
     T0 = float(ps["T0_ref"])
-    ds = xr.Dataset(data, coords={"load": ("load", loads, {"units": "pN", "long_name": "filament load"}),
-                                  "TB": ("load", [x / T0 for x in loads], {"units": "1", "long_name": obs.LONG_NAMES["TB"],
-                                                                          "T0_pN": T0}),
-                                  "replicate": ens._replicate_coord(replicates)})
-    ds["n_slipped"] = ds["slipped"].sum("replicate").astype(np.int32).assign_attrs(
-        units="1", long_name="replicates that slipped")
+    ds = Record(data, coords={"load": ("load", loads, {"units": "pN", "long_name": "filament load"}),
+                              "TB": ("load", [x / T0 for x in loads], {"units": "1", "long_name": obs.LONG_NAMES["TB"],
+                                                                      "T0_pN": T0}),
+                              "replicate": ens._replicate_coord(replicates)})
+    ds["n_slipped"] = (("load",), slipped.sum(axis=1).astype(np.int32),
+                       {"units": "1", "long_name": "replicates that slipped"})
     # a count, NaN where the run slipped: an integer on disk with a fill value
     ds["n_cycles"].encoding.update(dtype="int32", _FillValue=np.int32(-1))
     ens.summarize(ds, [n for n in obs.ISOTONIC if n != "TB"])
@@ -124,12 +131,19 @@ def _run_clamp(c, ps, label, replicates, base_seed, jobs, desc, progress):
 
 
 def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int = 0,
-                       jobs: int = 1, progress=None) -> xr.Dataset:
+                       jobs: int = 1, progress=None):
+    """The isometric clamp at one frequency, as an xarray Dataset."""
+    return isometric_record(ps, frequency_hz, replicates, base_seed, jobs, progress).to_dataset()
+
+
+def isometric_record(ps, frequency_hz: float, replicates: int, base_seed: int = 0,
+                     jobs: int = 1, progress=None) -> Record:
+    """`isometric_ensemble` as a Record (what the `isometric` command writes)."""
     c = builtin("isometric", ps, frequency_hz=frequency_hz)
     label = f"isometric/f={frequency_hz:g}"
     rows = _run_clamp(c, ps, label, replicates, base_seed, jobs, f"isometric {frequency_hz:g} Hz", progress)
     t = rows[0]["t"] * 1e3
-    ds = xr.Dataset(
+    ds = Record(
         {
             **_clamp_vars(rows),
             "isometric_force": ens._var(("replicate",), [r["isometric_force"] for r in rows], "isometric_force"),
@@ -142,7 +156,13 @@ def isometric_ensemble(ps, frequency_hz: float, replicates: int, base_seed: int 
 
 
 def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1,
-                    stimulate: bool = True, progress=None) -> xr.Dataset:
+                    stimulate: bool = True, progress=None):
+    """`series_record` as an xarray Dataset."""
+    return series_record(kind, ps, replicates, base_seed, jobs, stimulate, progress).to_dataset()
+
+
+def series_record(kind: str, ps, replicates: int, base_seed: int = 0, jobs: int = 1,
+                  stimulate: bool = True, progress=None) -> Record:
     """Twitch or tetanus: force(t) per replicate on the record grid, time in
     ms from the stimulus onset (negative during the pre-stimulation phase).
     stimulate=False (the twitch only): its paired control, the built-in
@@ -157,7 +177,7 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
     rows = _run_clamp(c, ps, c.seed_label, replicates, base_seed, jobs, kind, progress)
     t_pre = c.origin_ms - c.t0_ms
     t = rows[0]["t"] * 1e3 - t_pre
-    ds = xr.Dataset(
+    ds = Record(
         {
             **_clamp_vars(rows),
             "n_active": (("replicate", "time"), np.stack([r["n_active"] for r in rows]),
@@ -175,11 +195,13 @@ def series_ensemble(kind: str, ps, replicates: int, base_seed: int = 0, jobs: in
 
 # ---- the excitation model alone ---------------------------------------------------
 def excitation_trace(ps, frequency_hz: float, duration_ms: float, sample_ms: float,
-                     t_off_ms: float | None = None) -> xr.Dataset:
+                     t_off_ms: float | None = None):
     """The excitation model alone under a stimulus train (Fig. 2), as an
     xarray Dataset: every state, the membrane potential, the RyR open
     fraction, the myoplasmic calcium and R_active, time in ms from the
     stimulation onset."""
+    import xarray as xr
+
     from .. import excitation
     from ..io import udunits
 

@@ -112,16 +112,11 @@ def _where(doc, path) -> str:
     return ".".join(str(p) for p in path) or "top level"
 
 
-def load_text(text: str, origin: str) -> ProtocolSpec:
-    """Parse and check a protocol's text (ProtocolError naming `origin`)."""
+def schema_error(doc, origin: str) -> str | None:
+    """The first error of `doc` against the protocol schema, as one line
+    naming `origin`, or None."""
     import jsonschema
 
-    try:
-        doc = loads_strict(text, origin)
-    except YAMLInputError as exc:
-        raise ProtocolError(f"protocol {exc}") from None
-    if not isinstance(doc, dict):
-        raise ProtocolError(f"protocol {origin}: expected a mapping at the top level, got {type(doc).__name__}")
     validator = _validator()
     err = jsonschema.exceptions.best_match(validator.iter_errors(doc))
     if err is not None:
@@ -130,7 +125,24 @@ def load_text(text: str, origin: str) -> ProtocolSpec:
                                                                    -len(list(e.absolute_path))))
         if errs and errs[0].validator == "additionalProperties":
             err = errs[0]
-        raise ProtocolError(f"protocol {origin}: {_where(doc, err.absolute_path)}: {err.message}")
+        return f"protocol {origin}: {_where(doc, err.absolute_path)}: {err.message}"
+    return None
+
+
+def load_text(text: str, origin: str, schema: bool = True) -> ProtocolSpec:
+    """Parse and check a protocol's text (ProtocolError naming `origin`).
+    schema=False leaves out the check against the schema (the shipped
+    files, which the test suite checks: jsonschema's import alone is about
+    0.04 s of a job), not the checks below it."""
+    try:
+        doc = loads_strict(text, origin)
+    except YAMLInputError as exc:
+        raise ProtocolError(f"protocol {exc}") from None
+    if not isinstance(doc, dict):
+        raise ProtocolError(f"protocol {origin}: expected a mapping at the top level, got {type(doc).__name__}")
+    err = schema_error(doc, origin) if schema else None
+    if err is not None:
+        raise ProtocolError(err)
     names = [p.get("name") for p in doc["phases"] if p.get("name")]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -156,11 +168,12 @@ def load(source) -> ProtocolSpec:
 
 @functools.lru_cache(maxsize=None)
 def _builtin(name: str) -> ProtocolSpec:
-    """A shipped file, read and checked once per process (never modified)."""
+    """A shipped file, read and checked once per process (never modified;
+    the test suite checks each against the schema)."""
     bp = builtin_path(name)
     if not bp.is_file():
         raise ProtocolError(f"protocol {name!r}: no such file, and not a built-in protocol")
-    return load_text(bp.read_text(), f"built-in {name}")
+    return load_text(bp.read_text(), f"built-in {name}", schema=False)
 
 
 # ---- compiling -------------------------------------------------------------------

@@ -10,7 +10,6 @@ from __future__ import annotations
 from functools import partial
 
 import numpy as np
-import xarray as xr
 
 from .. import ensemble as ens
 from . import registry, schedule
@@ -46,8 +45,10 @@ def _one(seed, c, ps, y0):
     return row
 
 
-def traces_dataset(rows, c: schedule.Compiled) -> xr.Dataset:
+def traces_dataset(rows, c: schedule.Compiled):
     """The per-replicate traces and run flags of `rows` on the record grid."""
+    import xarray as xr
+
     data = {name: (("replicate", "time"), np.stack([r[name] for r in rows]), {"units": u, "long_name": ln})
             for name, (_, u, ln) in TRACES.items()}
     for name, ln, dt in (("slipped", "run slipped (1) or not", np.int8),
@@ -72,7 +73,7 @@ def protocol_attr(c: schedule.Compiled, replicates: int, **extra) -> dict:
 
 
 def simulate(protocol, ps, replicates: int, base_seed: int = 0, jobs: int = 1, variables: dict | None = None,
-             progress=None) -> xr.Dataset:
+             progress=None):
     """Replicates of a protocol (a path, a built-in's name, a ProtocolSpec or
     a Compiled schedule)."""
     ens._check_replicates(replicates)
