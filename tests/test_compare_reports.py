@@ -69,3 +69,28 @@ def test_cli_exit_codes(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         cr.main(["report", str(old), str(new), "--pair", "paper-text"])
     assert e.value.code == 2
+
+
+# ---- benchmarks/compare_results.py: two results trees, file by file --------------
+def test_results_trees_differ_only_where_a_value_or_attribute_does(tmp_path, capsys):
+    import compare_results as cres
+    import numpy as np
+    import xarray as xr
+
+    def tree(name, value, created, units="pN"):
+        d = tmp_path / name / "fv"
+        d.mkdir(parents=True)
+        ds = xr.Dataset({"force": (("t",), np.array([1.0, value, np.nan]), {"units": units})},
+                        attrs={"created": created, "protocol": "{}"})
+        ds.to_netcdf(d / "a.nc")
+        (d / "a.md").write_text(created)
+        return tmp_path / name
+
+    old = tree("old", 2.0, "2026-01-01")
+    # another run of the same numbers: only the provenance differs
+    assert cres.main([str(old), str(tree("same", 2.0, "2026-02-02"))]) == 0
+    assert "1 NetCDF files in both, 0 differ" in capsys.readouterr().out
+    assert cres.main([str(old), str(tree("value", 2.0 + 1e-15, "2026-01-01"))]) == 1
+    assert "fv/a.nc: force: data" in capsys.readouterr().out
+    assert cres.main([str(old), str(tree("unit", 2.0, "2026-01-01", units="nN"))]) == 1
+    assert "force: attributes" in capsys.readouterr().out
