@@ -288,9 +288,15 @@ def test_a_record_writes_the_file_xarray_writes(records, kind, tmp_path):
         assert str(ds["condition"].values) == "base"
 
 
-def test_a_record_refuses_a_dimension_of_two_sizes():
+def test_a_record_refuses_a_dimension_of_two_sizes_or_a_type_it_does_not_write(tmp_path):
+    from myofiber import io
     from myofiber.record import Record
 
     rec = Record({"a": (("x",), np.zeros(3))})
     with pytest.raises(ValueError, match="dimension 'x' has size 3 and 2"):
         rec["b"] = (("x",), np.zeros(2))
+    assert "b" not in rec
+    rec["flag"] = (("x",), np.ones(3, bool))
+    with pytest.raises(TypeError, match="variable 'flag'.*not bool"):
+        io.write_netcdf(rec, tmp_path / "b.nc")
+    assert list(tmp_path.iterdir()) == []  # nothing half-written

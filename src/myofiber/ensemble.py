@@ -21,8 +21,8 @@ from functools import partial
 import numpy as np
 
 from . import observables as obs
-from .record import Record, Var
 from .jit import compile_notice
+from .record import Record, Var
 
 
 def condition_key(label: str) -> int:

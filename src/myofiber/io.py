@@ -417,6 +417,9 @@ def _cf_encoded(rec: Record, encoding: dict) -> dict:
             data = raw.astype(f"S{n}").reshape(raw.shape + (1,)).view("S1")
             dims = dims + (f"string{n}",)
             attrs["_Encoding"] = "utf-8"
+        elif data.dtype.kind not in "iuf":
+            # xarray writes these with attributes of its own (a bool as int8 with dtype: bool, ...)
+            raise TypeError(f"variable {name!r}: a Record writes integers, floats and strings, not {data.dtype}")
         else:
             dtype = np.dtype(enc.get("dtype", data.dtype))
             fill = enc.get("_FillValue", np.nan if dtype.kind == "f" else None)

@@ -52,6 +52,15 @@ def _var(spec) -> Var:
     return spec if isinstance(spec, Var) else Var(*spec)
 
 
+def _sizes(variables) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for name, v in variables.items():
+        for d, n in zip(v.dims, v.data.shape):
+            if out.setdefault(d, n) != n:
+                raise ValueError(f"dimension {d!r} has size {out[d]} and {n} (variable {name!r})")
+    return out
+
+
 class Record:
     """Variables (as `Var`) in the order they are written, of which those
     named in `coord_names` are coordinates, and global attributes.  As in
@@ -70,19 +79,6 @@ class Record:
     def coords(self) -> dict[str, Var]:
         return {k: v for k, v in self.variables.items() if k in self.coord_names}
 
-    @property
-    def data_vars(self) -> dict[str, Var]:
-        return {k: v for k, v in self.variables.items() if k not in self.coord_names}
-
-    @property
-    def sizes(self) -> dict[str, int]:
-        out: dict[str, int] = {}
-        for name, v in self.variables.items():
-            for d, n in zip(v.dims, v.data.shape):
-                if out.setdefault(d, n) != n:
-                    raise ValueError(f"dimension {d!r} has size {out[d]} and {n} (variable {name!r})")
-        return out
-
     def __contains__(self, name) -> bool:
         return name in self.variables
 
@@ -91,8 +87,9 @@ class Record:
 
     def __setitem__(self, name, spec) -> None:
         """A data variable (a coordinate of that name stays one)."""
-        self.variables[name] = _var(spec)
-        self.sizes  # a dimension of two sizes is refused here, not at the write
+        v = _var(spec)
+        _sizes({**self.variables, name: v})  # a dimension of two sizes is refused here, not at the write
+        self.variables[name] = v
 
     def set_coord(self, name, spec) -> None:
         self[name] = spec
