@@ -20,8 +20,9 @@ with the counts beyond 2 and 3 that chance gives (4.55% and 0.27%).
 The sem of a sem is itself noisy (a bootstrap sem from n replicates has a
 relative error near 1/sqrt(2(n - 1)) for a mean, more for a peak location),
 so the sem criterion can fail for two runs of the same engine with other
-seeds; the ratios' summary (median, and the counts narrower by the same
-margins) tells that from a loss of precision.
+seeds; the ratios' summary (median, the counts narrower by the same
+margins, and the geometric mean with its one-sided 95% upper bound over the
+rows) tells that from a loss of precision.
 """
 
 from __future__ import annotations
@@ -77,10 +78,21 @@ def report_verdict(rows: list[dict]) -> dict:
     wide = [x for x in rows if x["ratio"] > WIDE]
     wider = [x for x in rows if x["ratio"] > WIDER]
     ratios = [x["ratio"] for x in rows]
+    logs = [math.log(r) for r in ratios]
+    # the geometric mean of the sem ratios and its one-sided 95% upper bound
+    # (t over the rows): a loss of precision moves the whole distribution,
+    # where the noise of each sem spreads it both ways
+    g_mean = g_high = math.nan
+    if len(logs) >= 2:
+        from scipy import stats
+
+        m, se = statistics.fmean(logs), statistics.stdev(logs) / math.sqrt(len(logs))
+        g_mean, g_high = math.exp(m), math.exp(m + stats.t.ppf(0.95, len(logs) - 1) * se)
     return {
         "rows": len(rows), "beyond": len(beyond), "wide": len(wide), "wider": len(wider),
         "narrow": sum(r < 1 / WIDE for r in ratios), "narrower": sum(r < 1 / WIDER for r in ratios),
         "median_ratio": statistics.median(ratios) if ratios else math.nan,
+        "geomean_ratio": g_mean, "geomean_ratio_upper95": g_high,
         "values_ok": len(beyond) <= Z_BEYOND_ALLOWED,
         "sems_ok": len(wide) <= WIDE_ALLOWED and not wider,
     }
@@ -146,6 +158,8 @@ def main(argv=None) -> int:
     print(f"|z| > {Z_MAX:g}: {v['beyond']} (allowed {Z_BEYOND_ALLOWED}); max |z| {max(abs(x['z']) for x in rows):.2f}")
     print(f"sem > {WIDE}x: {v['wide']} (allowed {WIDE_ALLOWED}); > {WIDER}x: {v['wider']} (allowed 0); "
           f"< 1/{WIDE}: {v['narrow']}, < 1/{WIDER}: {v['narrower']}; median ratio {v['median_ratio']:.3f}")
+    print(f"sem ratio, geometric mean over the rows: {v['geomean_ratio']:.3f} "
+          f"(one-sided 95% upper bound {v['geomean_ratio_upper95']:.3f}; not one of the criteria)")
     for x in sorted(rows, key=lambda x: -abs(x["z"]))[:8]:
         print(f"  z {x['z']:+.2f}  sem x{x['ratio']:.3f}  {x['column']} {x['id']}: "
               f"{x['old']:.5g} +- {x['old_sem']:.3g} -> {x['new']:.5g} +- {x['new_sem']:.3g}")

@@ -35,6 +35,9 @@ def test_z_and_sem_ratio_per_row_with_the_columns_paired():
     # a moved by 2.83 combined sem, within 3; b's sem is 40% wider
     assert v["beyond"] == 0 and v["values_ok"]
     assert v["wide"] == 1 and v["wider"] == 1 and not v["sems_ok"]
+    # the geometric mean of the ratios 1 and 1.4, and a bound above it
+    assert v["geomean_ratio"] == pytest.approx(math.sqrt(1.4))
+    assert v["geomean_ratio_upper95"] > v["geomean_ratio"]
 
 
 def test_the_criteria_count_rows_beyond_their_limits():
