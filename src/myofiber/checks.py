@@ -149,7 +149,7 @@ def finite_results(ds, names, what: str) -> None:
 
     def arrays(name):  # dims and values, of a Dataset's or a Record's variable
         v = ds[name]
-        return tuple(v.dims), np.asarray(v.values if hasattr(v, "values") else v.data)
+        return tuple(v.dims), np.asarray(v.data)
 
     def coord(dim):
         return arrays(dim)[1] if dim in ds.coords and tuple(ds.coords[dim].dims) == (dim,) else None

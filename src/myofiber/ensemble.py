@@ -22,7 +22,6 @@ import numpy as np
 
 from . import observables as obs
 from .jit import compile_notice
-from .record import Record, Var
 
 
 def condition_key(label: str) -> int:
@@ -215,12 +214,8 @@ def summarize(ds, names):
     out = {}  # added in one update: one merge instead of four a variable
     for name in names:
         v = ds[name]
-        out |= _summaries(name, tuple(v.dims), np.asarray(v.data if isinstance(v, Var) else v.values), v.attrs)
-    if isinstance(ds, Record):
-        for k, spec in out.items():
-            ds[k] = spec
-    else:
-        ds.update(out)
+        out |= _summaries(name, tuple(v.dims), np.asarray(v.data), v.attrs)
+    ds.update(out)
     return ds
 
 
@@ -255,11 +250,7 @@ def _var(dims, values, name, **attrs):
 
 def _frequency_coord(ds, frequency_hz):
     # a scalar coordinate: per-frequency files combine with expand_dims / combine_by_coords
-    coord = ((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"})
-    if isinstance(ds, Record):
-        ds.set_coord("frequency", coord)
-        return ds
-    return ds.assign_coords(frequency=coord)
+    return ds.assign_coords(frequency=((), float(frequency_hz), {"units": "Hz", "long_name": "stimulation frequency"}))
 
 
 def _replicate_coord(n):

@@ -371,14 +371,10 @@ def cf_globals(ds: xr.Dataset, command: list[str] | None = None) -> dict[str, st
 def _cf_ready(ds, command=None):
     """A shallow copy with the condition as a scalar coordinate and the CF
     global attributes (the caller's dataset or Record is left as it is)."""
-    out = ds.copy() if isinstance(ds, Record) else ds.copy(deep=False)
+    out = ds.copy(deep=False)
     cond = out.attrs.get("condition")
     if cond and "condition" not in out.variables:
-        coord = ((), str(cond), {"long_name": "pipeline condition (parameter set) name"})
-        if isinstance(out, Record):
-            out.set_coord("condition", coord)
-        else:
-            out = out.assign_coords(condition=coord)
+        out = out.assign_coords(condition=((), str(cond), {"long_name": "pipeline condition (parameter set) name"}))
     out.attrs.update(cf_globals(out, command))
     return out
 

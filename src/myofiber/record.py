@@ -95,11 +95,28 @@ class Record:
         self[name] = spec
         self.coord_names.add(name)
 
-    def copy(self) -> "Record":
-        """A shallow copy: new dicts of the same variables."""
+    # the Dataset methods the shared code calls (ensemble, io), with their meaning
+    def copy(self, deep: bool = False) -> "Record":
+        """A shallow copy: new dicts of the same variables (deep=True is not
+        needed by any caller, so not offered)."""
+        if deep:
+            raise NotImplementedError("Record.copy(deep=True)")
         out = Record(attrs=self.attrs)
         out.variables, out.coord_names = dict(self.variables), set(self.coord_names)
         return out
+
+    def assign_coords(self, **coords) -> "Record":
+        """A copy with these coordinates added (as Dataset.assign_coords)."""
+        out = self.copy()
+        for name, spec in coords.items():
+            out.set_coord(name, spec)
+        return out
+
+    def update(self, variables) -> "Record":
+        """Add or replace data variables in place (as Dataset.update)."""
+        for name, spec in variables.items():
+            self[name] = spec
+        return self
 
     def to_dataset(self):
         """The xarray Dataset, its variables in the Record's order (imports xarray)."""
