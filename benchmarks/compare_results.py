@@ -26,11 +26,11 @@ RUN_ATTRS = {"created", "date_created", "history", "myofiber_location", "git_com
              "git_diff_sha256", "git_workdir", "command", "software_versions", "host"}
 
 
-def layout(path) -> tuple:
-    """(dimensions, global attributes, variables) of a NetCDF file, raw."""
+def layout(path, ignore=RUN_ATTRS) -> tuple:
+    """(dimensions, global attributes bar `ignore`, variables) of a NetCDF file, raw."""
     with netCDF4.Dataset(path) as d:
         d.set_auto_maskandscale(False)
-        glob = [(k, d.getncattr(k)) for k in d.ncattrs() if k not in RUN_ATTRS]
+        glob = [(k, d.getncattr(k)) for k in d.ncattrs() if k not in ignore]
         variables = []
         for name, v in d.variables.items():
             v.set_auto_chartostring(False)
@@ -50,9 +50,10 @@ def _eq(a, b) -> bool:
 FIELDS = ("dtype", "dimensions", "filters", "chunking", "attributes", "data")
 
 
-def compare_nc(a, b) -> list[str]:
-    """What differs between two NetCDF files, one line each ([] if nothing)."""
-    (da, ga, va), (db, gb, vb) = layout(a), layout(b)
+def compare_nc(a, b, ignore=RUN_ATTRS) -> list[str]:
+    """What differs between two NetCDF files, one line each ([] if nothing);
+    the global attributes in `ignore` are left out."""
+    (da, ga, va), (db, gb, vb) = layout(a, ignore), layout(b, ignore)
     out = []
     if not _eq(da, db):
         out.append(f"dimensions {da} != {db}")

@@ -7,6 +7,8 @@ date_created, zlib level 4.  Small, short runs."""
 import json
 import re
 import shlex
+import sys
+from pathlib import Path
 
 import netCDF4
 import numpy as np
@@ -16,6 +18,9 @@ import xarray as xr
 cf_units = pytest.importorskip("cf_units")
 
 from myofiber import cli  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from compare_results import compare_nc  # noqa: E402
 
 # one short protocol for every run, so that the files of a condition share one parameter set
 SHORT = ["--param", "activation_duration=0.1", "--param", "loading_duration=0.2", "--param", "t_pre=0.06",
@@ -229,27 +234,6 @@ def test_every_mean_says_what_it_averages(files, kind):
 
 
 # ---- the Record writer (netCDF4 alone) against xarray's ----------------------------
-def _nc_layout(path):
-    """Everything a NetCDF file holds, in order, bar the write times."""
-    with netCDF4.Dataset(path) as d:
-        d.set_auto_maskandscale(False)
-        out = [("dims", [(k, len(v)) for k, v in d.dimensions.items()]),
-               ("globals", [(k, d.getncattr(k)) for k in d.ncattrs() if k not in ("history", "date_created")])]
-        for name, v in d.variables.items():
-            v.set_auto_chartostring(False)
-            out.append((name, str(v.dtype), v.dimensions, v.filters(), v.chunking(),
-                        [(k, v.getncattr(k)) for k in v.ncattrs()], v[...].tobytes()))
-    return out
-
-
-def _same(a, b):
-    if isinstance(a, (list, tuple)):
-        return type(a) is type(b) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    if isinstance(a, float) and np.isnan(a):
-        return isinstance(b, float) and np.isnan(b)
-    return type(a) is type(b) and bool(np.all(a == b))
-
-
 @pytest.fixture(scope="module")
 def records():
     from myofiber import params
@@ -276,10 +260,9 @@ def test_a_record_writes_the_file_xarray_writes(records, kind, tmp_path):
     rec = records[kind]
     io.write_netcdf(rec, tmp_path / "record.nc", command=["myofiber", kind])
     io.write_netcdf(rec.to_dataset(), tmp_path / "xarray.nc", command=["myofiber", kind])
-    a, b = _nc_layout(tmp_path / "record.nc"), _nc_layout(tmp_path / "xarray.nc")
-    assert [x[0] for x in a] == [x[0] for x in b]  # the same variables, in the same order
-    for x, y in zip(a, b):
-        assert _same(x, y), x[0]
+    # the same dimensions, global attributes (bar the write times), variables
+    # in the same order, each with its dtype, filters, chunking, attributes and bytes
+    assert compare_nc(tmp_path / "record.nc", tmp_path / "xarray.nc", ignore={"history", "date_created"}) == []
     # and read back, the same Dataset, the fill values decoded to NaN
     ds = xr.open_dataset(tmp_path / "record.nc").load()
     assert ds.identical(xr.open_dataset(tmp_path / "xarray.nc").load())
