@@ -97,3 +97,45 @@ def test_results_trees_differ_only_where_a_value_or_attribute_does(tmp_path, cap
     assert "fv/a.nc: force: data" in capsys.readouterr().out
     assert cres.main([str(old), str(tree("unit", 2.0, "2026-01-01", units="nN"))]) == 1
     assert "force: attributes" in capsys.readouterr().out
+
+
+# ---- benchmarks/sem_criterion.py: the sem criterion's pass rate --------------------
+def test_sem_spread_ignores_a_uniform_change_and_finds_the_noisy_row():
+    import numpy as np
+    import sem_criterion as sc
+
+    rng = np.random.default_rng(5)
+    sigma = np.full(200, 0.05)
+    sigma[7] = 0.8
+    base = rng.normal(0.0, 1.0, (200, 1))
+    logs = base + sigma[:, None] * rng.standard_normal((200, 6)) + np.array([0.0, 0.3, 0.3, 0.3, 0.3, 0.3])
+    est = sc.spread(logs)
+    # the 0.3 shift of five reports (a precision change) is not noise
+    assert np.median(est) == pytest.approx(0.05, rel=0.2)
+    assert est.argmax() == 7 and est[7] > 0.4
+    # shrinking pulls the noisy row towards the median, never past it
+    shr = sc.spread(logs, prior_dof=20.0)
+    assert np.median(est) < shr[7] < est[7]
+
+
+def test_sem_pass_rate_against_its_limits():
+    import numpy as np
+    import sem_criterion as sc
+
+    rng = np.random.default_rng(3)
+    logs = np.zeros((40, 3))
+    # no noise: unchanged precision passes, and so do more replicates
+    assert sc.simulate(logs, np.zeros(40), 1.0, 200, rng) == (1.0, 1.0)
+    # a 40% wider sem in one row fails every draw given OLD; 4x the replicates halve it
+    logs[0, 1:] = np.log(1.4)
+    assert sc.simulate(logs, np.zeros(40), 1.0, 200, rng)[1] == 0.0
+    assert sc.simulate(logs, np.zeros(40), 4.0, 200, rng)[1] == 1.0
+    # one noisy row (sigma 0.5): P(log ratio > log 1.3) for N(0, 2 sigma^2) at c = 1
+    from scipy import stats
+    p_fail = stats.norm.sf(np.log(1.3) / (0.5 * np.sqrt(2)))
+    sig = np.zeros(40)
+    sig[0] = 0.5
+    u, _ = sc.simulate(np.zeros((40, 3)), sig, 1.0, 40000, rng)
+    assert u == pytest.approx(1 - p_fail, abs=0.01)
+    # the rate rises with the replicate scale
+    assert sc.simulate(np.zeros((40, 3)), sig, 4.0, 40000, rng)[0] > u
