@@ -73,6 +73,18 @@ def report_rows(old: dict, new: dict, pairs: dict[str, str]) -> tuple[list[dict]
     return rows, changes
 
 
+def column_pairs(ap: argparse.ArgumentParser, given: list[str], old: dict, new: dict) -> dict[str, str]:
+    """NEW column -> OLD column from the --pair NEW=OLD arguments (a malformed
+    one is a usage error); without any, the columns both reports have."""
+    pairs = {}
+    for p in given:
+        nc, sep, oc = p.partition("=")
+        if not sep or not nc or not oc:
+            ap.error(f"--pair wants NEW=OLD, got {p!r}")
+        pairs[nc] = oc
+    return pairs or {c: c for c in new.get("columns", {}) if c in old.get("columns", {})}
+
+
 def report_verdict(rows: list[dict]) -> dict:
     beyond = [x for x in rows if abs(x["z"]) > Z_MAX]
     wide = [x for x in rows if x["ratio"] > WIDE]
@@ -141,14 +153,7 @@ def main(argv=None) -> int:
         for z, k, va, vb in zs[:6]:
             print(f"  z {z:+.2f}  {k}: {va:.4g} -> {vb:.4g}")
         return 0
-    pairs = {}
-    for p in a.pair:
-        nc, sep, oc = p.partition("=")
-        if not sep or not nc or not oc:
-            ap.error(f"--pair wants NEW=OLD, got {p!r}")
-        pairs[nc] = oc
-    if not pairs:
-        pairs = {c: c for c in new.get("columns", {}) if c in old.get("columns", {})}
+    pairs = column_pairs(ap, a.pair, old, new)
     rows, changes = report_rows(old, new, pairs)
     if not rows:
         print("compare_reports: no row has a value and a sem on both sides", file=sys.stderr)

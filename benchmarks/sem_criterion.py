@@ -32,7 +32,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from compare_reports import WIDE, WIDE_ALLOWED, WIDER, _load, report_rows  # noqa: E402
+from compare_reports import WIDE, WIDE_ALLOWED, WIDER, _load, column_pairs, report_rows  # noqa: E402
 
 
 def log_sems(old: dict, same: list[dict], pairs: dict[str, str]) -> tuple[list, np.ndarray]:
@@ -102,14 +102,7 @@ def main(argv=None) -> int:
     if any(c <= 0 for c in a.scale) or a.draws < 1 or a.shrink < 0:
         ap.error("--scale values and --draws must be positive, --shrink not negative")
     old, same = _load(a.old), [_load(p) for p in a.same]
-    pairs = {}
-    for p in a.pair:
-        nc, sep, oc = p.partition("=")
-        if not sep or not nc or not oc:
-            ap.error(f"--pair wants NEW=OLD, got {p!r}")
-        pairs[nc] = oc
-    if not pairs:
-        pairs = {c: c for c in same[0].get("columns", {}) if c in old.get("columns", {})}
+    pairs = column_pairs(ap, a.pair, old, same[0])
     fixed = []
     for f in a.fix:
         text, sep, c = f.partition("=")
