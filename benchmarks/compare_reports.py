@@ -11,7 +11,7 @@ default the columns of the same name), z = (new - old) / sqrt(sem_new^2 +
 sem_old^2) and the sem ratio new / old.  The criteria: |z| <= 3 in all rows
 but at most one; a sem more than 15% wider in at most 5 rows and more than
 30% wider in none.  Rows without a value or a sem on either side are left
-out; status changes are listed.  Exit 0 when all criteria hold, 1 when one
+out (so is a sem within round-off of zero); status changes are listed.  Exit 0 when all criteria hold, 1 when one
 fails (a comparison, not a usage error).
 
 `attribution`: z per (target, variant) entry of two attribution.json files,
@@ -35,10 +35,18 @@ import sys
 
 Z_MAX, Z_BEYOND_ALLOWED = 3.0, 1
 WIDE, WIDE_ALLOWED, WIDER = 1.15, 5, 1.30
+SEM_ROUNDOFF = 1e-12  # relative to the value: a smaller sem is no sem
 
 
 def _number(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _spread(row: dict) -> bool:
+    """A sem above round-off of the value: reports made before the bootstrap
+    gave draws without spread a sem of 0 carry ~1e-17 there (a statistic on
+    a grid, such as a motor-unit bound)."""
+    return row["sem"] > SEM_ROUNDOFF * abs(row["value"])
 
 
 def _load(path: str) -> dict:
@@ -65,7 +73,7 @@ def report_rows(old: dict, new: dict, pairs: dict[str, str]) -> tuple[list[dict]
             if r.get("status") != o.get("status"):
                 changes.append((nc, r["id"], o.get("status"), r.get("status")))
             vals = (r.get("value"), r.get("sem"), o.get("value"), o.get("sem"))
-            if not all(_number(v) for v in vals) or o["sem"] <= 0 or r["sem"] <= 0:
+            if not all(_number(v) for v in vals) or not (_spread(o) and _spread(r)):
                 continue
             z = (r["value"] - o["value"]) / math.hypot(r["sem"], o["sem"])
             rows.append({"column": nc, "id": r["id"], "old": o["value"], "old_sem": o["sem"],

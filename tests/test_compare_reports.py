@@ -18,15 +18,15 @@ def _report(col, rows):
 
 
 OLD = _report("baseline", [("a", 10.0, 1.0, "pass"), ("b", 5.0, 0.5, "miss"), ("c", None, None, "miss"),
-                           ("d", 1.0, 0.1, "pass")])
+                           ("d", 1.0, 0.1, "pass"), ("g", 3.0 / 11.0, 5.6e-17, "miss")])
 
 
 def test_z_and_sem_ratio_per_row_with_the_columns_paired():
     new = _report("paper-text", [("a", 14.0, 1.0, "pass"), ("b", 5.0, 0.7, "pass"), ("c", 3.0, 0.1, "miss"),
-                                 ("e", 1.0, 1.0, "pass")])
+                                 ("e", 1.0, 1.0, "pass"), ("g", 3.0 / 11.0, 0.009, "miss")])
     rows, changes = cr.report_rows(OLD, new, {"paper-text": "baseline"})
     by = {r["id"]: r for r in rows}
-    # c has no value on the old side and e no old row: both left out
+    # c has no value on the old side, e no old row and g only a round-off sem there: all left out
     assert set(by) == {"a", "b"}
     assert by["a"]["z"] == pytest.approx(4.0 / math.sqrt(2.0))
     assert by["b"]["ratio"] == pytest.approx(1.4)

@@ -115,6 +115,19 @@ def test_paired_bootstrap_shares_indices():
     assert np.std(d) > 0.05
 
 
+def test_draws_without_spread_have_a_zero_sem():
+    # a statistic on a grid (3/11 in every draw): std would leave ~1e-17
+    draws = np.full(400, 3.0 / 11.0)
+    assert np.std(draws, ddof=1) > 0.0  # the round-off this guards against
+    sem, (lo, hi), undefined = validation.summarize_draws(3.0 / 11.0, draws, 64)
+    assert sem == 0.0 and lo == hi == 3.0 / 11.0 and undefined == 0.0
+    # with a spread (and a NaN draw left out) the sem is the draws' sd
+    draws[:2] = (0.25, np.nan)
+    sem, _, undefined = validation.summarize_draws(3.0 / 11.0, draws, 64)
+    assert sem == float(np.std(draws[np.isfinite(draws)], ddof=1)) > 0.0
+    assert undefined == pytest.approx(1 / 400)
+
+
 def test_targets_file_passes_its_schema_and_bad_entries_fail():
     doc = validation.load_targets(TARGETS)
     ids = {t["id"] for t in doc["targets"]}

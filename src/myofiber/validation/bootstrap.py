@@ -57,8 +57,12 @@ def summarize_draws(value, draws, n, coverage=COVERAGE):
     if n < 2 or ok.sum() < 3:
         return math.nan, (math.nan, math.nan), undefined
     q = 100 * (1 - coverage) / 2
-    lo, hi = np.percentile(draws[ok], [q, 100 - q])
-    return float(draws[ok].std(ddof=1)), (float(lo), float(hi)), undefined
+    d = draws[ok]
+    lo, hi = np.percentile(d, [q, 100 - q])
+    # draws that are all equal (a statistic on a grid, e.g. a crossing load)
+    # have no spread: std's mean would leave a round-off sem of ~1e-17
+    sem = 0.0 if d.min() == d.max() else float(d.std(ddof=1))
+    return sem, (float(lo), float(hi)), undefined
 
 
 def _nrep(arrays):
