@@ -11,8 +11,9 @@ default the columns of the same name), z = (new - old) / sqrt(sem_new^2 +
 sem_old^2) and the sem ratio new / old.  The criteria: |z| <= 3 in all rows
 but at most one; a sem more than 15% wider in at most 5 rows and more than
 30% wider in none.  Rows without a value or a sem on either side are left
-out (so is a sem within round-off of zero); status changes are listed.  Exit 0 when all criteria hold, 1 when one
-fails (a comparison, not a usage error).
+out (so is a sem within round-off of zero); status changes are listed.
+Exit 0 when all criteria hold, 1 when one fails (a comparison, not a usage
+error).
 
 `attribution`: z per (target, variant) entry of two attribution.json files,
 with the counts beyond 2 and 3 that chance gives (4.55% and 0.27%).
