@@ -28,10 +28,11 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, __file__.rsplit("/", 1)[0])
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compare_reports import WIDE, WIDE_ALLOWED, WIDER, _load, column_pairs, report_rows  # noqa: E402
 
 
