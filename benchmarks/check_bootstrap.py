@@ -12,8 +12,8 @@ spread allows?
     done
     python benchmarks/check_bootstrap.py /tmp/bs/s*.nc [--old /tmp/bs/old_s*.nc]
 
-Per statistic (the Hill fit's Vmax, a/T0 and b of the mean curve, as the
-report computes them, and the mean velocity at each --load): the mean over
+Per statistic (the Hill fit's Vmax, a/T0 and b of the mean curve, by the
+report's own statistic and estimate, and the mean velocity at each --load): the mean over
 the seeds, the sd between seeds, the rms bootstrap sem, their ratio with a
 95% interval (chi-square, seeds - 1 degrees of freedom; 1 if the sems are
 right), and with --old the difference of the two engines' means in units of
@@ -31,28 +31,36 @@ import numpy as np
 HILL = ("Vmax", "a_over_T0", "b")
 
 
-def _read(path: str) -> tuple[np.ndarray, np.ndarray]:
-    import netCDF4
+def _read(path: str):
+    """An isotonic file, checked as a pipeline step checks its inputs."""
+    from myofiber import io
 
     try:
-        with netCDF4.Dataset(path) as ds:
-            if "velocity" not in ds.variables or "load" not in ds.variables:
-                raise SystemExit(f"check_bootstrap: {path}: not a force-velocity file (no velocity or load)")
-            return ds["load"][:].filled(np.nan), ds["velocity"][:].filled(np.nan)
-    except OSError as exc:
-        raise SystemExit(f"check_bootstrap: {path}: {exc}") from None
+        ds = io.read_checked(path, kinds="isotonic", variables=("load", "velocity"))
+    except io.InputError as exc:
+        raise SystemExit(f"check_bootstrap: {exc}") from None
+    ds.attrs["_path"] = str(path)  # what the report's statistics name their inputs by
+    return ds
 
 
-def statistics_of(loads: np.ndarray, v: np.ndarray, at_loads, n_boot: int, seed: int) -> dict:
-    """{name: (value, bootstrap sem)} of one file, with the report's bootstrap."""
+def statistics_of(ds, at_loads, n_boot: int, seed: int) -> dict:
+    """{name: (value, bootstrap sem)} of one file: the Hill parameters by
+    the report's own statistic and estimate, and the mean velocity at each
+    load by its bootstrap."""
+    import json
+
     from myofiber import validation as val
     from myofiber.validation.bootstrap import _nanmean
 
-    out = {}
+    freq = float(json.loads(ds.attrs["protocol"])["frequency_hz"])
+    roles = {"base": {("isotonic", freq): ds}}
     rng = np.random.default_rng(seed)
+    out = {}
     for par in HILL:
-        value, draws = val.boot_draws(lambda x, par=par: val.hill_fit(loads, _nanmean(x))[par], [v], rng, n_boot)
-        out[par] = (value, val.summarize_draws(value, draws, v.shape[-1])[0])
+        est = val.estimate(val.prepare({"statistic": "hill", "parameter": par, "frequency": freq}, roles),
+                           rng, n_boot)
+        out[par] = (est["value"], est["sem"])
+    loads, v = ds["load"].values, ds["velocity"].transpose("load", "replicate").values
     for load in at_loads:
         hit = np.flatnonzero(np.isclose(loads, load))
         if hit.size == 0:
@@ -81,7 +89,7 @@ def welch_z(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def _table(files, loads_at, n_boot, seed):
-    rows = [statistics_of(*_read(f), loads_at, n_boot, seed) for f in files]
+    rows = [statistics_of(_read(f), loads_at, n_boot, seed) for f in files]
     return {k: np.array([r[k] for r in rows], float) for k in rows[0]}
 
 

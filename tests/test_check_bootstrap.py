@@ -25,11 +25,12 @@ def _fv(path, noise, seed, reps=16):
         ds.createDimension("replicate", reps)
         ds.createVariable("load", "f8", ("load",))[:] = LOADS
         ds.createVariable("velocity", "f8", ("load", "replicate"))[:] = v
+        ds.protocol = '{"kind": "isotonic", "frequency_hz": 40.0}'
     return str(path)
 
 
 def test_a_noiseless_curve_gives_hills_parameters_and_no_spread(tmp_path):
-    stats = cb.statistics_of(*cb._read(_fv(tmp_path / "a.nc", 0.0, 1)), [100.0], 20, 0)
+    stats = cb.statistics_of(cb._read(_fv(tmp_path / "a.nc", 0.0, 1)), [100.0], 20, 0)
     assert stats["Vmax"][0] == pytest.approx(B * T0 / A, rel=1e-6)
     assert stats["a_over_T0"][0] == pytest.approx(A / T0, rel=1e-6)
     assert all(sem == 0.0 for _, sem in stats.values())  # every draw the same
@@ -69,7 +70,7 @@ def test_bad_input_is_one_line(tmp_path):
         ds.createVariable("force", "f8", ("t",))[:] = [1.0, 2.0]
     with pytest.raises(SystemExit) as e:
         cb.main(good[:2] + [str(tmp_path / "x.nc"), "--n-boot", "5"])
-    assert "x.nc: not a force-velocity file" in str(e.value.code)
+    assert "x.nc: expected a file of kind isotonic" in str(e.value.code)
     with pytest.raises(SystemExit) as e:
         cb.main(good + ["--load", "999", "--n-boot", "5"])
     assert "no load 999 pN" in str(e.value.code)
